@@ -3,9 +3,13 @@
 //  (a) the yardstick: one 0.5 s flight from the case-1 start with the adaptive
 //      Dormand-Prince at rtol = atol = 1e-10 (the flight of bench_flight), and
 //  (b) the same two least-squares stages solved by Ceres (LEVENBERG_MARQUARDT,
-//      DENSE_QR) through our very residual functors (same flights, same Jacobians, same
-//      initial guesses and step counts), plus the same closed-form orientation, so the
-//      difference is the solvers.
+//      DENSE_QR) the way Ceres is used: AutoDiffCostFunction through the same flight
+//      model, integrated by the same fixed-mesh Dormand-Prince (ball::integrate_dopri5_mesh
+//      on ceres::Jet, the very meshes ours uses), same initial guesses, then the same
+//      closed-form orientation and eq. 4a. This is ratio_ceres.
+//  (c) a solver-only comparison, printed beside it: Ceres evaluating our very residual
+//      functors (same flights, same analytic-sensitivity Jacobians), so that the
+//      difference is the solvers alone.
 // Worst case: 64 seeded impacts around case 1 (perturbed start, intervals 0.25-0.6 s);
 // each input is timed as the minimum of 15 repetitions (removes preemption noise, keeps
 // the input's own cost), the worst is the maximum over inputs.
@@ -72,6 +76,38 @@ struct CeresStage final : ceres::SizedCostFunction<N, N> {
 using CeresPrediction = CeresStage<batting::detail::PredictionResidual<ball::FlightModel<>>, 6>;
 using CeresThrow = CeresStage<batting::detail::ThrowResidual<ball::FlightModel<>>, 3>;
 
+// The same stages as templated residuals for ceres::AutoDiffCostFunction, through the
+// same flight model on the same fixed meshes.
+struct AutoPrediction {
+  const ball::FlightModel<>* model;
+  ball::BallState measured;
+  ball::FlightSteps mesh;
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    const Vec3T<T> p0(x[0], x[1], x[2]), v0(x[3], x[4], x[5]), w = measured.w.cast<T>();
+    Vec3T<T> p1, v1;
+    if (!ball::integrate_dopri5_mesh<T>(*model, p0, v0, w, mesh, p1, v1)) return false;
+    for (int i = 0; i < 3; ++i) {
+      r[i] = p1[i] - measured.p[i];
+      r[3 + i] = v1[i] - measured.v[i];
+    }
+    return true;
+  }
+};
+struct AutoThrow {
+  const ball::FlightModel<>* model;
+  Vec3 p_imp, w_plus, target;
+  ball::FlightSteps mesh;
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    const Vec3T<T> p0 = p_imp.cast<T>(), v0(x[0], x[1], x[2]), w = w_plus.cast<T>();
+    Vec3T<T> p1, v1;
+    if (!ball::integrate_dopri5_mesh<T>(*model, p0, v0, w, mesh, p1, v1)) return false;
+    for (int i = 0; i < 3; ++i) r[i] = p1[i] - target[i];
+    return true;
+  }
+};
+
 ceres::Solver::Options ceres_options() {
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
@@ -89,29 +125,30 @@ ceres::Solver::Options ceres_options() {
 
 /// Both stages with Ceres, same initial guesses and step counts as ours, then the
 /// closed-form mirror law and eq. 4a (as ours does for this spin-free case).
-double ceres_plan_once(const ball::BallState& x, double dt_in, double dt_out, Vec3* v_plus_out = nullptr) {
+double ceres_plan_once(const ball::BallState& x, double dt_in, double dt_out, bool autodiff,
+                       Vec3* v_plus_out = nullptr) {
   static const ceres::Solver::Options options = ceres_options();
   // Stage 1.
   auto* pred = new CeresPrediction;
   pred->f.model = &solver().model();
   pred->f.measured = x;
-  pred->f.dt = dt_in;
   const batting::ImpactOptions& io = solver().options();
   const double kd = solver().model().coefficients.drag;
-  auto steps_for = [&](const Vec3& v, double dt) {
-    Vec3 ve = v;
-    ve.z() -= solver().model().gravity * dt;
-    const double speed = std::max(v.norm(), ve.norm());
-    return batting::flight_steps(dt, speed, kd * speed, io.flight_tolerance, io.flight_max_step);
-  };
-  pred->f.steps = steps_for(x.v, dt_in);
   const ball::BallState g = ball::linear_drag_flight<double>(x, dt_in, kd * x.v.norm(), solver().model().gravity);
+  pred->f.mesh = batting::flight_mesh(solver().model(), g.v, x.w, -dt_in, io.flight_tolerance, io.flight_max_step);
+  pred->f.coarse = batting::coarse_flight_mesh(solver().model(), g.v, x.w, -dt_in, io.flight_tolerance, io.flight_max_step);
   double x1[6] = {g.p.x(), g.p.y(), g.p.z(), g.v.x(), g.v.y(), g.v.z()};
   ceres::Problem::Options po;
   po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::CostFunction* stage1 = pred;
+  if (autodiff) {
+    stage1 = new ceres::AutoDiffCostFunction<AutoPrediction, 6, 6>(
+        new AutoPrediction{&solver().model(), x, pred->f.mesh});
+    delete pred;
+  }
   {
     ceres::Problem problem(po);
-    problem.AddResidualBlock(pred, nullptr, x1);
+    problem.AddResidualBlock(stage1, nullptr, x1);
     ceres::Solver::Summary summary;
     ceres::Solve(options, &problem, &summary);
   }
@@ -121,7 +158,6 @@ double ceres_plan_once(const ball::BallState& x, double dt_in, double dt_out, Ve
   thr->f.model = &solver().model();
   thr->f.p_imp = p_imp;
   thr->f.target = Vec3::Zero();
-  thr->f.dt = dt_out;
   const double gr = solver().model().gravity, T = dt_out;
   Vec3 v = (thr->f.target - p_imp) / T;
   v.z() += 0.5 * gr * T;
@@ -130,11 +166,19 @@ double ceres_plan_once(const ball::BallState& x, double dt_in, double dt_out, Ve
   u.z() += gr / c * T;
   Vec3 v0 = u * (c / -std::expm1(-c * T));
   v0.z() -= gr / c;
-  thr->f.steps = steps_for(v0, dt_out);
+  thr->f.mesh = batting::flight_mesh(solver().model(), v0, Vec3::Zero(), dt_out, io.flight_tolerance, io.flight_max_step);
+  thr->f.coarse =
+      batting::coarse_flight_mesh(solver().model(), v0, Vec3::Zero(), dt_out, io.flight_tolerance, io.flight_max_step);
   double x2[3] = {v0.x(), v0.y(), v0.z()};
+  ceres::CostFunction* stage2 = thr;
+  if (autodiff) {
+    stage2 = new ceres::AutoDiffCostFunction<AutoThrow, 3, 3>(
+        new AutoThrow{&solver().model(), p_imp, Vec3::Zero(), thr->f.target, thr->f.mesh});
+    delete thr;
+  }
   {
     ceres::Problem problem(po);
-    problem.AddResidualBlock(thr, nullptr, x2);
+    problem.AddResidualBlock(stage2, nullptr, x2);
     ceres::Solver::Summary summary;
     ceres::Solve(options, &problem, &summary);
   }
@@ -179,9 +223,13 @@ BENCHMARK(BM_FlightYardstick)->Unit(benchmark::kMicrosecond);
 
 #if JUGGLER_HAVE_CERES
 void BM_CeresPlan(benchmark::State& state) {
-  for (auto _ : state) ceres_plan_once(kStart, 0.3, 0.5);
+  for (auto _ : state) ceres_plan_once(kStart, 0.3, 0.5, true);
 }
 BENCHMARK(BM_CeresPlan)->Unit(benchmark::kMicrosecond);
+void BM_CeresPlanOurFunctors(benchmark::State& state) {
+  for (auto _ : state) ceres_plan_once(kStart, 0.3, 0.5, false);
+}
+BENCHMARK(BM_CeresPlanOurFunctors)->Unit(benchmark::kMicrosecond);
 #endif
 
 }  // namespace
@@ -191,24 +239,28 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks();
 
   // Medians of interleaved repeated measurements (machine load hits all three alike).
-  std::vector<double> plan_t, flight_t, ceres_t;
+  std::vector<double> plan_t, flight_t, ceres_t, ceres_f_t;
   for (int round = 0; round < 31; ++round) {
     plan_t.push_back(min_time_us([] { plan_once(kStart, 0.3, 0.5); }, 20));
     flight_t.push_back(min_time_us([] { flight_once(); }, 20));
 #if JUGGLER_HAVE_CERES
-    ceres_t.push_back(min_time_us([] { ceres_plan_once(kStart, 0.3, 0.5); }, 20));
+    ceres_t.push_back(min_time_us([] { ceres_plan_once(kStart, 0.3, 0.5, true); }, 20));
+    ceres_f_t.push_back(min_time_us([] { ceres_plan_once(kStart, 0.3, 0.5, false); }, 20));
 #endif
   }
   const double plan_us = median(plan_t), flight_us = median(flight_t);
   const double ceres_us = ceres_t.empty() ? 0.0 : median(ceres_t);
+  const double ceres_f_us = ceres_f_t.empty() ? 0.0 : median(ceres_f_t);
 
 #if JUGGLER_HAVE_CERES
   {  // Same answer from both solvers.
     batting::ImpactPlan plan;
     solver().solve(kStart, 0.3, 0.5, Vec3::Zero(), plan);
-    Vec3 vp;
-    ceres_plan_once(kStart, 0.3, 0.5, &vp);
-    std::printf("ours vs ceres: |v+ difference| = %.2e m/s\n", (plan.v_plus - vp).norm());
+    Vec3 vp, vf;
+    ceres_plan_once(kStart, 0.3, 0.5, true, &vp);
+    ceres_plan_once(kStart, 0.3, 0.5, false, &vf);
+    std::printf("ours vs ceres: |v+ difference| = %.2e m/s (autodiff), %.2e m/s (our functors)\n",
+                (plan.v_plus - vp).norm(), (plan.v_plus - vf).norm());
   }
 #endif
 
@@ -228,7 +280,10 @@ int main(int argc, char** argv) {
   }
   const double worst = *std::max_element(per_input.begin(), per_input.end());
   const double med_inputs = median(per_input);
-  std::printf("plan: case-1 median %.2f us, flight yardstick %.2f us, ceres %.2f us\n", plan_us, flight_us, ceres_us);
+  std::printf("plan: case-1 median %.2f us, flight yardstick %.2f us, ceres (autodiff) %.2f us\n", plan_us, flight_us,
+              ceres_us);
+  std::printf("solver only: ceres on our functors %.2f us, ratio %.3f\n", ceres_f_us,
+              ceres_f_us > 0 ? plan_us / ceres_f_us : 0.0);
   std::printf("plan over 64 seeded inputs: median %.2f us, worst %.2f us (worst/median %.2f), %d failed\n",
               med_inputs, worst, worst / med_inputs, failures);
   std::printf("RESULT impact plan_us=%.2f flights=%.2f ratio_ceres=%.3f\n", plan_us, plan_us / flight_us,

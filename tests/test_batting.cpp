@@ -181,11 +181,10 @@ TEST_P(RandomCases, ResetMapReproducesPlan) {
   EXPECT_EQ(feasible, 1000) << "only " << feasible << " feasible cases in " << tried;
   EXPECT_LT(worst_v, 1e-12);
   EXPECT_LT(worst_w, 1e-10);
-  // Every case, not a subset: the fixed-step flights of the least squares pick their step
-  // from the speed (ImpactOptions::flight_tolerance); the estimate is optimistic for slow
-  // apexes, where 3,000 random cases reach 5.5e-9 m (case 1 itself lands to 1e-12 m,
-  // StageTwoLandsOnTarget). Bound: 1e-8 m.
-  EXPECT_LT(worst_land, 1e-8);
+  // Every case: the 1e-9 m with margin. The least-squares flights run on meshes
+  // graded for ImpactOptions::flight_tolerance = 1e-10 m (finer at slow apexes), whose
+  // estimate errs on the safe side: 1.7e-11 m measured.
+  EXPECT_LT(worst_land, 1e-10);
   RecordProperty("worst_v", std::to_string(worst_v));
   std::printf("rule %d: %d feasible of %d, worst |dv+| %.2e, worst spin %.2e, worst landing %.2e m\n",
               static_cast<int>(rule), feasible, tried, worst_v, worst_w, worst_land);

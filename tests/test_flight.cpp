@@ -27,6 +27,7 @@ inline std::atomic<int>& eigen_assert_failures() {
 #include <gtest/gtest.h>
 
 #include <juggler/ball/ball.h>
+#include <juggler/ball/velocity_sensitivity.h>
 #include <juggler/nls/jet.h>
 
 namespace {
@@ -310,7 +311,7 @@ TEST(Flight, NoHeapAllocationInsideAnIntegration) {
   BallState x1;
   BallJacobian J;
   FlightResult a, b;
-  FlightStatus s1, s2;
+  FlightStatus s1, s2, s3;
   // positive control: a dynamic Eigen allocation is caught while malloc is forbidden
   const int before = juggler_test::eigen_assert_failures();
   Eigen::internal::set_is_malloc_allowed(false);
@@ -328,6 +329,10 @@ TEST(Flight, NoHeapAllocationInsideAnIntegration) {
     b = integrate_dopri5(model, kCase1, 0.0, 0.5);
     s1 = integrate_rk4(model, kCase1, 0.5, 100, x1);
     s2 = flow_jacobian_rk4(model, kCase1, 0.5, 100, x1, J);
+    const FlightSteps mesh = FlightSteps::graded(0.5, kCase1.v, kCase1.w, model.gravity, model.coefficients.drag,
+                                                 model.coefficients.lift, 1e-10, 0.025);
+    Mat3 P, V;
+    s3 = integrate_dopri5_fixed_dv(model, kCase1, mesh, x1, &P, &V);
     Eigen::internal::set_is_malloc_allowed(true);
     EXPECT_EQ(counter.count(), 0u);  // operator new
   }
@@ -336,6 +341,7 @@ TEST(Flight, NoHeapAllocationInsideAnIntegration) {
   EXPECT_EQ(b.status, FlightStatus::ok);
   EXPECT_EQ(s1, FlightStatus::ok);
   EXPECT_EQ(s2, FlightStatus::ok);
+  EXPECT_EQ(s3, FlightStatus::ok);
   EXPECT_GT(rec.count, 3);
 }
 
@@ -436,3 +442,114 @@ TEST(FlightBadInput, FailuresInFlightEndQuickly) {
 }
 
 }  // namespace
+
+// ---- graded fixed meshes (the least-squares flights of the impact solver) ---------------
+namespace {
+struct MeshCase {
+  BallState x0;
+  double T;
+  bool vertical;
+};
+// Random flights like the fit of FlightSteps' constants (a different seed): speeds up to
+// ~7 m/s, both time directions, half with spin, a quarter near-vertical, some exactly.
+std::vector<MeshCase> mesh_cases(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1), dt(0.2, 0.8);
+  std::vector<MeshCase> out;
+  for (int k = 0; k < n; ++k) {
+    Vec3 v(3 * u(rng), 3 * u(rng), 5 * u(rng));
+    if (k % 4 == 0) v.head<2>() *= 0.03;
+    const bool vertical = k % 97 == 0;
+    if (vertical) v.head<2>().setZero();
+    const Vec3 w = k % 2 ? Vec3(40 * u(rng), 40 * u(rng), 40 * u(rng)) : Vec3::Zero();
+    const double T = dt(rng) * (k % 3 == 0 ? -1 : 1);
+    out.push_back({BallState(Vec3::Zero(), v, w), T, vertical});
+  }
+  return out;
+}
+FlightSteps mesh_for(const FlightModel<>& m, const MeshCase& c, double tolerance, double h_max) {
+  return FlightSteps::graded(c.T, c.x0.v, c.x0.w, m.gravity, m.coefficients.drag, m.coefficients.lift, tolerance,
+                             h_max);
+}
+}  // namespace
+
+// The steps of a graded mesh add up to the duration, share its sign, respect h_max.
+TEST(FlightMesh, StepsCoverTheDurationWithinTheBound) {
+  const FlightModel<> model = make_flight_model(BallParams());
+  for (const MeshCase& c : mesh_cases(300, 11)) {
+    const FlightSteps mesh = mesh_for(model, c, 1e-10, 0.025);
+    double sum = 0, worst = 0;
+    int n = 0, wrong_sign = 0;
+    ASSERT_TRUE(mesh.for_each([&](double h) {
+      sum += h;
+      worst = std::max(worst, std::abs(h));
+      if (h * c.T <= 0) ++wrong_sign;
+      ++n;
+    }));
+    EXPECT_NEAR(sum, c.T, 1e-14);
+    EXPECT_LE(worst, 0.025 * (1 + 1e-12));
+    EXPECT_EQ(wrong_sign, 0);
+    EXPECT_GE(n, 1);
+  }
+}
+
+// The graded mesh meets its error estimate: against an adaptive 1e-14 reference, every
+// flight but the exactly vertical ones within the tolerance (fit: 0.5x at worst), the
+// exactly vertical ones (a kink of |v| v at the apex) within 10x (fit: 6x).
+TEST(FlightMesh, GradedFlightMeetsItsTolerance) {
+  const FlightModel<> model = make_flight_model(BallParams());
+  const double tolerance = 1e-11;
+  Dopri5Options o;
+  o.rtol = 1e-14;
+  o.atol = 1e-16;
+  o.max_steps = 2000000;
+  double worst = 0, worst_vertical = 0;
+  for (const MeshCase& c : mesh_cases(1000, 23)) {
+    const BallState ref = integrate_dopri5(model, c.x0, 0.0, c.T, o).state;
+    BallState x1;
+    ASSERT_EQ(integrate_dopri5_fixed_dv(model, c.x0, mesh_for(model, c, tolerance, 0.1), x1), FlightStatus::ok);
+    (c.vertical ? worst_vertical : worst) = std::max(c.vertical ? worst_vertical : worst, (x1.p - ref.p).norm());
+  }
+  EXPECT_LT(worst, tolerance);
+  EXPECT_LT(worst_vertical, 10 * tolerance);
+  std::printf("graded mesh at 1e-11: worst %.2e m, exactly vertical %.2e m\n", worst, worst_vertical);
+}
+
+// The templated state-only flight on a mesh equals the sensitivity flight's state, and
+// through Jets its derivative is the sensitivity d p(T) / d v(0).
+TEST(FlightMesh, TemplatedFlightMatchesTheSensitivityFlight) {
+  const FlightModel<> model = make_flight_model(BallParams());
+  const FlightSteps mesh = FlightSteps::graded(0.5, kSpinning.v, kSpinning.w, model.gravity, model.coefficients.drag,
+                                               model.coefficients.lift, 1e-10, 0.025);
+  BallState x1;
+  Mat3 P, V;
+  ASSERT_EQ(integrate_dopri5_fixed_dv(model, kSpinning, mesh, x1, &P, &V), FlightStatus::ok);
+  Vec3 p1, v1;
+  ASSERT_TRUE(integrate_dopri5_mesh<double>(model, kSpinning.p, kSpinning.v, kSpinning.w, mesh, p1, v1));
+  EXPECT_LT((p1 - x1.p).norm(), 1e-14);
+  EXPECT_LT((v1 - x1.v).norm(), 1e-14);
+  using J = nls::Jet<double, 3>;
+  const Vec3T<J> pj = kSpinning.p.cast<J>(), wj = kSpinning.w.cast<J>();
+  Vec3T<J> vj;
+  for (int i = 0; i < 3; ++i) vj[i] = J(kSpinning.v[i], i);
+  Vec3T<J> pj1, vj1;
+  ASSERT_TRUE(integrate_dopri5_mesh<J>(model, pj, vj, wj, mesh, pj1, vj1));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT((pj1[i].v - P.row(i).transpose()).norm(), 1e-13);
+    EXPECT_LT((vj1[i].v - V.row(i).transpose()).norm(), 1e-13);
+  }
+}
+
+TEST(FlightMesh, BadMeshesGetAStatus) {
+  const FlightModel<> model = make_flight_model(BallParams());
+  BallState x1;
+  FlightSteps bad = FlightSteps::graded(0.5, kCase1.v, kCase1.w, model.gravity, model.coefficients.drag,
+                                        model.coefficients.lift, 1e-10, 0.0);  // h_max = 0
+  EXPECT_EQ(integrate_dopri5_fixed_dv(model, kCase1, bad, x1), FlightStatus::invalid_options);
+  bad = FlightSteps::graded(std::nan(""), kCase1.v, kCase1.w, model.gravity, model.coefficients.drag,
+                            model.coefficients.lift, 1e-10, 0.025);
+  EXPECT_EQ(integrate_dopri5_fixed_dv(model, kCase1, bad, x1), FlightStatus::invalid_duration);
+  EXPECT_EQ(integrate_dopri5_fixed_dv(model, kCase1, 0.5, 0, x1), FlightStatus::invalid_options);
+  EXPECT_EQ(integrate_dopri5_fixed_dv(model, kCase1, FlightSteps::equal(0.5, FlightSteps::kMaxSteps + 1), x1),
+            FlightStatus::invalid_options);
+}

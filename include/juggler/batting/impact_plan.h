@@ -85,11 +85,13 @@ struct ImpactOptions {
   double spin_target_x = 0.0;
   double spin_target_y = 0.0;
 
-  /// The flights inside the least-squares stages are fixed-step Dormand-Prince 5. The
-  /// step is chosen per flight from its speed so that the estimated discretisation error
-  /// 0.2 |v| T (lambda h)^5, lambda = k_d |v| + k_l |w|, is at most flight_tolerance
-  /// (m), and is never longer than flight_max_step (s).
-  double flight_tolerance = 2e-12;
+  /// The flights inside the least-squares stages are Dormand-Prince 5 on a fixed mesh,
+  /// graded along the flight of the stage's initial guess (ball::FlightSteps::graded:
+  /// finer where the velocity turns fast, at slow apexes) for an estimated position error
+  /// of flight_tolerance (m), steps never longer than flight_max_step (s). The estimate
+  /// errs on the safe side: with 1e-10 the 3,000 random impacts of tests/test_batting.cpp
+  /// land within 2e-11 m.
+  double flight_tolerance = 1e-10;
   double flight_max_step = 0.025;
 
   /// Intervals must lie in (min_interval, max_interval] (s).

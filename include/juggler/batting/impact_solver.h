@@ -21,9 +21,9 @@
 // Templated on the flight model (any ball::FlightModel<Coeffs>: the user's aerodynamics)
 // and the rebound model (ball::ReboundModelT or a type with the same apply /
 // paddle_velocity / cast<T>() interface: the user's rubber). The flights inside the
-// least-squares stages are fixed-step Dormand-Prince with their exact velocity
-// sensitivities (ball/velocity_sensitivity.h), steps no longer than
-// ImpactOptions::flight_max_step; the orientation rules use Jets.
+// least-squares stages are Dormand-Prince on a fixed graded mesh with their exact
+// velocity sensitivities (ball/velocity_sensitivity.h, ImpactOptions::flight_tolerance);
+// the orientation rules use Jets.
 //
 // Real time: solve() neither allocates nor throws for the kSpinTarget and kNormalVelocity
 // rules (tested); kMinimumSpeed calls NLopt, which allocates its own workspace.
@@ -67,30 +67,36 @@ inline void normal_to_angles(const Vec3& n, double& theta, double& phi) {
   theta = std::atan2(n.x(), n.z());
 }
 
-/// Number of fixed Dormand-Prince steps for a flight of |dt| whose speed stays below
-/// `speed` with aerodynamic rate lambda (1/s): the estimated global error
-/// 0.2 speed |dt| (lambda h)^5 (the constant fitted on case-study flights, where it
-/// errs on the safe side) stays below `tolerance`, and h <= max_step.
-inline int flight_steps(double dt, double speed, double lambda, double tolerance, double max_step) {
-  double h = max_step;
-  const double scale = 0.2 * speed * std::abs(dt);
-  if (lambda > 0.0 && scale > 0.0) h = std::min(h, std::pow(tolerance / scale, 0.2) / lambda);
-  const double n = std::ceil(std::abs(dt) / h - 1e-9);
-  return std::max(1, static_cast<int>(std::min(n, 10000.0)));
+/// The fixed step mesh of a least-squares flight of dt (either sign) from velocity v
+/// with spin w (graded along the flight, see ball::FlightSteps), for an estimated error
+/// of `tolerance` (m), steps at most max_step.
+template <typename Model>
+ball::FlightSteps flight_mesh(const Model& model, const Vec3& v, const Vec3& w, double dt, double tolerance,
+                              double max_step) {
+  const double kd = model.coefficients.template kd<double>(v, w), kl = model.coefficients.template kl<double>(v, w);
+  return ball::FlightSteps::graded(dt, v, w, model.gravity, kd, kl, tolerance, max_step);
+}
+
+/// The mesh of a stage's Jacobian flight (see detail::jacobian_flight): five times
+/// coarser (alpha and the step bound times 5, i.e. a 5^5 larger error estimate).
+template <typename Model>
+ball::FlightSteps coarse_flight_mesh(const Model& model, const Vec3& v, const Vec3& w, double dt, double tolerance,
+                                     double max_step) {
+  return flight_mesh(model, v, w, dt, 3125.0 * tolerance, 5.0 * max_step);
 }
 
 namespace detail {
 
 /// The Jacobian of a stage flight: the velocity sensitivities of the same model
-/// integrated with a fifth of the steps (at least 2). Their relative error (~1e-8 on
-/// the case-study flights) only slows the quadratic convergence of the least squares
-/// imperceptibly; the residual itself always comes from the full-accuracy flight, so the
-/// solution is that of the accurate flight.
+/// integrated on a five times coarser mesh (coarse_flight_mesh). Their relative error
+/// only slows the quadratic convergence of the least squares imperceptibly; the residual
+/// itself always comes from the full-accuracy flight, so the solution is that of the
+/// accurate flight.
 template <typename Model>
-ball::FlightStatus jacobian_flight(const Model& model, const ball::BallState& x0, double dt, int steps, Mat3& P,
-                                   Mat3& V) {
+ball::FlightStatus jacobian_flight(const Model& model, const ball::BallState& x0, const ball::FlightSteps& coarse,
+                                   Mat3& P, Mat3& V) {
   ball::BallState x1;
-  return ball::integrate_dopri5_fixed_dv(model, x0, dt, std::max(2, steps / 5), x1, &P, &V);
+  return ball::integrate_dopri5_fixed_dv(model, x0, coarse, x1, &P, &V);
 }
 
 /// The last evaluation of a stage residual: point, residuals and Jacobian. A solve
@@ -131,8 +137,7 @@ struct PredictionResidual {
   static constexpr int NUM_RESIDUALS = 6;
   const Model* model = nullptr;
   ball::BallState measured;
-  double dt = 0.0;
-  int steps = 1;
+  ball::FlightSteps mesh, coarse;  ///< of the backward flight (duration -dt)
   // Every evaluation computes the Jacobian too (a coarse sensitivity flight, see
   // jacobian_flight) and caches it: the solver asks for the Jacobian at the trial point
   // it has just accepted, which is then free. Near the solution nearly every trial is
@@ -143,8 +148,8 @@ struct PredictionResidual {
       const ball::BallState x0(Vec3(x[0], x[1], x[2]), Vec3(x[3], x[4], x[5]), measured.w);
       ball::BallState x1;
       Mat3 P, V;
-      cache.ok = ball::usable(ball::integrate_dopri5_fixed_dv(*model, x0, -dt, steps, x1)) &&
-                 ball::usable(jacobian_flight(*model, x0, -dt, steps, P, V));
+      cache.ok = ball::usable(ball::integrate_dopri5_fixed_dv(*model, x0, mesh, x1)) &&
+                 ball::usable(jacobian_flight(*model, x0, coarse, P, V));
       cache.store(x);
       cache.r << x1.p - measured.p, x1.v - measured.v;
       cache.J.setZero();
@@ -163,16 +168,15 @@ struct ThrowResidual {
   static constexpr int NUM_RESIDUALS = 3;
   const Model* model = nullptr;
   Vec3 p_imp = Vec3::Zero(), w_plus = Vec3::Zero(), target = Vec3::Zero();
-  double dt = 0.0;
-  int steps = 1;
+  ball::FlightSteps mesh, coarse;  ///< of the forward flight
   mutable FlightCache<3> cache;  // see PredictionResidual
   bool operator()(const double* x, double* r, double* J) const {
     if (!cache.lookup(x)) {
       const ball::BallState x0(p_imp, Vec3(x[0], x[1], x[2]), w_plus);
       ball::BallState x1;
       Mat3 P, V;
-      cache.ok = ball::usable(ball::integrate_dopri5_fixed_dv(*model, x0, dt, steps, x1)) &&
-                 ball::usable(jacobian_flight(*model, x0, dt, steps, P, V));
+      cache.ok = ball::usable(ball::integrate_dopri5_fixed_dv(*model, x0, mesh, x1)) &&
+                 ball::usable(jacobian_flight(*model, x0, coarse, P, V));
       cache.store(x);
       cache.r = x1.p - target;
       cache.J = P;
@@ -306,10 +310,9 @@ class ImpactSolver {
   ImpactStatus predict(const ball::BallState& measured, double dt_in, ImpactPlan& plan) {
     if (!measured.is_finite()) return ImpactStatus::kInvalidMeasurement;
     if (!interval_ok(dt_in)) return ImpactStatus::kInvalidInterval;
-    const int steps = steps_for(measured.v, measured.w, dt_in);
     ball::BallState forward;
     if (options_.prediction == PredictionMethod::kForward) {
-      if (!ball::usable(ball::integrate_dopri5_fixed_dv(model_, measured, dt_in, steps, forward)))
+      if (!ball::usable(ball::integrate_dopri5_fixed_dv(model_, measured, mesh_for(measured.v, measured.w, dt_in), forward)))
         return ImpactStatus::kPredictionFailed;
       plan.p_imp = forward.p;
       plan.v_minus = forward.v;
@@ -321,8 +324,9 @@ class ImpactSolver {
     detail::PredictionResidual<Model> f;
     f.model = &model_;
     f.measured = measured;
-    f.dt = dt_in;
-    f.steps = steps;
+    // The backward flight's mesh, graded from the guessed impact state.
+    f.mesh = mesh_for(guess.v, measured.w, -dt_in);
+    f.coarse = coarse_mesh_for(guess.v, measured.w, -dt_in);
     Vec6T<double> x;
     x << guess.p, guess.v;
     const nls::LmSummary s = stage1_.solve(f, x);
@@ -341,15 +345,12 @@ class ImpactSolver {
     return std::isfinite(dt) && dt > options_.min_interval && dt <= options_.max_interval;
   }
 
-  /// Steps of a flight of dt from velocity v with spin w (see flight_steps): the speed
-  /// bound takes the larger of |v| and the parabola's end speed.
-  int steps_for(const Vec3& v, const Vec3& w, double dt) const {
-    Vec3 v_end = v;
-    v_end.z() -= model_.gravity * dt;
-    const double speed = std::max(v.norm(), v_end.norm());
-    const double kd = model_.coefficients.template kd<double>(v, w), kl = model_.coefficients.template kl<double>(v, w);
-    const double lambda = std::abs(kd) * speed + std::abs(kl) * w.norm();
-    return flight_steps(dt, speed, lambda, options_.flight_tolerance, options_.flight_max_step);
+  /// The meshes of a least-squares flight of dt (either sign) from v with spin w.
+  ball::FlightSteps mesh_for(const Vec3& v, const Vec3& w, double dt) const {
+    return flight_mesh(model_, v, w, dt, options_.flight_tolerance, options_.flight_max_step);
+  }
+  ball::FlightSteps coarse_mesh_for(const Vec3& v, const Vec3& w, double dt) const {
+    return coarse_flight_mesh(model_, v, w, dt, options_.flight_tolerance, options_.flight_max_step);
   }
 
   /// A stage's outcome from its solver summary and its residual (see stage_tolerance).
@@ -425,7 +426,6 @@ class ImpactSolver {
     f.model = &model_;
     f.p_imp = plan.p_imp;
     f.target = target;
-    f.dt = dt_out;
     Vec3 v_plus = guess_throw(plan.p_imp, target, dt_out);
     if (!v_plus.allFinite()) return ImpactStatus::kThrowFailed;
     if (v_plus.norm() > 2.0 * options_.max_throw_speed) return ImpactStatus::kUnphysicalThrow;
@@ -437,7 +437,8 @@ class ImpactSolver {
     for (int it = 0; it < options_.max_spin_iterations; ++it) {
       plan.spin_iterations = it + 1;
       f.w_plus = w_plus;
-      f.steps = steps_for(v_plus, w_plus, dt_out);
+      f.mesh = mesh_for(v_plus, w_plus, dt_out);
+      f.coarse = coarse_mesh_for(v_plus, w_plus, dt_out);
       f.cache.valid = false;
       const nls::LmSummary s = stage2_.solve(f, v_plus);
       plan.stage2_status = s.status;
