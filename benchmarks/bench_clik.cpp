@@ -4,6 +4,7 @@
 // case-study-like sequence of paddle segments (rest -> impact pose and velocity -> rest,
 // 0.3-0.6 s each, peak 2.3 m/s). Ends with
 //   RESULT clik step_us=<median> ratio_kdl=<ours/kdl> max_err_mm=<our tracking error>
+#include "../tests/paddle_schedule.h"
 #include "juggler/robot/clik.h"
 #include "juggler/robot/semi_humanoid.h"
 
@@ -21,55 +22,8 @@ using namespace juggler::robot;
 
 namespace {
 
-// Synthetic minimum-acceleration segments (the planner's closed form for these data:
-// cubic Hermite position, fixed-axis cubic angle, zero angular velocity at both ends).
-struct PaddleState { Vec3 p; Quat q; Vec3 v; };
-struct Segment {
-  double t0, T;
-  PaddleState a, b;
-  PoseTarget sample(double t) const {
-    const double s = std::clamp((t - t0) / T, 0.0, 1.0), s2 = s * s, s3 = s2 * s;
-    PoseTarget out;
-    out.world_p = (2 * s3 - 3 * s2 + 1) * a.p + (s3 - 2 * s2 + s) * T * a.v + (-2 * s3 + 3 * s2) * b.p + (s3 - s2) * T * b.v;
-    out.world_v = ((6 * s2 - 6 * s) * (a.p - b.p) + (3 * s2 - 4 * s + 1) * T * a.v + (3 * s2 - 2 * s) * T * b.v) / T;
-    const Eigen::AngleAxisd rel(a.q.conjugate() * b.q);
-    out.world_q = a.q * Quat(Eigen::AngleAxisd(rel.angle() * (3 * s2 - 2 * s3), rel.axis()));
-    out.world_w = (a.q * rel.axis()) * (rel.angle() * (6 * s - 6 * s2) / T);
-    return out;
-  }
-};
-Quat paddle_orientation(double theta, double phi) {
-  return Quat(Eigen::AngleAxisd(theta, Vec3::UnitY()) * Eigen::AngleAxisd(phi, Vec3::UnitX()));
-}
-
-struct Trajectory {
-  std::array<std::vector<Segment>, 2> segments;
-  std::array<PaddleState, 2> rest{PaddleState{Vec3(0, 0, -0.1), Quat::Identity(), Vec3::Zero()},
-                                  PaddleState{Vec3(0.7, 0, -0.1), Quat::Identity(), Vec3::Zero()}};
-  double t_end = 2.15;
-  Trajectory() {
-    const Vec3 n = Vec3(-0.49931, 0.049995, 0.86498).normalized();
-    const PaddleState A{Vec3(0.12, -0.11, 0.30), paddle_orientation(0.96, 0.1), Vec3(0.4, -0.1, 1.2)};
-    const PaddleState B{Vec3(0.726889, -0.057805, -0.014904) - 0.02 * n,
-                        paddle_orientation(std::atan2(n.x(), n.z()), -std::asin(n.y())), Vec3(-0.187957, -0.013123, 0.189537)};
-    const PaddleState C{Vec3(-0.05, -0.06, 0.15), paddle_orientation(0.6, -0.05), Vec3(0.2, 0.05, 0.8)};
-    const PaddleState D{Vec3(0.62, -0.1, 0.25), paddle_orientation(-1.05, 0.1), Vec3(-0.5, -0.1, 1.5)};
-    segments[0] = {{0.0, 0.3, rest[0], A}, {0.3, 0.5, A, rest[0]}, {0.8, 0.45, rest[0], C}, {1.25, 0.6, C, rest[0]}};
-    segments[1] = {{0.3, 0.5, rest[1], B}, {0.8, 0.45, B, rest[1]}, {1.25, 0.6, rest[1], D}, {1.85, 0.3, D, rest[1]}};
-  }
-  std::array<PoseTarget, 2> sample(double t) const {
-    std::array<PoseTarget, 2> out;
-    for (int e = 0; e < 2; ++e) {
-      out[static_cast<std::size_t>(e)].world_p = rest[static_cast<std::size_t>(e)].p;
-      for (const Segment& s : segments[static_cast<std::size_t>(e)])
-        if (t >= s.t0 && t <= s.t0 + s.T) {
-          out[static_cast<std::size_t>(e)] = s.sample(t);
-          break;
-        }
-    }
-    return out;
-  }
-};
+// The shared two-paddle schedule (tests/paddle_schedule.h), planned by the library's planner.
+using Trajectory = test::PaddleSchedule;
 
 // KDL's tree WDLS in the same CLIK loop: FK with TreeFkSolverPos_recursive, the same
 // errors and gains, TreeIkSolverVel_wdls for qdot, q += dt qdot.

@@ -4,6 +4,7 @@
 // heap allocation in a step.
 #define EIGEN_RUNTIME_NO_MALLOC
 #include "alloc_counter.h"
+#include "paddle_schedule.h"
 #include "juggler/robot/clik.h"
 #include "juggler/robot/semi_humanoid.h"
 
@@ -53,83 +54,9 @@ std::shared_ptr<const RobotModel> shipped_model() {
   return model;
 }
 
-// ---- synthetic minimum-acceleration segments ----------------------------------------
-// The planner's closed form for these boundary data (SPEC section 5): cubic Hermite in
-// position; rotation about the fixed axis of log(R_a^T R_b) with a cubic Hermite angle and
-// zero angular velocity at both ends. (To be replaced by planning::MinAccel once merged.)
-struct PaddleState { Vec3 p; Quat q; Vec3 v; };
-struct Segment {
-  double t0 = 0, T = 1;
-  PaddleState a, b;
-  PoseTarget sample(double t, Vec3* accel = nullptr) const {
-    const double tau = std::clamp((t - t0) / T, 0.0, 1.0);
-    const double h00 = 2 * tau * tau * tau - 3 * tau * tau + 1, h10 = tau * tau * tau - 2 * tau * tau + tau;
-    const double h01 = -2 * tau * tau * tau + 3 * tau * tau, h11 = tau * tau * tau - tau * tau;
-    const double d00 = 6 * tau * tau - 6 * tau, d10 = 3 * tau * tau - 4 * tau + 1, d01 = -d00, d11 = 3 * tau * tau - 2 * tau;
-    const double a00 = 12 * tau - 6, a10 = 6 * tau - 4, a01 = -a00, a11 = 6 * tau - 2;
-    PoseTarget out;
-    out.world_p = h00 * a.p + h10 * T * a.v + h01 * b.p + h11 * T * b.v;
-    out.world_v = (d00 * a.p + d10 * T * a.v + d01 * b.p + d11 * T * b.v) / T;
-    if (accel) *accel = (a00 * a.p + a10 * T * a.v + a01 * b.p + a11 * T * b.v) / (T * T);
-    const Eigen::AngleAxisd rel(a.q.conjugate() * b.q);
-    const double s = rel.angle() * (3 * tau * tau - 2 * tau * tau * tau);
-    const double sdot = rel.angle() * (6 * tau - 6 * tau * tau) / T;
-    out.world_q = a.q * Quat(Eigen::AngleAxisd(s, rel.axis()));
-    out.world_w = (a.q * rel.axis()) * sdot;
-    return out;
-  }
-};
-
-Quat paddle_orientation(double theta, double phi) {   // R_Y(theta) R_X(phi) (SPEC section 3)
-  return Quat(Eigen::AngleAxisd(theta, Vec3::UnitY()) * Eigen::AngleAxisd(phi, Vec3::UnitX()));
-}
-Quat orientation_from_normal(const Vec3& n) {
-  return paddle_orientation(std::atan2(n.x(), n.z()), -std::asin(n.y()));
-}
-
-struct Impact { double t; int paddle; PaddleState state; };
-
-// Two-paddle schedule of SPEC section 4 over these impacts; returns per paddle segments.
-struct Schedule {
-  std::vector<Impact> impacts;
-  std::array<PaddleState, 2> rest;
-  std::array<std::vector<Segment>, 2> segments;
-  double t_end = 0;
-  Schedule() {
-    rest[0] = {Vec3(0, 0, -0.1), Quat::Identity(), Vec3::Zero()};
-    rest[1] = {Vec3(0.7, 0, -0.1), Quat::Identity(), Vec3::Zero()};
-    // A: right, case-3-like reach (0.43 m in 0.3 s), normal tilted 55 deg towards +x.
-    impacts.push_back({0.3, 0, {Vec3(0.12, -0.11, 0.30), paddle_orientation(0.96, 0.1), Vec3(0.4, -0.1, 1.2)}});
-    // B: left, the first impact of case 1 (surface at p_ball - 0.02 n).
-    const Vec3 n(-0.49931, 0.049995, 0.86498);
-    impacts.push_back({0.8, 1, {Vec3(0.726889, -0.057805, -0.014904) - 0.02 * n, orientation_from_normal(n.normalized()),
-                                Vec3(-0.187957, -0.013123, 0.189537)}});
-    // C: right, 0.45 s.  D: left, normal 60 deg towards -x, 0.6 s.
-    impacts.push_back({1.25, 0, {Vec3(-0.05, -0.06, 0.15), paddle_orientation(0.6, -0.05), Vec3(0.2, 0.05, 0.8)}});
-    impacts.push_back({1.85, 1, {Vec3(0.62, -0.1, 0.25), paddle_orientation(-1.05, 0.1), Vec3(-0.5, -0.1, 1.5)}});
-    double t_prev = 0.0;
-    int hitter_prev = -1;
-    for (const Impact& im : impacts) {
-      segments[static_cast<std::size_t>(im.paddle)].push_back({t_prev, im.t - t_prev, rest[static_cast<std::size_t>(im.paddle)], im.state});
-      if (hitter_prev >= 0 && hitter_prev != im.paddle) {
-        const PaddleState& from = impacts[&im - &impacts[0] - 1].state;
-        segments[static_cast<std::size_t>(hitter_prev)].push_back({t_prev, im.t - t_prev, from, rest[static_cast<std::size_t>(hitter_prev)]});
-      }
-      t_prev = im.t;
-      hitter_prev = im.paddle;
-    }
-    segments[static_cast<std::size_t>(hitter_prev)].push_back({t_prev, 0.3, impacts.back().state, rest[static_cast<std::size_t>(hitter_prev)]});
-    t_end = t_prev + 0.3;
-  }
-  PoseTarget sample(int paddle, double t, Vec3* accel = nullptr) const {
-    for (const Segment& s : segments[static_cast<std::size_t>(paddle)])
-      if (t >= s.t0 && t <= s.t0 + s.T) return s.sample(t, accel);
-    if (accel) accel->setZero();
-    PoseTarget hold;
-    hold.world_p = rest[static_cast<std::size_t>(paddle)].p;
-    return hold;
-  }
-};
+// The shared two-paddle schedule (paddle_schedule.h), planned by planning::MinAccelSegment.
+using Schedule = test::PaddleSchedule;
+using Impact = test::ScheduledImpact;
 
 GazeTarget gaze_at(double t) {   // a ball-like point moving between the paddles
   GazeTarget g;
@@ -215,6 +142,7 @@ TEST(ClikSemiHumanoid, TracksCaseStudySegmentsWithinToleranceAndLimits) {
   const auto model = shipped_model();
   Clik clik(model, semi_humanoid::clik_frames(), semi_humanoid::clik_options());
   const Schedule schedule;
+  ASSERT_TRUE(schedule.planned());
   VecX q = semi_humanoid::rest_configuration(clik);
   const double dt = clik.options().dt;
   const int steps = static_cast<int>(std::lround(schedule.t_end / dt));
@@ -319,7 +247,7 @@ TEST(ClikBadInput, UnreachableTargetGivesDegradedStatusAndBoundedMotion) {
   VecX q = semi_humanoid::rest_configuration(clik);
   auto targets = semi_humanoid::rest_targets();
   targets[0].world_p = Vec3(-2.0, -3.0, 1.0);    // 3.7 m away: out of reach
-  targets[0].world_q = paddle_orientation(2.5, 0.0);
+  targets[0].world_q = test::paddle_orientation(2.5, 0.0);
   VecX q_next = q;
   int degraded = 0;
   double worst_vel_ratio = 0, worst_violation = 0, left_err = 0;
