@@ -7,6 +7,8 @@
 #include <cmath>
 #include <random>
 
+#include <Eigen/QR>
+
 #include "alloc_counter.h"
 #include "juggler/nls/levenberg_marquardt.h"
 
@@ -296,6 +298,65 @@ TEST(LevenbergMarquardt, ZeroResidualAndRankDeficient) {
     EXPECT_DOUBLE_EQ(x[1], 7.0);    // undetermined parameter left alone
     EXPECT_NEAR(2.0 * s.final_cost, 0.2 + 0.25, 1e-12);
   }
+}
+
+// Dense linear least squares r = A x - b of any size (analytic Jacobian, dynamic sizes):
+// the solver's QR (reflectors applied in pairs, with single-reflector steps for the last
+// column, short columns and zero columns) must reproduce Eigen's least-squares solution.
+struct DenseLinear {
+  static constexpr int NUM_PARAMETERS = Eigen::Dynamic, NUM_RESIDUALS = Eigen::Dynamic;
+  const Eigen::MatrixXd* A = nullptr;
+  const Eigen::VectorXd* b = nullptr;
+  int NumParameters() const { return static_cast<int>(A->cols()); }
+  int NumResiduals() const { return static_cast<int>(A->rows()); }
+  bool operator()(const double* x, double* r, double* J) const {
+    const Eigen::Map<const Eigen::VectorXd> xv(x, A->cols());
+    Eigen::Map<Eigen::VectorXd>(r, A->rows()) = *A * xv - *b;
+    if (J) Eigen::Map<Eigen::MatrixXd>(J, A->rows(), A->cols()) = *A;
+    return true;
+  }
+};
+
+TEST(LevenbergMarquardt, QrMatchesEigenLeastSquaresForEverySize) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  int cases = 0;
+  for (int n = 1; n <= 10; ++n) {
+    for (int extra : {0, 1, 2, 3, 40}) {
+      for (int zero_col : {-1, 0, 1, n - 1}) {
+        if (n == 1 && zero_col >= 0) continue;  // no column left to fit
+        // Square and rank deficient: the unpivoted QR leaves a zero pivot whose row still
+        // carries residual, and only the gradient criterion can stop (a known limitation).
+        if (extra == 0 && zero_col >= 0) continue;
+        const int m = n + extra;
+        Eigen::MatrixXd A(m, n);
+        for (int i = 0; i < m; ++i)
+          for (int j = 0; j < n; ++j) A(i, j) = normal(rng) * std::pow(10.0, j % 3);  // uneven scales
+        if (zero_col >= 0) A.col(zero_col).setZero();
+        Eigen::VectorXd b(m);
+        for (int i = 0; i < m; ++i) b[i] = normal(rng);
+        // Reference: Eigen's QR on the non-zero columns; the zero column's parameter stays.
+        Eigen::MatrixXd Ar(m, zero_col >= 0 ? n - 1 : n);
+        for (int j = 0, c = 0; j < n; ++j)
+          if (j != zero_col) Ar.col(c++) = A.col(j);
+        Eigen::VectorXd ref_r = Ar.colPivHouseholderQr().solve(b);
+        Eigen::VectorXd ref(n);
+        for (int j = 0, c = 0; j < n; ++j) ref[j] = j == zero_col ? 0.5 : ref_r[c++];
+        DenseLinear f{&A, &b};
+        LevenbergMarquardt<DenseLinear> solver;
+        Eigen::VectorXd x = Eigen::VectorXd::Constant(n, 0.5);
+        const auto s = solver.solve(f, x);
+        EXPECT_TRUE(juggler::nls::converged(s.status)) << "n " << n << " m " << m << " zero " << zero_col << ": "
+                                                       << to_string(s.status);
+        EXPECT_LE((x - ref).norm(), 1e-10 * ref.norm()) << "n " << n << " m " << m << " zero " << zero_col;
+        if (zero_col >= 0) {
+          EXPECT_EQ(x[zero_col], 0.5);
+        }
+        ++cases;
+      }
+    }
+  }
+  EXPECT_EQ(cases, 158);
 }
 
 TEST(LevenbergMarquardt, BoxBounds) {

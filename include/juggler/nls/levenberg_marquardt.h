@@ -37,8 +37,12 @@
 // Gauss-Newton trial leaves lambda as it was and the damped step follows.
 // Cost per iteration: one evaluation with the Jacobian at the trial point (autodiff and
 // analytic modes; the residuals come with it and are never re-evaluated), a Householder
-// QR at accepted points only (SIMD kernels over groups of columns), and one Givens
-// factorisation per lambda, shared by the step and its geodesic correction.
+// QR at accepted points only, and one Givens factorisation per lambda, shared by the step
+// and its geodesic correction. The QR applies its reflectors two at a time (one pass of
+// two dots and one update pass per column, for the trailing columns and r together, in
+// SIMD kernels over groups of columns; the update pass also yields the norm the next
+// reflector needs) and scales each reflector by a reciprocal; a Givens rotation whose
+// cosine rounds to 1 skips its square root.
 // Optional: geodesic acceleration (Transtrum & Sethna 2012) and box bounds (projection
 // of each trial point, and variables held at a bound whose gradient pushes outwards).
 //
@@ -265,83 +269,189 @@ class LevenbergMarquardt {
 
   // ---- small dense kernels on raw columns ----------------------------------------------
   // The QR and the gradient work on a few (n <= ~10) long contiguous columns. The kernels
-  // below treat up to kGroup columns per pass over a shared vector v, with Eigen's SIMD
-  // packets (scalar where Eigen does not vectorise): v is loaded once per group, and
-  // each column has its own accumulator.
+  // below treat up to kGroup columns (given by pointers) per pass over a shared vector v,
+  // with Eigen's SIMD packets (scalar where Eigen does not vectorise): v is loaded once
+  // per group, and each column has its own accumulator.
   using Packet = typename Eigen::internal::packet_traits<double>::type;
   static constexpr int kPacket = Eigen::internal::packet_traits<double>::size;
-  static constexpr int kGroup = 4;
+  static constexpr int kGroup = 8;
 
   static double dot(const double* a, const double* b, int k) {
     if (k <= 0) return 0.0;
     return Eigen::Map<const Eigen::VectorXd>(a, k).dot(Eigen::Map<const Eigen::VectorXd>(b, k));
   }
 
-  // Column g of a group is y + g * ld (columns of a column-major matrix, leading
-  // dimension ld; ld is unused for G = 1).
-  // out[g] = v . y_g over len entries.
+  // out[g] = v . y[g] over len entries.
   template <int G>
-  static void group_dot(const double* v, const double* y, Eigen::Index ld, int len, double* out) {
+  static void group_dot(const double* v, const double* const* y, int len, double* out) {
     using namespace Eigen::internal;
     Packet acc[G];
     for (int g = 0; g < G; ++g) acc[g] = pset1<Packet>(0.0);
     int i = 0;
     for (; i + kPacket <= len; i += kPacket) {
       const Packet vv = ploadu<Packet>(v + i);
-      for (int g = 0; g < G; ++g) acc[g] = padd(acc[g], pmul(vv, ploadu<Packet>(y + g * ld + i)));
+      for (int g = 0; g < G; ++g) acc[g] = padd(acc[g], pmul(vv, ploadu<Packet>(y[g] + i)));
     }
     for (int g = 0; g < G; ++g) out[g] = predux(acc[g]);
     for (; i < len; ++i)
-      for (int g = 0; g < G; ++g) out[g] += v[i] * y[g * ld + i];
+      for (int g = 0; g < G; ++g) out[g] += v[i] * y[g][i];
   }
-  // y_g -= w[g] v over len entries.
+  // y[g] <- (I - tau u u^T) y[g], u = (1, ess[0..len-1)), for G columns of length len.
+  // Returns the squared norm of y[0][2..len) after the reflection (the tail that the
+  // next Householder step of the QR needs), accumulated in the same pass.
   template <int G>
-  static void group_axpy(const double* v, const double* w, double* y, Eigen::Index ld, int len) {
+  static double group_reflect(const double* ess, double tau, double* const* y, int len) {
     using namespace Eigen::internal;
+    double w[G];
+    const double* yc[G];
+    for (int g = 0; g < G; ++g) yc[g] = y[g] + 1;
+    group_dot<G>(ess, yc, len - 1, w);
+    for (int g = 0; g < G; ++g) {
+      w[g] = tau * (w[g] + y[g][0]);
+      y[g][0] -= w[g];
+    }
+    if (len < 2) return 0.0;
+    // y[g][1 + i] -= w[g] ess[i], i < len - 1; entry i = 0 first (it is not in the tail).
+    for (int g = 0; g < G; ++g) y[g][1] -= w[g] * ess[0];
     Packet wp[G];
     for (int g = 0; g < G; ++g) wp[g] = pset1<Packet>(w[g]);
-    int i = 0;
-    for (; i + kPacket <= len; i += kPacket) {
-      const Packet vv = ploadu<Packet>(v + i);
+    Packet sq = pset1<Packet>(0.0);
+    const int n1 = len - 1;
+    int i = 1;
+    for (; i + kPacket <= n1; i += kPacket) {
+      const Packet vv = ploadu<Packet>(ess + i);
       for (int g = 0; g < G; ++g) {
-        double* p = y + g * ld + i;
-        pstoreu(p, psub(ploadu<Packet>(p), pmul(wp[g], vv)));
+        double* p = y[g] + 1 + i;
+        const Packet u = psub(ploadu<Packet>(p), pmul(wp[g], vv));
+        pstoreu(p, u);
+        if (g == 0) sq = padd(sq, pmul(u, u));
       }
     }
-    for (; i < len; ++i)
-      for (int g = 0; g < G; ++g) y[g * ld + i] -= w[g] * v[i];
+    double tail = predux(sq);
+    for (; i < n1; ++i) {
+      for (int g = 0; g < G; ++g) y[g][1 + i] -= w[g] * ess[i];
+      tail += y[0][1 + i] * y[0][1 + i];
+    }
+    return tail;
   }
-  // y_g <- (I - tau u u^T) y_g, u = (1, ess[0..len-1)), for G columns of length len.
+  // Two consecutive reflectors in one pass: y[g] <- H2 H1 y[g], H1 = I - tau1 u1 u1^T with
+  // u1 = (1, e1[0..len-1)) from y's row 0, H2 = I - tau2 u2 u2^T with u2 = (1, e2[0..len-2))
+  // from row 1, and e12 = u2 . u1 (rows 1..). Since H1 y = y - w1 u1 with w1 = tau1 u1.y,
+  // u2 . (H1 y) = u2 . y - w1 e12: both dots come from one pass over y, and the update
+  // y - w1 u1 - w2 u2 from a second one (half the passes of two single reflections).
+  // Returns the squared norm of y[0][3..len) after both (the next step's tail). len >= 3.
   template <int G>
-  static void group_reflect(const double* ess, double tau, double* y, Eigen::Index ld, int len) {
-    double w[G];
-    group_dot<G>(ess, y + 1, ld, len - 1, w);
+  static double group_reflect2(const double* e1, double tau1, const double* e2, double tau2, double e12,
+                               double* const* y, int len) {
+    using namespace Eigen::internal;
+    // Rows 2 .. len-1 pair e1[1 + i] and e2[i] with y[2 + i], i < len - 2.
+    const int nr = len - 2;
+    Packet a1[G], a2[G];
+    for (int g = 0; g < G; ++g) a1[g] = a2[g] = pset1<Packet>(0.0);
+    int i = 0;
+    for (; i + kPacket <= nr; i += kPacket) {
+      const Packet v1 = ploadu<Packet>(e1 + 1 + i), v2 = ploadu<Packet>(e2 + i);
+      for (int g = 0; g < G; ++g) {
+        const Packet yy = ploadu<Packet>(y[g] + 2 + i);
+        a1[g] = padd(a1[g], pmul(v1, yy));
+        a2[g] = padd(a2[g], pmul(v2, yy));
+      }
+    }
+    double w1[G], w2[G];
     for (int g = 0; g < G; ++g) {
-      w[g] = tau * (w[g] + y[g * ld]);
-      y[g * ld] -= w[g];
+      w1[g] = predux(a1[g]);
+      w2[g] = predux(a2[g]);
     }
-    group_axpy<G>(ess, w, y + 1, ld, len - 1);
-  }
-  // Applies one reflector to `count` columns y + c * ld, kGroup at a time.
-  static void reflect_columns(const double* ess, double tau, double* y, Eigen::Index ld, int count, int len) {
-    int c = 0;
-    for (; c + kGroup <= count; c += kGroup) group_reflect<kGroup>(ess, tau, y + c * ld, ld, len);
-    switch (count - c) {
-      case 3: group_reflect<3>(ess, tau, y + c * ld, ld, len); break;
-      case 2: group_reflect<2>(ess, tau, y + c * ld, ld, len); break;
-      case 1: group_reflect<1>(ess, tau, y + c * ld, ld, len); break;
-      default: break;
+    for (; i < nr; ++i)
+      for (int g = 0; g < G; ++g) {
+        w1[g] += e1[1 + i] * y[g][2 + i];
+        w2[g] += e2[i] * y[g][2 + i];
+      }
+    for (int g = 0; g < G; ++g) {
+      w1[g] = tau1 * (y[g][0] + e1[0] * y[g][1] + w1[g]);
+      w2[g] = tau2 * (y[g][1] + w2[g] - w1[g] * e12);
+      y[g][0] -= w1[g];
+      y[g][1] -= w1[g] * e1[0] + w2[g];
+      y[g][2] -= w1[g] * e1[1] + w2[g] * e2[0];  // row 2 first: it is not in the tail
     }
+    Packet p1[G], p2[G];
+    for (int g = 0; g < G; ++g) {
+      p1[g] = pset1<Packet>(w1[g]);
+      p2[g] = pset1<Packet>(w2[g]);
+    }
+    Packet sq = pset1<Packet>(0.0);
+    i = 1;
+    for (; i + kPacket <= nr; i += kPacket) {
+      const Packet v1 = ploadu<Packet>(e1 + 1 + i), v2 = ploadu<Packet>(e2 + i);
+      for (int g = 0; g < G; ++g) {
+        double* p = y[g] + 2 + i;
+        const Packet u = psub(ploadu<Packet>(p), padd(pmul(p1[g], v1), pmul(p2[g], v2)));
+        pstoreu(p, u);
+        if (g == 0) sq = padd(sq, pmul(u, u));
+      }
+    }
+    double tail = predux(sq);
+    for (; i < nr; ++i) {
+      for (int g = 0; g < G; ++g) y[g][2 + i] -= w1[g] * e1[1 + i] + w2[g] * e2[i];
+      tail += y[0][2 + i] * y[0][2 + i];
+    }
+    return tail;
   }
-  // out[c] = v . (y + c * ld) for `count` columns.
+  static constexpr int kGroup2 = 4;  // columns per two-reflector pass (2 accumulators each)
+  static double reflect2_columns(const double* e1, double tau1, const double* e2, double tau2, double e12,
+                                 double* const* y, int count, int len) {
+    double tail = 0;
+    for (int c = 0; c < count; c += kGroup2) {
+      double t = 0;
+      switch (std::min(kGroup2, count - c)) {
+        case 4: t = group_reflect2<4>(e1, tau1, e2, tau2, e12, y + c, len); break;
+        case 3: t = group_reflect2<3>(e1, tau1, e2, tau2, e12, y + c, len); break;
+        case 2: t = group_reflect2<2>(e1, tau1, e2, tau2, e12, y + c, len); break;
+        case 1: t = group_reflect2<1>(e1, tau1, e2, tau2, e12, y + c, len); break;
+        default: break;
+      }
+      if (c == 0) tail = t;
+    }
+    return tail;
+  }
+  // Applies one reflector to `count` columns y[c], kGroup at a time; returns the tail
+  // squared norm of y[0] (see group_reflect).
+  static double reflect_columns(const double* ess, double tau, double* const* y, int count, int len) {
+    double tail = 0;
+    for (int c = 0; c < count; c += kGroup) {
+      double t = 0;
+      switch (std::min(kGroup, count - c)) {
+        case 8: t = group_reflect<8>(ess, tau, y + c, len); break;
+        case 7: t = group_reflect<7>(ess, tau, y + c, len); break;
+        case 6: t = group_reflect<6>(ess, tau, y + c, len); break;
+        case 5: t = group_reflect<5>(ess, tau, y + c, len); break;
+        case 4: t = group_reflect<4>(ess, tau, y + c, len); break;
+        case 3: t = group_reflect<3>(ess, tau, y + c, len); break;
+        case 2: t = group_reflect<2>(ess, tau, y + c, len); break;
+        case 1: t = group_reflect<1>(ess, tau, y + c, len); break;
+        default: break;
+      }
+      if (c == 0) tail = t;
+    }
+    return tail;
+  }
+  // out[c] = v . (y + c * ld) over len entries, for `count` columns.
   static void dot_columns(const double* v, const double* y, Eigen::Index ld, int count, int len, double* out) {
-    int c = 0;
-    for (; c + kGroup <= count; c += kGroup) group_dot<kGroup>(v, y + c * ld, ld, len, out + c);
-    switch (count - c) {
-      case 3: group_dot<3>(v, y + c * ld, ld, len, out + c); break;
-      case 2: group_dot<2>(v, y + c * ld, ld, len, out + c); break;
-      case 1: group_dot<1>(v, y + c * ld, ld, len, out + c); break;
-      default: break;
+    const double* cols[kGroup];
+    for (int c = 0; c < count; c += kGroup) {
+      const int g = std::min(kGroup, count - c);
+      for (int t = 0; t < g; ++t) cols[t] = y + (c + t) * ld;
+      switch (g) {
+        case 8: group_dot<8>(v, cols, len, out + c); break;
+        case 7: group_dot<7>(v, cols, len, out + c); break;
+        case 6: group_dot<6>(v, cols, len, out + c); break;
+        case 5: group_dot<5>(v, cols, len, out + c); break;
+        case 4: group_dot<4>(v, cols, len, out + c); break;
+        case 3: group_dot<3>(v, cols, len, out + c); break;
+        case 2: group_dot<2>(v, cols, len, out + c); break;
+        case 1: group_dot<1>(v, cols, len, out + c); break;
+        default: break;
+      }
     }
   }
 
@@ -368,24 +478,83 @@ class LevenbergMarquardt {
     const int k_end = std::min(n, m);
     qtr_full_ = r_;
     double* A = J_.data();
-    for (int k = 0; k < k_end; ++k) {
-      double* ck = A + static_cast<Eigen::Index>(k) * m + k;
+    auto col = [&](int j, int row) { return A + static_cast<Eigen::Index>(j) * m + row; };
+    // Householder vector of column k from row k (tail = its squared norm below row k):
+    // tau_k, the essential part scaled in place, beta on the diagonal. False: no reflection.
+    auto make_reflector = [&](int k, double tail) {
+      double* ck = col(k, k);
       const int len = m - k;
-      const double tail = dot(ck + 1, ck + 1, len - 1);
       const double c0 = ck[0];
       if (tail <= (std::numeric_limits<double>::min)()) {
         tau_[k] = 0;  // already triangular in this column: no reflection
-        continue;
+        return false;
       }
       double beta = std::sqrt(c0 * c0 + tail);
       if (c0 >= 0) beta = -beta;
-      Eigen::Map<Eigen::VectorXd>(ck + 1, len - 1) /= (c0 - beta);
-      const double tau = (beta - c0) / beta;
-      tau_[k] = tau;
+      // Scaled by the reciprocal: a multiplication per entry instead of a division (the
+      // reflector differs from Eigen's by rounding only).
+      Eigen::Map<Eigen::VectorXd>(ck + 1, len - 1) *= 1.0 / (c0 - beta);
+      tau_[k] = (beta - c0) / beta;
       ck[0] = beta;
-      // The trailing columns in groups (one pass over the reflector per group), and Q^T r.
-      reflect_columns(ck + 1, tau, ck + m, m, n - k - 1, len);
-      group_reflect<1>(ck + 1, tau, qtr_full_.data() + k, 0, len);
+      return true;
+    };
+    double* cols[kGroup];
+    // Columns first .. n-1 and then r, from row `row`, in groups of `group`: calls
+    // apply(pointers, count) per group; returns the first group's result.
+    auto for_groups = [&](int first, int row, int group, auto&& apply) {
+      const int total = n - first + 1;
+      double first_result = -1;
+      for (int c = 0; c < total; c += group) {
+        const int g = std::min(group, total - c);
+        for (int t = 0; t < g; ++t) {
+          const int j = first + c + t;
+          cols[t] = j < n ? col(j, row) : qtr_full_.data() + row;
+        }
+        const double res = apply(static_cast<double* const*>(cols), g);
+        if (c == 0) first_result = res;
+      }
+      return first_result;
+    };
+    double next_tail = -1;  // tail norm of column k below row k from the last pass, if known
+    int k = 0;
+    while (k < k_end) {
+      const int len = m - k;
+      const double tail = next_tail >= 0 ? next_tail : dot(col(k, k + 1), col(k, k + 1), len - 1);
+      next_tail = -1;
+      if (!make_reflector(k, tail)) {
+        ++k;
+        continue;
+      }
+      const double* e1 = col(k, k + 1);
+      const double tau1 = tau_[k];
+      bool paired = false;
+      if (k + 1 < k_end && len >= 3) {
+        // Column k+1 alone, then its reflector, then both reflectors on the rest in one pass.
+        double* c1 = col(k + 1, k);
+        const double t1 = group_reflect<1>(e1, tau1, &c1, len);
+        paired = make_reflector(k + 1, t1);
+        if (paired) {
+          const double* e2 = col(k + 1, k + 2);
+          const double e12 = e1[0] + dot(e2, e1 + 1, len - 2);
+          const double tau2 = tau_[k + 1];
+          const double t2 = for_groups(k + 2, k, kGroup2, [&](double* const* y, int g) {
+            return reflect2_columns(e1, tau1, e2, tau2, e12, y, g, len);
+          });
+          if (k + 2 < n) next_tail = t2;
+          k += 2;
+          continue;
+        }
+        // Column k+1 needs no reflection: H_k alone on the rest (tail of k+2 unknown).
+        for_groups(k + 2, k, kGroup, [&](double* const* y, int g) { return reflect_columns(e1, tau1, y, g, len); });
+        k += 2;
+        continue;
+      }
+      // The last reflector (or m < n): the trailing columns and r in groups, one pass over
+      // the reflector per group, which also gives the tail norm of column k + 1.
+      const double t0 =
+          for_groups(k + 1, k, kGroup, [&](double* const* y, int g) { return reflect_columns(e1, tau1, y, g, len); });
+      if (k + 1 < n) next_tail = t0;
+      ++k;
     }
     R_.setZero();
     for (int j = 0; j < n; ++j)
@@ -401,7 +570,8 @@ class LevenbergMarquardt {
     const double* A = J_.data();
     for (int k = 0; k < k_end; ++k) {
       if (tau_[k] == 0) continue;
-      group_reflect<1>(A + static_cast<Eigen::Index>(k) * m + k + 1, tau_[k], v.data() + k, 0, m - k);
+      double* col = v.data() + k;
+      group_reflect<1>(A + static_cast<Eigen::Index>(k) * m + k + 1, tau_[k], &col, m - k);
     }
   }
 
@@ -434,8 +604,15 @@ class LevenbergMarquardt {
           c = sn * cot;
         } else {
           const double t = rk / skk;
-          c = 1.0 / std::sqrt(1.0 + t * t);
-          sn = c * t;
+          if (std::abs(t) < 1e-8) {
+            // 1 + t^2 rounds to 1: the same c and sn as the formula, without the sqrt (the
+            // common case of the nearly undamped Gauss-Newton factorisation).
+            c = 1.0;
+            sn = t;
+          } else {
+            c = 1.0 / std::sqrt(1.0 + t * t);
+            sn = c * t;
+          }
         }
         Gc_(k, j) = c;
         Gs_(k, j) = sn;
