@@ -9,7 +9,8 @@
 //                as in Ceres' own NIST driver (when Ceres is found).
 // Each solve is a Google Benchmark. The time of a solve is the thread's CPU time (the
 // machine is shared: wall time would count other processes' slices), the mean over the
-// benchmark's repetitions. The program ends with
+// benchmark's iterations, and the fastest of three passes over the whole suite (every
+// solver alike: noise from other processes only adds time). The program ends with
 //   RESULT nist solved6=<n>/42 median_us=<ours> ratio_eigen=<ours/eigen_tight> ratio_ceres=<ours/ceres>
 // where medians are over the 42 per-solve times and solved6 counts LRE >= 6 (min over
 // the parameters); ratio_eigen compares with eigen_tight, the peer at equal accuracy
@@ -50,6 +51,9 @@ std::vector<Problem>& problems() {
   return p;
 }
 
+constexpr int kRounds = 3;         // passes over the whole suite
+constexpr double kMinTime = 0.15;  // s of benchmark time per solve and pass
+
 double thread_cpu_us() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
@@ -69,7 +73,10 @@ void run(benchmark::State& state, const std::string& solver, const Problem& p, i
   }
   const double us = (thread_cpu_us() - t0) / static_cast<double>(std::max(1L, n_solves));
   const double lre = juggler::nist::min_lre(x, p.certified);
-  g_records[solver][p.name + "/" + std::to_string(start)] = {us, lre};
+  // The fastest of the rounds (see main): noise on a shared machine only ever adds time.
+  Record& rec = g_records[solver][p.name + "/" + std::to_string(start)];
+  if (rec.us == 0 || us < rec.us) rec.us = us;
+  rec.lre = lre;
   state.counters["LRE"] = lre;
 }
 
@@ -186,16 +193,19 @@ Stats stats(const std::string& solver) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // kRounds passes over all solves (each pass has every solver's solve of a problem back
+  // to back); each solve keeps its fastest pass.
+  for (int round = 1; round <= kRounds; ++round)
   for (const Problem& p : problems()) {
     for (int start = 1; start <= 2; ++start) {
-      const std::string tag = p.name + "/start" + std::to_string(start);
+      const std::string tag = p.name + "/start" + std::to_string(start) + "/pass" + std::to_string(round);
       juggler::nist::visit_model(p.name, [&](auto t) {
         using Model = typename decltype(t)::type;
-        benchmark::RegisterBenchmark(("ours/" + tag).c_str(), bench_ours<Model>, &p, start)->Unit(benchmark::kMicrosecond);
-        benchmark::RegisterBenchmark(("eigen/" + tag).c_str(), bench_eigen<Model, false>, &p, start)->Unit(benchmark::kMicrosecond);
-        benchmark::RegisterBenchmark(("eigen_tight/" + tag).c_str(), bench_eigen<Model, true>, &p, start)->Unit(benchmark::kMicrosecond);
+        benchmark::RegisterBenchmark(("ours/" + tag).c_str(), bench_ours<Model>, &p, start)->Unit(benchmark::kMicrosecond)->MinTime(kMinTime);
+        benchmark::RegisterBenchmark(("eigen/" + tag).c_str(), bench_eigen<Model, false>, &p, start)->Unit(benchmark::kMicrosecond)->MinTime(kMinTime);
+        benchmark::RegisterBenchmark(("eigen_tight/" + tag).c_str(), bench_eigen<Model, true>, &p, start)->Unit(benchmark::kMicrosecond)->MinTime(kMinTime);
 #ifdef JUGGLER_HAVE_CERES
-        benchmark::RegisterBenchmark(("ceres/" + tag).c_str(), bench_ceres<Model>, &p, start)->Unit(benchmark::kMicrosecond);
+        benchmark::RegisterBenchmark(("ceres/" + tag).c_str(), bench_ceres<Model>, &p, start)->Unit(benchmark::kMicrosecond)->MinTime(kMinTime);
 #endif
       });
     }

@@ -129,9 +129,10 @@ struct LmOptions {
   double initial_damping = 1e-3;
   LmScaling scaling = LmScaling::kMarquardt;
   JacobianMode jacobian = JacobianMode::kAutomatic;
-  /// Geodesic acceleration (Transtrum & Sethna 2012): one extra residual evaluation per
-  /// iteration for a second-order correction a of the step d; the corrected step d + a/2
-  /// is tried when 2|D a| / |D d| <= geodesic_max_ratio.
+  /// Geodesic acceleration (Transtrum & Sethna 2012): one extra residual evaluation for a
+  /// second-order correction a of the step d, in the iterations where the linear model
+  /// has just done poorly (start, after a rejected step or a gain ratio below 0.25); the
+  /// corrected step d + a/2 is tried when 2|D a| / |D d| <= geodesic_max_ratio.
   bool geodesic_acceleration = true;
   double geodesic_max_ratio = 0.75;
   double geodesic_step = 0.1;  ///< finite-difference step h of the second directional derivative
@@ -795,8 +796,9 @@ class LevenbergMarquardt {
         if (active_[j]) step_[j] = 0;
 
       bool geodesic_ok = true;
-      // The correction matters where the model is poor; after a step whose gain ratio
-      // was near 1 the linear model is accurate and the probe is skipped.
+      // The correction matters where the model is poor: the probe is made after a
+      // rejected step, at the start, and after a step whose gain ratio was below 0.25
+      // (the linear model predicted less than a quarter well); otherwise skipped.
       if (!gn_trial && options_.geodesic_acceleration && m >= n && last_rho < kGeodesicSkipRatio) {
         // Second directional derivative of r along step_: r'' ~ (2/h)((r(x+h d)-r(x))/h - J d).
         x_new_ = x + h * step_;
@@ -927,7 +929,7 @@ class LevenbergMarquardt {
   static constexpr double kMaxDamping = 1e32;
   static constexpr double kMinGainRatio = 1e-4;
   static constexpr double kGoodGainRatio = 0.75;
-  static constexpr double kGeodesicSkipRatio = 0.9;
+  static constexpr double kGeodesicSkipRatio = 0.25;
 
   LmOptions options_;
   JacobianEvaluator<Functor> evaluator_;
