@@ -328,19 +328,23 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
 
   MinAccelSegment seg;
+  // CPU time of one sample of the planned segment, at times marching through it.
+  auto sampling_cpu = [](const MinAccelSegment& planned) {
+    MotionSample s;
+    double t = 0;
+    return per_call([&] {
+      planned.sample(t, s);
+      benchmark::DoNotOptimize(s);
+      t = t > 0.5 ? 0.0 : t + 0.00731;
+    }, 200).cpu;
+  };
   std::vector<double> closed, bvp, peer, sample, sample_closed, bvp_wall;
   int worst_fine = 0, not_ok = 0;
   double worst_res = 0, worst_peer_res = 0;
   std::vector<cubic_detail::TaylorNode<16>> nodes;
   for (const Case& c : C()) {
     closed.push_back(per_call([&] { benchmark::DoNotOptimize(seg.plan(c.a, c.b, c.T)); }, 200).cpu);
-    MotionSample s;
-    double t = 0;
-    sample_closed.push_back(per_call([&] {
-      seg.sample(t, s);
-      benchmark::DoNotOptimize(s);
-      t = t > 0.5 ? 0.0 : t + 0.00731;
-    }, 200).cpu);
+    sample_closed.push_back(sampling_cpu(seg));
   }
   for (std::size_t k = 0; k < G().size(); ++k) {
     const Case& c = G()[k];
@@ -351,13 +355,7 @@ int main(int argc, char** argv) {
     if (r.status != PlanStatus::kOk || r.kind != SegmentKind::kGeneral) ++not_ok;
     worst_res = std::max(worst_res, r.residual);
     worst_fine = std::max(worst_fine, r.iterations);
-    MotionSample s;
-    double t = 0;
-    sample.push_back(per_call([&] {
-      seg.sample(t, s);
-      benchmark::DoNotOptimize(s);
-      t = t > 0.5 ? 0.0 : t + 0.00731;
-    }, 200).cpu);
+    sample.push_back(sampling_cpu(seg));
     PeerSolve p{};
     peer.push_back(per_call([&] { p = peer_hybrd(c, r.steps, nodes); }, 2, 3).cpu);
     worst_peer_res = std::max(worst_peer_res, p.residual);

@@ -37,6 +37,24 @@ using namespace juggler::ball;
 const BallState kCase1(Vec3(0.25, 0.0, 0.4), Vec3(1.65, -0.2, 0.05));
 const BallState kSpinning(Vec3(0.25, 0.0, 0.4), Vec3(1.65, -0.2, 2.5), Vec3(30.0, -50.0, 80.0));
 
+/// max_j |J_j - fd_j| / max(1, |fd_j|), fd_j the central difference (step h) of the flow
+/// x0 -> x(T) computed by flow(start, end) along the 9 state components.
+template <typename Jac, typename Flow>
+double worst_fd_error(const Jac& J, const BallState& x0, double h, Flow&& flow) {
+  double worst = 0;
+  for (int j = 0; j < 9; ++j) {
+    BallVector xp = x0.vector(), xm = xp;
+    xp[j] += h;
+    xm[j] -= h;
+    BallState a, b;
+    flow(BallState::from_vector(xp), a);
+    flow(BallState::from_vector(xm), b);
+    const BallVector fd = (a.vector() - b.vector()) / (2 * h);
+    worst = std::max(worst, (J.col(j) - fd).norm() / std::max(1.0, fd.norm()));
+  }
+  return worst;
+}
+
 Dopri5Options tol(double t) {
   Dopri5Options o;
   o.rtol = o.atol = t;
@@ -190,19 +208,10 @@ TEST(Flight, FloatAndJetRk4) {
   BallJacobian J;
   ASSERT_EQ(flow_jacobian_rk4(model, kSpinning, 0.5, 200, x1, J), FlightStatus::ok);
   EXPECT_LT(dist(x1, [&] { BallState y; integrate_rk4(model, kSpinning, 0.5, 200, y); return y; }()), 1e-15);
-  const double h = 1e-6;
-  double worst = 0;
-  for (int j = 0; j < 9; ++j) {
-    BallVector xp = kSpinning.vector(), xm = xp;
-    xp[j] += h;
-    xm[j] -= h;
-    BallState a, b;
-    integrate_rk4(model, BallState::from_vector(xp), 0.5, 200, a);
-    integrate_rk4(model, BallState::from_vector(xm), 0.5, 200, b);
-    const BallVector fd = (a.vector() - b.vector()) / (2 * h);
-    worst = std::max(worst, (J.col(j) - fd).norm() / std::max(1.0, fd.norm()));
-  }
-  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(worst_fd_error(J, kSpinning, 1e-6, [&](const BallState& x0, BallState& x) {
+              integrate_rk4(model, x0, 0.5, 200, x);
+            }),
+            1e-6);
 }
 
 // ---- sensitivities ---------------------------------------------------------------------
@@ -213,18 +222,10 @@ void check_sensitivity(const Model& model, const BallState& x0, double T) {
   const FlightResult r = integrate_dopri5(model, x0, 0.0, T, o);
   ASSERT_EQ(r.status, FlightStatus::ok);
   ASSERT_TRUE(r.has_sensitivity);
-  const double h = 1e-5;
-  double worst = 0;
-  for (int j = 0; j < 9; ++j) {
-    BallVector xp = x0.vector(), xm = xp;
-    xp[j] += h;
-    xm[j] -= h;
-    BallState a, b;  // central differences of a fine fixed-step flow (smooth in x0)
-    integrate_rk4(model, BallState::from_vector(xp), T, 3000, a);
-    integrate_rk4(model, BallState::from_vector(xm), T, 3000, b);
-    const BallVector fd = (a.vector() - b.vector()) / (2 * h);
-    worst = std::max(worst, (r.sensitivity.col(j) - fd).norm() / std::max(1.0, fd.norm()));
-  }
+  // against central differences of a fine fixed-step flow (smooth in x0)
+  const double worst = worst_fd_error(r.sensitivity, x0, 1e-5, [&](const BallState& y0, BallState& y) {
+    integrate_rk4(model, y0, T, 3000, y);
+  });
   EXPECT_LT(worst, 1e-6) << "relative error of d x(T) / d x(0)";
   // same state as without sensitivities (same steps on the state part)
   const FlightResult plain = integrate_dopri5(model, x0, 0.0, T, tol(1e-12));

@@ -49,8 +49,9 @@ namespace juggler::ball {
 ///    by (1 + k_d s T) and the error budget shrunk by exp(2 k_d s T). The constants were
 ///    fitted on 3,000 random flights (|v| up to 7 m/s, T 0.2-0.8 s both ways, spin up to
 ///    70 rad/s, a quarter near-vertical and some exactly vertical) against a 1e-14
-///    adaptive reference: at tolerance 1e-11 the worst error was 0.5x the tolerance off
-///    the exactly vertical throws, 6x on them (tests/test_flight.cpp, FlightMesh*).
+///    adaptive reference: at tolerance 1e-11 the worst error stayed below the tolerance
+///    off the exactly vertical throws (0.73x on the seed of tests/test_flight.cpp,
+///    FlightMesh*), and below 6x on them.
 struct FlightSteps {
   static constexpr int kMaxSteps = 100000;
   /// See above.
@@ -60,8 +61,7 @@ struct FlightSteps {
 
   double duration = 0.0;
   int equal_steps = 0;  ///< > 0: that many equal steps; 0: graded
-  Vec3 v_ref = Vec3::Zero();
-  double gravity = 0.0, alpha = 0.0, h_aero = 0.0, h_min = 0.0, h_max = 0.0;
+  double gravity = 0.0, alpha = 0.0, h_aero = 0.0, h_min = 0.0;
   double v_h = 0.0, t_apex = 0.0;  ///< the reference speed profile (see speed_at)
 
   static FlightSteps equal(double duration, int n) {
@@ -77,9 +77,7 @@ struct FlightSteps {
                             double tolerance, double h_max) {
     FlightSteps s;
     s.duration = duration;
-    s.v_ref = v_ref;
     s.gravity = g;
-    s.h_max = h_max;
     const double T = std::abs(duration);
     Vec3 v_end = v_ref;
     v_end.z() -= g * duration;

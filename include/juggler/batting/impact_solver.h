@@ -77,7 +77,7 @@ ball::FlightSteps flight_mesh(const Model& model, const Vec3& v, const Vec3& w, 
   return ball::FlightSteps::graded(dt, v, w, model.gravity, kd, kl, tolerance, max_step);
 }
 
-/// The mesh of a stage's Jacobian flight (see detail::jacobian_flight): five times
+/// The mesh of a stage's Jacobian flight (see detail::stage_flights): five times
 /// coarser (alpha and the step bound times 5, i.e. a 5^5 larger error estimate).
 template <typename Model>
 ball::FlightSteps coarse_flight_mesh(const Model& model, const Vec3& v, const Vec3& w, double dt, double tolerance,
@@ -87,16 +87,18 @@ ball::FlightSteps coarse_flight_mesh(const Model& model, const Vec3& v, const Ve
 
 namespace detail {
 
-/// The Jacobian of a stage flight: the velocity sensitivities of the same model
-/// integrated on a five times coarser mesh (coarse_flight_mesh). Their relative error
-/// only slows the quadratic convergence of the least squares imperceptibly; the residual
-/// itself always comes from the full-accuracy flight, so the solution is that of the
-/// accurate flight.
+/// The flights of one stage-residual evaluation: x1 from the full-accuracy flight on
+/// `mesh`, and the Jacobian's velocity sensitivities P = d p / d v0, V = d v / d v0 from
+/// the same model on the five times coarser mesh `coarse` (coarse_flight_mesh). Their
+/// relative error only slows the quadratic convergence of the least squares
+/// imperceptibly; the residual always comes from the accurate flight, so the solution is
+/// that of the accurate flight. False if either flight fails.
 template <typename Model>
-ball::FlightStatus jacobian_flight(const Model& model, const ball::BallState& x0, const ball::FlightSteps& coarse,
-                                   Mat3& P, Mat3& V) {
-  ball::BallState x1;
-  return ball::integrate_dopri5_fixed_dv(model, x0, coarse, x1, &P, &V);
+bool stage_flights(const Model& model, const ball::BallState& x0, const ball::FlightSteps& mesh,
+                   const ball::FlightSteps& coarse, ball::BallState& x1, Mat3& P, Mat3& V) {
+  ball::BallState x_coarse;
+  return ball::usable(ball::integrate_dopri5_fixed_dv(model, x0, mesh, x1)) &&
+         ball::usable(ball::integrate_dopri5_fixed_dv(model, x0, coarse, x_coarse, &P, &V));
 }
 
 /// The last evaluation of a stage residual: point, residuals and Jacobian. A solve
@@ -139,7 +141,7 @@ struct PredictionResidual {
   ball::BallState measured;
   ball::FlightSteps mesh, coarse;  ///< of the backward flight (duration -dt)
   // Every evaluation computes the Jacobian too (a coarse sensitivity flight, see
-  // jacobian_flight) and caches it: the solver asks for the Jacobian at the trial point
+  // stage_flights) and caches it: the solver asks for the Jacobian at the trial point
   // it has just accepted, which is then free. Near the solution nearly every trial is
   // accepted.
   mutable FlightCache<6> cache;
@@ -148,8 +150,7 @@ struct PredictionResidual {
       const ball::BallState x0(Vec3(x[0], x[1], x[2]), Vec3(x[3], x[4], x[5]), measured.w);
       ball::BallState x1;
       Mat3 P, V;
-      cache.ok = ball::usable(ball::integrate_dopri5_fixed_dv(*model, x0, mesh, x1)) &&
-                 ball::usable(jacobian_flight(*model, x0, coarse, P, V));
+      cache.ok = stage_flights(*model, x0, mesh, coarse, x1, P, V);
       cache.store(x);
       cache.r << x1.p - measured.p, x1.v - measured.v;
       cache.J.setZero();
@@ -175,8 +176,7 @@ struct ThrowResidual {
       const ball::BallState x0(p_imp, Vec3(x[0], x[1], x[2]), w_plus);
       ball::BallState x1;
       Mat3 P, V;
-      cache.ok = ball::usable(ball::integrate_dopri5_fixed_dv(*model, x0, mesh, x1)) &&
-                 ball::usable(jacobian_flight(*model, x0, coarse, P, V));
+      cache.ok = stage_flights(*model, x0, mesh, coarse, x1, P, V);
       cache.store(x);
       cache.r = x1.p - target;
       cache.J = P;
