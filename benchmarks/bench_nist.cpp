@@ -102,7 +102,7 @@ struct EigenFunctor {
   using InputType = Eigen::VectorXd;
   using ValueType = Eigen::VectorXd;
   using JacobianType = Eigen::MatrixXd;
-  using Jet = juggler::nls::Jet<double, Model::kN>;
+  using Jet = juggler::Jet<double, Model::kN>;
   const Problem* p;
   int inputs() const { return p->n; }
   int values() const { return p->m; }

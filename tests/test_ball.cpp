@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <juggler/ball/ball.h>
-#include <juggler/nls/jet.h>
+#include <juggler/core/jet.h>
 
 namespace {
 using namespace juggler;
@@ -128,7 +128,7 @@ TEST(Aerodynamics, JacobiansMatchFiniteDifferences) {
 }
 
 TEST(Aerodynamics, JetThroughAccelerationEqualsAnalyticJacobian) {
-  using J = nls::Jet<double, 3>;
+  using J = Jet<double, 3>;
   const FlightModel<> m = make_flight_model(BallParams());
   const Vec3 v(1.65, -0.2, 0.05), w(5, -3, 20);
   Vec3T<J> vj;
@@ -244,7 +244,7 @@ TEST(Rebound, InverseReproducesThePaddleVelocity) {
 }
 
 TEST(Rebound, JetThroughTheInverseMatchesFiniteDifferences) {
-  using J = nls::Jet<double, 3>;
+  using J = Jet<double, 3>;
   const ReboundModel racket = elastic_racket();
   const ReboundModelT<J> rj = racket.cast<J>();
   const Mat3 R = random_rotation();

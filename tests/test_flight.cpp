@@ -28,7 +28,7 @@ inline std::atomic<int>& eigen_assert_failures() {
 
 #include <juggler/ball/ball.h>
 #include <juggler/ball/velocity_sensitivity.h>
-#include <juggler/nls/jet.h>
+#include <juggler/core/jet.h>
 
 namespace {
 using namespace juggler;
@@ -529,7 +529,7 @@ TEST(FlightMesh, TemplatedFlightMatchesTheSensitivityFlight) {
   ASSERT_TRUE(integrate_dopri5_mesh<double>(model, kSpinning.p, kSpinning.v, kSpinning.w, mesh, p1, v1));
   EXPECT_LT((p1 - x1.p).norm(), 1e-14);
   EXPECT_LT((v1 - x1.v).norm(), 1e-14);
-  using J = nls::Jet<double, 3>;
+  using J = Jet<double, 3>;
   const Vec3T<J> pj = kSpinning.p.cast<J>(), wj = kSpinning.w.cast<J>();
   Vec3T<J> vj;
   for (int i = 0; i < 3; ++i) vj[i] = J(kSpinning.v[i], i);

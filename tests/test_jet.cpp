@@ -1,4 +1,4 @@
-// Tests of juggler::nls::Jet: every function's derivative against its analytic form and
+// Tests of juggler::Jet: every function's derivative against its analytic form and
 // against central differences, and Jets inside Eigen expressions.
 #include <gtest/gtest.h>
 
@@ -9,11 +9,11 @@
 #include <Eigen/Geometry>
 
 #include "juggler/core/types.h"
-#include "juggler/nls/jet.h"
+#include "juggler/core/jet.h"
 
 namespace {
 
-using juggler::nls::Jet;
+using juggler::Jet;
 using J1 = Jet<double, 1>;
 using J2 = Jet<double, 2>;
 using J3 = Jet<double, 3>;
@@ -181,8 +181,8 @@ TEST(Jet, ComparisonsUseTheValueAndClassificationSeesDerivatives) {
   const J1 s = sqrt(J1(0.0, 0));  // derivative of sqrt at 0 is infinite
   EXPECT_EQ(s.a, 0.0);
   EXPECT_TRUE(isinf(s));
-  EXPECT_EQ(juggler::nls::value_of(2.5), 2.5);
-  EXPECT_EQ(juggler::nls::value_of(x), 1.0);
+  EXPECT_EQ(juggler::value_of(2.5), 2.5);
+  EXPECT_EQ(juggler::value_of(x), 1.0);
 }
 
 // Jets inside Eigen: cross product, norm, a double matrix times a Jet vector, quaternion.

@@ -1,6 +1,6 @@
 // SO(3) helpers (include/juggler/core/so3.h): exp/log round trips and every Jacobian
 // against finite differences at the fixtures 0, 1e-8, 1e-4, 1, pi - 1e-6 and pi, plus an
-// automatic-differentiation instantiation (juggler::nls::Jet).
+// automatic-differentiation instantiation (juggler::Jet).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <vector>
 
 #include <juggler/core/so3.h>
-#include <juggler/nls/jet.h>
+#include <juggler/core/jet.h>
 
 namespace {
 
@@ -156,7 +156,7 @@ TEST(So3, BodyVelocityOfACurveIsRightJacobianTimesRate) {
 }
 
 TEST(So3, AutomaticDifferentiationWithJet) {
-  using J3 = juggler::nls::Jet<double, 3>;
+  using J3 = juggler::Jet<double, 3>;
   using V3J = juggler::Vec3T<J3>;
   const Vec3 x(0.2, -0.5, 0.9);
   for (double t : {1e-8, 1e-4, 1.0, kPi - 1e-6}) {

@@ -13,7 +13,7 @@
 //   bool valid() const;                      // parameters usable (checked by integrators)
 //   static constexpr bool is_constant;       // optional: enables the analytic Jacobian
 //
-// Everything is templated on the scalar: double, float and juggler::nls::Jet<double, N>
+// Everything is templated on the scalar: double, float and juggler::Jet<double, N>
 // (for a Jet, user callables must be generic, e.g. [](const auto& v, const auto& w) {...}).
 #include <algorithm>
 #include <cmath>
@@ -23,7 +23,7 @@
 #include <juggler/ball/params.h>
 #include <juggler/ball/state.h>
 #include <juggler/core/types.h>
-#include <juggler/nls/jet.h>
+#include <juggler/core/jet.h>
 
 namespace juggler::ball {
 
@@ -93,7 +93,7 @@ struct FlightModel {
     const S v2 = v.squaredNorm();
     // |v| v is differentiable at v = 0 (derivative 0) but sqrt is not: skip the zero case.
     const S minus_kd_speed =
-        nls::value_of(v2) > 0 ? S(-coefficients.template kd<S>(v, w) * sqrt(v2)) : S(0);
+        value_of(v2) > 0 ? S(-coefficients.template kd<S>(v, w) * sqrt(v2)) : S(0);
     Vec3T<S> a = minus_kd_speed * v;
     bool magnus = true;
     if constexpr (detail::is_constant_policy<Coeffs>::value && std::is_arithmetic_v<S>) {
@@ -130,7 +130,7 @@ struct FlightModel {
         }
       }
     } else {
-      using J = nls::Jet<double, 6>;
+      using J = Jet<double, 6>;
       Vec3T<J> vj, wj;
       for (int i = 0; i < 3; ++i) {
         vj[i] = J(v[i], i);

@@ -7,7 +7,7 @@
 //                         form without cancellation (see the function)
 #include <cmath>
 
-#include <juggler/nls/jet.h>
+#include <juggler/core/jet.h>
 
 #include <juggler/ball/state.h>
 
@@ -36,7 +36,7 @@ BallStateT<S> linear_drag_flight(const BallStateT<S>& x0, const S& t, double c,
   const S decay = exp(-ct);
   const S phi1 = -expm1(-ct) / S(c);
   S phi2;
-  if (std::abs(static_cast<double>(nls::value_of(ct))) < 1e-3)
+  if (std::abs(static_cast<double>(value_of(ct))) < 1e-3)
     phi2 = t * t * (S(0.5) - ct * (S(1.0 / 6) - ct * (S(1.0 / 24) - ct * S(1.0 / 120))));
   else
     phi2 = (ct + expm1(-ct)) / S(c * c);

@@ -35,7 +35,7 @@
 #include <juggler/ball/params.h>
 #include <juggler/ball/status.h>
 #include <juggler/core/types.h>
-#include <juggler/nls/jet.h>
+#include <juggler/core/jet.h>
 
 namespace juggler::ball {
 
@@ -74,7 +74,7 @@ struct ReboundModelT {
     const Mat3T<S> M = Mat3T<S>::Identity() - Avv;
     Mat3 Md;
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) Md(i, j) = static_cast<double>(nls::value_of(M(i, j)));
+      for (int j = 0; j < 3; ++j) Md(i, j) = static_cast<double>(value_of(M(i, j)));
     const Eigen::JacobiSVD<Mat3> svd(Md, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const Vec3 sv = svd.singularValues();
     const double threshold = 1e-12 * std::max(1.0, sv[0]);
@@ -94,7 +94,7 @@ struct ReboundModelT {
     auto check = [](const Mat3T<S>& A, const char* name) {
       using std::isfinite;
       for (int i = 0; i < 9; ++i)
-        if (!isfinite(nls::value_of(A.data()[i]))) {
+        if (!isfinite(value_of(A.data()[i]))) {
           std::ostringstream os;
           os << "juggler::ball::ReboundModel." << name << " has a non-finite entry: expected finite matrices";
           throw std::invalid_argument(os.str());

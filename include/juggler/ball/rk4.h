@@ -1,12 +1,12 @@
 #pragma once
 // Fixed-step classical Runge-Kutta (order 4) flight integration, templated on the
-// scalar (double, float, juggler::nls::Jet). N equal steps over a signed duration:
+// scalar (double, float, juggler::Jet). N equal steps over a signed duration:
 // backward flight is the same call with a negative duration. No allocation, no throw.
 //
 //   BallState x1;
 //   FlightStatus s = integrate_rk4(model, x0, 0.3, 300, x1);
 //
-// With S = nls::Jet<double, N> the whole integration is differentiated (exactly the
+// With S = Jet<double, N> the whole integration is differentiated (exactly the
 // derivative of the discrete RK4 map); flow_jacobian_rk4 does it for d x(T) / d x(0).
 #include <cmath>
 #include <type_traits>
@@ -14,7 +14,7 @@
 #include <juggler/ball/aerodynamics.h>
 #include <juggler/ball/state.h>
 #include <juggler/ball/status.h>
-#include <juggler/nls/jet.h>
+#include <juggler/core/jet.h>
 
 namespace juggler::ball {
 
@@ -34,9 +34,9 @@ FlightStatus integrate_rk4(const FlightModel<Coeffs>& model, const BallStateT<S>
   x1 = x0;
   if (!model.valid()) return FlightStatus::invalid_model;
   if (steps < 1) return FlightStatus::invalid_options;
-  if (!isfinite(nls::value_of(duration))) return FlightStatus::invalid_duration;
+  if (!isfinite(value_of(duration))) return FlightStatus::invalid_duration;
   if (!x0.is_finite()) return FlightStatus::invalid_state;
-  if (nls::value_of(duration) == 0) return FlightStatus::zero_duration;
+  if (value_of(duration) == 0) return FlightStatus::zero_duration;
 
   const S h = duration / S(steps);
   const S half = S(0.5) * h, sixth = h / S(6);
@@ -59,11 +59,11 @@ FlightStatus integrate_rk4(const FlightModel<Coeffs>& model, const BallStateT<S>
 }
 
 /// RK4 flight in double with its exact derivative d x1 / d x0 (9x9, [p; v; w] order),
-/// computed by running the same steps on nls::Jet<double, 9>.
+/// computed by running the same steps on Jet<double, 9>.
 template <typename Coeffs>
 FlightStatus flow_jacobian_rk4(const FlightModel<Coeffs>& model, const BallState& x0,
                                double duration, int steps, BallState& x1, BallJacobian& J) {
-  using Jet9 = nls::Jet<double, 9>;
+  using Jet9 = Jet<double, 9>;
   BallStateT<Jet9> xj0, xj1;
   for (int i = 0; i < 3; ++i) {
     xj0.p[i] = Jet9(x0.p[i], i);

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include <juggler/core/types.h>
-#include <juggler/nls/jet.h>
+#include <juggler/core/jet.h>
 
 namespace juggler::ball {
 

@@ -250,7 +250,7 @@ FlightStatus integrate_dopri5_fixed_dv(const FlightModel<Coeffs>& model, const B
 }
 
 /// The state-only flight on the same mesh for any scalar S the flight model accepts
-/// (double, juggler::nls::Jet, or another forward-mode AD type with value member `a`,
+/// (double, juggler::Jet, or another forward-mode AD type with value member `a`,
 /// e.g. ceres::Jet): p1, v1 after the Dormand-Prince steps of `mesh` from (p0, v0) with
 /// spin w. Returns false if the mesh is invalid. No allocation.
 template <typename S, typename Coeffs>

@@ -41,7 +41,7 @@
 #include <juggler/ball/velocity_sensitivity.h>
 #include <juggler/batting/impact_plan.h>
 #include <juggler/core/types.h>
-#include <juggler/nls/jet.h>
+#include <juggler/core/jet.h>
 #include <juggler/nls/levenberg_marquardt.h>
 
 namespace juggler::batting {
@@ -189,7 +189,7 @@ struct ThrowResidual {
 template <typename Rebound, typename T, typename R2, typename R3>
 const auto& rebound_for(const Rebound& d, const R2& j2, const R3& j3) {
   if constexpr (std::is_same_v<T, double>) return d;
-  else if constexpr (std::is_same_v<T, nls::Jet<double, 2>>) return j2;
+  else if constexpr (std::is_same_v<T, Jet<double, 2>>) return j2;
   else return j3;
 }
 
@@ -250,7 +250,7 @@ struct SpeedGradientResidual {
   static constexpr int NUM_RESIDUALS = 2;
   const Data* d = nullptr;
   bool operator()(const double* x, double* r) const {
-    using J = nls::Jet<double, 2>;
+    using J = Jet<double, 2>;
     const Mat3T<J> R = paddle_rotation(J(x[0], 0), J(x[1], 1));
     const Vec3T<J> vc = d->rebound2->paddle_velocity(R, d->v_minus.template cast<J>(), d->v_plus.template cast<J>(),
                                                      d->w_minus.template cast<J>());
@@ -265,16 +265,16 @@ struct SpeedGradientResidual {
 
 template <typename Model = ball::FlightModel<>, typename Rebound = ball::ReboundModel>
 class ImpactSolver {
-  using Rebound2 = std::decay_t<decltype(std::declval<const Rebound&>().template cast<nls::Jet<double, 2>>())>;
-  using Rebound3 = std::decay_t<decltype(std::declval<const Rebound&>().template cast<nls::Jet<double, 3>>())>;
+  using Rebound2 = std::decay_t<decltype(std::declval<const Rebound&>().template cast<Jet<double, 2>>())>;
+  using Rebound3 = std::decay_t<decltype(std::declval<const Rebound&>().template cast<Jet<double, 3>>())>;
   using Data = detail::OrientationData<Rebound, Rebound2, Rebound3>;
 
  public:
   /// Setup: validates everything and throws std::invalid_argument naming the bad field.
   ImpactSolver(const Model& model, const Rebound& rebound, const ball::BallParams& ball,
                const ImpactOptions& options = ImpactOptions())
-      : model_(model), rebound_(rebound), rebound2_(rebound.template cast<nls::Jet<double, 2>>()),
-        rebound3_(rebound.template cast<nls::Jet<double, 3>>()), ball_(ball), options_(options),
+      : model_(model), rebound_(rebound), rebound2_(rebound.template cast<Jet<double, 2>>()),
+        rebound3_(rebound.template cast<Jet<double, 3>>()), ball_(ball), options_(options),
         stage1_(options.lm), stage2_(options.lm), spin_lm_(options.orientation_lm), normal_lm_(options.orientation_lm),
         polish_lm_(polish_options(options)) {
     ball_.validate();
@@ -573,7 +573,7 @@ class ImpactSolver {
   static double speed_objective(unsigned n, const double* x, double* grad, void* data) {
     (void)n;
     const SpeedObjective* o = static_cast<const SpeedObjective*>(data);
-    using J = nls::Jet<double, 2>;
+    using J = Jet<double, 2>;
     const J th(x[0], 0), ph(x[1], 1);
     const Mat3T<J> R = paddle_rotation(th, ph);
     const Vec3T<J> vc = o->rb->paddle_velocity(R, o->d->v_minus.template cast<J>(), o->d->v_plus.template cast<J>(),

@@ -13,7 +13,7 @@
 //   Inverses: log(exp(phi) exp(d)) ~= phi + right_jacobian_inverse(phi) d, and the left
 //   analogue. The inverses are singular at |phi| = 2 pi (never reached by log's output).
 //
-// Every function is templated on the scalar (double, float, juggler::nls::Jet): math
+// Every function is templated on the scalar (double, float, juggler::Jet): math
 // functions are called unqualified after using-declarations. Small angles use Taylor
 // series in t^2 (no sqrt of 0, smooth for automatic differentiation); log goes through a
 // quaternion (Shepperd's method inside Eigen) so that angles near and exactly pi are as

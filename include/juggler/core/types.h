@@ -1,7 +1,7 @@
 #pragma once
 // Scalar aliases and fixed-size Eigen types used across the library. Every algorithm is
 // templated on Scalar (double, float, or an automatic-differentiation scalar such as
-// juggler::nls::Jet); the double aliases are for everyday use. SI units throughout,
+// juggler::Jet); the double aliases are for everyday use. SI units throughout,
 // world frame z up.
 #include <Eigen/Core>
 #include <Eigen/Geometry>

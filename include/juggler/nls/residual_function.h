@@ -17,7 +17,7 @@
 //     int NumParameters() const;
 //
 //     // Residuals, templated on the scalar so that automatic differentiation works
-//     // (T = double and T = juggler::nls::Jet<double, n>). Return false when r(x) cannot
+//     // (T = double and T = juggler::Jet<double, n>). Return false when r(x) cannot
 //     // be computed (outside the model's domain, a failed integration ...): the solver
 //     // honours it at every evaluation.
 //     template <typename T> bool operator()(const T* x, T* residuals) const;
@@ -38,7 +38,7 @@
 
 #include <Eigen/Core>
 
-#include "juggler/nls/jet.h"
+#include "juggler/core/jet.h"
 
 namespace juggler::nls {
 

@@ -1,5 +1,5 @@
 #pragma once
-// Forward-mode automatic differentiation: the dual number juggler::nls::Jet<T, N>.
+// Forward-mode automatic differentiation: the dual number juggler::Jet<T, N>.
 //
 //   Jet<double, 3> x(2.0, 0);            // value 2, derivative seed e0 (d/dx0)
 //   Jet<double, 3> y = sin(x) * x + 1.0;  // y.a = sin(2)*2 + 1, y.v = (cos(2)*2 + sin(2)) e0
@@ -26,11 +26,11 @@
 
 #include <Eigen/Core>
 
-namespace juggler::nls {
+namespace juggler {
 
 template <typename T, int N>
 struct Jet {
-  static_assert(N > 0, "juggler::nls::Jet: N must be a positive compile-time size");
+  static_assert(N > 0, "juggler::Jet: N must be a positive compile-time size");
   using Scalar = T;
   using Vector = Eigen::Matrix<T, N, 1>;
   static constexpr int kSize = N;
@@ -350,17 +350,17 @@ inline bool isinf(const Jet<T, N>& x) {
   return false;
 }
 
-}  // namespace juggler::nls
+}  // namespace juggler
 
 // ---- Eigen integration ------------------------------------------------------------------
 namespace Eigen {
 
 template <typename T, int N>
-struct NumTraits<juggler::nls::Jet<T, N>> {
-  using Real = juggler::nls::Jet<T, N>;
-  using NonInteger = juggler::nls::Jet<T, N>;
-  using Nested = juggler::nls::Jet<T, N>;
-  using Literal = juggler::nls::Jet<T, N>;
+struct NumTraits<juggler::Jet<T, N>> {
+  using Real = juggler::Jet<T, N>;
+  using NonInteger = juggler::Jet<T, N>;
+  using Nested = juggler::Jet<T, N>;
+  using Literal = juggler::Jet<T, N>;
   enum {
     IsComplex = 0,
     IsInteger = 0,
@@ -387,12 +387,12 @@ struct NumTraits<juggler::nls::Jet<T, N>> {
 
 // Mixed Jet / scalar expressions (a double matrix times a Jet vector, Jet matrix * 2.0).
 template <typename BinaryOp, typename T, int N>
-struct ScalarBinaryOpTraits<juggler::nls::Jet<T, N>, T, BinaryOp> {
-  using ReturnType = juggler::nls::Jet<T, N>;
+struct ScalarBinaryOpTraits<juggler::Jet<T, N>, T, BinaryOp> {
+  using ReturnType = juggler::Jet<T, N>;
 };
 template <typename BinaryOp, typename T, int N>
-struct ScalarBinaryOpTraits<T, juggler::nls::Jet<T, N>, BinaryOp> {
-  using ReturnType = juggler::nls::Jet<T, N>;
+struct ScalarBinaryOpTraits<T, juggler::Jet<T, N>, BinaryOp> {
+  using ReturnType = juggler::Jet<T, N>;
 };
 
 }  // namespace Eigen
