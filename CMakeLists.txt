@@ -8,6 +8,8 @@ option(JUGGLER_BUILD_TESTS "Build the unit and integration tests" ON)
 option(JUGGLER_BUILD_EXAMPLES "Build the example programs" ON)
 option(JUGGLER_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(JUGGLER_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(JUGGLER_NLS_PLAIN_KERNELS "Levenberg-Marquardt QR/Givens kernels in plain Eigen (no Eigen::internal packet code)" OFF)
+option(JUGGLER_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -28,12 +30,15 @@ if(JUGGLER_WARNINGS_AS_ERRORS)
 endif()
 
 # ---------------------------------------------------------------------------
-# Library targets
-#   juggler::core     header-only maths: core/, ball/, nls/, planning/ (Eigen only)
-#   juggler::batting  header-only per-impact computation (core + NLopt)
-#   juggler::robot    URDF -> KDL tree loader and CLIK (compiled; KDL + urdfdom)
-#   juggler::sim      the YAML scenario loader of sim/ (compiled; yaml-cpp)
-#   juggler::juggler  everything: the above plus juggling/ and sim/
+# Library targets, one per module (docs/architecture.md). A module is compiled when it
+# has sources under src/<dir>/ and header-only (INTERFACE) otherwise:
+#   juggler::core        core/, ball/, nls/, planning/ (Eigen)
+#   juggler::batting     the per-impact computation (core + NLopt)
+#   juggler::robot       URDF -> KDL tree loader, kinematics, CLIK (KDL; urdfdom private)
+#   juggler::estimation  ball-state estimation from camera frames (core)
+#   juggler::juggling    the two-paddle loop, its schedule and collaborators (batting)
+#   juggler::sim         the simulated world, the closed-loop simulator, scenarios (yaml-cpp private)
+#   juggler::juggler     everything
 # Orocos KDL's config only sets variables (no imported target, and no include path for
 # its headers' Eigen dependency): wrap it in a target that carries both.
 find_library(JUGGLER_KDL_LIBRARY NAMES ${orocos_kdl_LIBRARIES} orocos-kdl)
@@ -47,47 +52,61 @@ set_target_properties(juggler_kdl PROPERTIES EXPORT_NAME kdl)
 target_include_directories(juggler_kdl SYSTEM INTERFACE ${JUGGLER_KDL_INCLUDE_DIR})
 target_link_libraries(juggler_kdl INTERFACE ${JUGGLER_KDL_LIBRARY} Eigen3::Eigen)
 
-add_library(juggler_core INTERFACE)
-add_library(juggler::core ALIAS juggler_core)
-set_target_properties(juggler_core PROPERTIES EXPORT_NAME core)
-target_include_directories(juggler_core INTERFACE
+set(JUGGLER_MODULE_TARGETS "")
+# juggler_add_module(<name> DIRS <src subfolders> [DEPS <public>] [PRIVATE_DEPS <private>])
+function(juggler_add_module name)
+  cmake_parse_arguments(M "" "" "DIRS;DEPS;PRIVATE_DEPS" ${ARGN})
+  set(srcs "")
+  foreach(d ${M_DIRS})
+    file(GLOB s CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${d}/*.cpp)
+    list(APPEND srcs ${s})
+  endforeach()
+  set(t juggler_${name})
+  if(srcs)
+    add_library(${t} ${srcs})
+    target_link_libraries(${t} PUBLIC ${M_DEPS} PRIVATE ${M_PRIVATE_DEPS})
+    target_compile_options(${t} PRIVATE ${JUGGLER_WARNING_FLAGS})
+    set_target_properties(${t} PROPERTIES OUTPUT_NAME juggler_${name})
+  else()
+    add_library(${t} INTERFACE)
+    target_link_libraries(${t} INTERFACE ${M_DEPS})
+  endif()
+  add_library(juggler::${name} ALIAS ${t})
+  set_target_properties(${t} PROPERTIES EXPORT_NAME ${name})
+  set(JUGGLER_MODULE_TARGETS ${JUGGLER_MODULE_TARGETS} ${t} PARENT_SCOPE)
+endfunction()
+
+juggler_add_module(core DIRS core ball nls planning DEPS Eigen3::Eigen)
+get_target_property(_core_type juggler_core TYPE)
+if(_core_type STREQUAL "INTERFACE_LIBRARY")
+  set(_vis INTERFACE)
+else()
+  set(_vis PUBLIC)
+endif()
+target_include_directories(juggler_core ${_vis}
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(juggler_core INTERFACE Eigen3::Eigen)
-target_compile_features(juggler_core INTERFACE cxx_std_17)
-
-add_library(juggler_batting INTERFACE)
-add_library(juggler::batting ALIAS juggler_batting)
-set_target_properties(juggler_batting PROPERTIES EXPORT_NAME batting)
-target_link_libraries(juggler_batting INTERFACE juggler_core NLopt::nlopt)
-
-file(GLOB JUGGLER_ROBOT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/robot/*.cpp)
-add_library(juggler_robot ${JUGGLER_ROBOT_SOURCES})
-add_library(juggler::robot ALIAS juggler_robot)
-set_target_properties(juggler_robot PROPERTIES EXPORT_NAME robot OUTPUT_NAME juggler_robot)
-target_link_libraries(juggler_robot PUBLIC juggler_core juggler::kdl PRIVATE urdfdom::urdfdom_model)
-target_compile_options(juggler_robot PRIVATE ${JUGGLER_WARNING_FLAGS})
-
-# juggler::sim: the closed-loop simulator is header-only (include/juggler/sim); the YAML
-# scenario loader is compiled (yaml-cpp).
-file(GLOB JUGGLER_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/*.cpp)
-add_library(juggler_sim ${JUGGLER_SIM_SOURCES})
-add_library(juggler::sim ALIAS juggler_sim)
-set_target_properties(juggler_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME juggler_sim)
-target_link_libraries(juggler_sim PUBLIC juggler_core juggler_batting juggler_robot PRIVATE yaml-cpp)
-target_compile_options(juggler_sim PRIVATE ${JUGGLER_WARNING_FLAGS})
+target_compile_features(juggler_core ${_vis} cxx_std_17)
+if(JUGGLER_NLS_PLAIN_KERNELS)
+  target_compile_definitions(juggler_core ${_vis} JUGGLER_NLS_PLAIN_KERNELS=1)
+endif()
+juggler_add_module(batting DIRS batting DEPS juggler_core NLopt::nlopt)
+juggler_add_module(robot DIRS robot DEPS juggler_core juggler_kdl PRIVATE_DEPS urdfdom::urdfdom_model)
+juggler_add_module(estimation DIRS estimation DEPS juggler_core)
+juggler_add_module(juggling DIRS juggling DEPS juggler_batting juggler_core)
+juggler_add_module(sim DIRS sim DEPS juggler_juggling juggler_robot juggler_estimation PRIVATE_DEPS yaml-cpp)
 
 add_library(juggler_all INTERFACE)
 add_library(juggler::juggler ALIAS juggler_all)
 set_target_properties(juggler_all PROPERTIES EXPORT_NAME juggler)
-target_link_libraries(juggler_all INTERFACE juggler_core juggler_batting juggler_robot juggler_sim)
+target_link_libraries(juggler_all INTERFACE ${JUGGLER_MODULE_TARGETS})
 
 # ---------------------------------------------------------------------------
 # Install and export: find_package(juggler CONFIG REQUIRED) from an install prefix
 # and from the build tree.
 set(JUGGLER_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/juggler)
 install(DIRECTORY include/juggler DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS juggler_core juggler_batting juggler_robot juggler_sim juggler_all juggler_kdl
+install(TARGETS ${JUGGLER_MODULE_TARGETS} juggler_all juggler_kdl
         EXPORT jugglerTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -115,4 +134,7 @@ if(JUGGLER_BUILD_TESTS)
 endif()
 if(JUGGLER_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(JUGGLER_BUILD_FUZZERS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
 endif()

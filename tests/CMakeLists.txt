@@ -1,15 +1,28 @@
-# One test program per module: tests/test_<module>.cpp. Each links the whole library
-# and GoogleTest; the data under ../shared is read in place (never copied).
+# One test program per module: tests/test_<module>.cpp. Each links only the narrowest
+# library target that holds its module (the table below; unlisted tests link the whole
+# library) and GoogleTest; the data under ../shared is read in place (never copied).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
 get_filename_component(JUGGLER_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 
 file(GLOB JUGGLER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+set(JUGGLER_TEST_TARGETS
+  test_core=juggler::core test_jet=juggler::core test_so3=juggler::core test_ball=juggler::core
+  test_flight=juggler::core test_nls=juggler::core test_nls_plain=juggler::core test_nist=juggler::core
+  test_planning=juggler::core test_batting=juggler::batting test_urdf=juggler::robot test_clik=juggler::robot
+  test_estimation=juggler::estimation test_camera=juggler::sim test_juggling=juggler::juggling
+  test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim)
 foreach(src ${JUGGLER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE juggler::juggler GTest::gtest GTest::gtest_main)
+  set(target juggler::juggler)
+  foreach(pair ${JUGGLER_TEST_TARGETS})
+    if(pair MATCHES "^${name}=(.*)$")
+      set(target ${CMAKE_MATCH_1})
+    endif()
+  endforeach()
+  target_link_libraries(${name} PRIVATE ${target} GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${JUGGLER_WARNING_FLAGS})
   target_compile_definitions(${name} PRIVATE
     JUGGLER_SHARED_DIR="${JUGGLER_SHARED_DIR}"
