@@ -22,6 +22,7 @@
 using namespace juggler;
 using namespace juggler::robot;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace {
 
@@ -497,4 +498,263 @@ TEST(UrdfMalformed, LimitsMimicNamesAndNumbers) {
   EXPECT_THAT(load_error(xml_with(R"(<link name="a"/><link name="b"/>
     <joint name="j" type="fixed"><child link="b"/></joint>)")),
               HasSubstr("joint 'j' has no <parent link="));
+}
+
+// ---- hardening (issue 18): inputs that used to crash, pass silently or mislead --------
+namespace {
+
+// A planar chain of `links` links (links - 1 continuous joints about z, each 1 mm along x).
+std::string planar_chain(int links) {
+  std::string xml = "<robot name=\"chain\">";
+  for (int i = 0; i < links; ++i) xml += "<link name=\"l" + std::to_string(i) + "\"/>";
+  for (int i = 1; i < links; ++i)
+    xml += "<joint name=\"j" + std::to_string(i) + "\" type=\"continuous\"><parent link=\"l" + std::to_string(i - 1) +
+           "\"/><child link=\"l" + std::to_string(i) + "\"/><origin xyz=\"0.001 0 0\"/><axis xyz=\"0 0 1\"/></joint>";
+  return xml + "</robot>";
+}
+
+std::string one_link_with(const std::string& inertial) {
+  return xml_with(R"(<link name="a"/><link name="b">)" + inertial + R"(</link>
+    <joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>)");
+}
+
+std::string write_temp(const std::string& name, const std::string& bytes) {
+  const std::string path = std::string(JUGGLER_BINARY_DIR) + "/test_urdf_" + name;
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
+// The deepest element nesting of a parsed TinyXML document (the root element counts 1),
+// walked with an explicit stack.
+int dom_depth(const TiXmlDocument& doc) {
+  int deepest = 0;
+  std::vector<std::pair<const TiXmlNode*, int>> stack;
+  for (const TiXmlElement* e = doc.FirstChildElement(); e; e = e->NextSiblingElement()) stack.emplace_back(e, 1);
+  while (!stack.empty()) {
+    const auto [node, depth] = stack.back();
+    stack.pop_back();
+    deepest = std::max(deepest, depth);
+    for (const TiXmlElement* c = node->FirstChildElement(); c; c = c->NextSiblingElement()) stack.emplace_back(c, depth + 1);
+  }
+  return deepest;
+}
+
+// A random document TinyXML accepts, built from the constructs the loader's depth scan
+// must read exactly as TinyXML does: quoted and unquoted attributes holding '<', '>',
+// "</" and entities, text with entities, comments and CDATA holding tags, unknown nodes,
+// declarations inside elements, and TinyXML's "&#x...x;" entity quirk, which swallows
+// everything up to the ';' (tags included).
+void random_element(std::mt19937& rng, int depth, int max_depth, std::string& out) {
+  auto pick = [&](int n) { return static_cast<int>(rng() % static_cast<unsigned>(n)); };
+  static const char* attrs[] = {R"( a="x</b>y")", R"( b='<c d="1">')", " c=plain", R"( d="&lt;&#60;&amp;")",
+                                R"( e='a>b/>c')", R"( f="&quot;")", " g = \"1\" "};
+  static const char* fillers[] = {"text &amp; more", "<!-- <x> </x> </a> -->", "<![CDATA[ <y></y></a> ]]>",
+                                  "<!DOCTYPE z [ <!ELEMENT z ANY> ]>", "<?php echo 1; ?>", "<?xml version='1.0' ?>",
+                                  "&#x<q><r><s>x;", "&#123;", "<empty/>", "<e2 k='v'/>"};
+  const std::string name = "n" + std::to_string(depth);
+  out += "<" + name;
+  unsigned used = 0;   // distinct attributes (TinyXML stops at a repeated one)
+  for (int k = pick(3); k > 0; --k) {
+    const int a = pick(7);
+    if (!(used & (1u << a))) out += attrs[a];
+    used |= 1u << a;
+  }
+  if (depth >= max_depth || pick(8) == 0) {
+    out += depth >= max_depth ? "></" + name + ">" : "/>";
+    return;
+  }
+  out += ">";
+  for (int k = 1 + pick(3); k > 0; --k) {
+    if (pick(3) == 0) out += fillers[pick(10)];
+    else random_element(rng, depth + 1, max_depth, out);
+    out += pick(2) ? "\n" : "";
+  }
+  out += "</" + name + ">";
+}
+
+}  // namespace
+
+TEST(UrdfHardening, A10000LinkChainIsRefusedPastTheDepthLimitAndA1000LinkChainLoads) {
+  const std::string deep = load_error(planar_chain(10000));
+  EXPECT_THAT(deep, HasSubstr("the kinematic tree is 10000 links deep (root 'l0' to link 'l9999')"));
+  EXPECT_THAT(deep, HasSubstr("more than UrdfLoadOptions::max_tree_depth = 1000"));
+  EXPECT_THAT(load_error(planar_chain(1001)), HasSubstr("1001 links deep"));
+  // At the limit: loaded, copied (KDL copies recurse per level), flattened, and its
+  // forward kinematics is the closed form of a planar chain: with every joint at t the
+  // tip is at 1 mm * sum_{k=1..n} (cos(k t), sin(k t)) (link l0 at the origin).
+  const RobotDescription d = load_urdf_string(planar_chain(1000));
+  ASSERT_EQ(d.num_joints(), 999);
+  const KDL::Tree copy = d.tree;
+  EXPECT_EQ(copy.getNrOfSegments(), 999u);
+  const RobotModel m(d);
+  KinematicsData data(m);
+  const double t = 0.003;
+  forward_kinematics(m, data, VecX::Constant(999, t));
+  Vec3 expected = Vec3::Zero();
+  for (int k = 1; k <= 999; ++k) expected += 0.001 * Vec3(std::cos((k - 1) * t), std::sin((k - 1) * t), 0.0);
+  // (joint k sits 1 mm along x of link k-1, whose angle is (k-1) t)
+  EXPECT_LT((pose_of(m, data, "l999").translation() - expected).norm(), 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(pose_of(m, data, "l999").linear()).angle(), std::fmod(999 * t, 2 * M_PI), 1e-9);
+  UrdfLoadOptions shallow;
+  shallow.max_tree_depth = 10;
+  EXPECT_THAT(load_error(planar_chain(11), shallow), HasSubstr("11 links deep"));
+  EXPECT_EQ(load_urdf_string(planar_chain(10), shallow).num_joints(), 9);
+}
+
+TEST(UrdfHardening, FortyThousandNestedElementsAreRefusedBeforeTinyXmlRecurses) {
+  std::string xml = "<robot name=\"deep\">";
+  for (int i = 0; i < 40000; ++i) xml += "<a>";
+  for (int i = 0; i < 40000; ++i) xml += "</a>";
+  xml += "</robot>";
+  EXPECT_GT(xml.size(), 280000u);
+  const std::string e = load_error(xml);
+  EXPECT_THAT(e, HasSubstr("elements nested more than 64 deep at line 1, column 209"));   // the 65th level
+  // Closes that TinyXML does not see do not hide nesting: in a comment, in an attribute
+  // value, swallowed by TinyXML's "&#x...x;" entity rule.
+  for (const std::string& hidden : {std::string("<a><!-- </a> -->"), std::string("<a x=\"</a>\">"),
+                                    std::string("<a>&#x</a>x;")}) {
+    std::string doc = "<robot name=\"r\">";
+    for (int i = 0; i < 100; ++i) doc += hidden;
+    EXPECT_THAT(load_error(doc), HasSubstr("elements nested more than 64 deep")) << hidden;
+  }
+  // What TinyXML would read past the end of the text for is refused.
+  EXPECT_THAT(load_error("<robot name=\"r\"><!-- open"), HasSubstr("XML error at line 1, column 17: unterminated comment"));
+  EXPECT_THAT(load_error("<robot name=\"r\"><![CDATA[ x"), HasSubstr("unterminated CDATA section"));
+  EXPECT_THAT(load_error("<robot name=\"r"), HasSubstr("unterminated attribute value"));
+}
+
+TEST(UrdfHardening, TheDepthScanMeasuresWhatTinyXmlBuilds) {
+  // 300 random documents: the scan's depth equals the depth of TinyXML's own tree, i.e.
+  // a limit of that depth passes the scan and one less is refused by it.
+  std::mt19937 rng(18);
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string body;
+    random_element(rng, 1, 2 + static_cast<int>(rng() % 12), body);
+    const std::string doc = (trial % 3 == 0 ? "<?xml version=\"1.0\" encoding='UTF-8'?>\n<!-- head -->\n" : "") + body;
+    TiXmlDocument parsed;
+    parsed.Parse(doc.c_str());
+    ASSERT_FALSE(parsed.Error()) << parsed.ErrorDesc() << "\n" << doc;
+    const int depth = dom_depth(parsed);
+    UrdfLoadOptions at, below;
+    at.max_xml_depth = std::max(depth, 2);
+    below.max_xml_depth = depth - 1;
+    EXPECT_THAT(load_error(doc, at), Not(HasSubstr("nested more than"))) << doc;
+    if (depth - 1 >= 2) {
+      EXPECT_THAT(load_error(doc, below), HasSubstr("nested more than")) << doc;
+    }
+  }
+}
+
+TEST(UrdfHardening, InertialsAreValidated) {
+  const std::string inertia = R"(<inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/>)";
+  // urdfdom fails on these and keeps the link with a zero inertia: refused here.
+  EXPECT_THAT(load_error(one_link_with("<inertial><mass value=\"nan\"/>" + inertia + "</inertial>")),
+              HasSubstr("link 'b': <mass value=\"nan\"> must be a finite number >= 0 (kg)"));
+  EXPECT_THAT(load_error(one_link_with("<inertial><origin xyz=\"1e999 0 0\"/><mass value=\"1\"/>" + inertia + "</inertial>")),
+              HasSubstr("link 'b' <inertial>: <origin xyz=\"1e999 0 0\"> is not three finite numbers"));
+  EXPECT_THAT(load_error(one_link_with("<inertial><mass value=\"2\"/></inertial>")),
+              HasSubstr("link 'b': <inertial> has no <inertia"));
+  EXPECT_THAT(load_error(one_link_with(R"(<inertial><mass value="2"/><inertia ixx="1" iyy="1" izz="1"/></inertial>)")),
+              HasSubstr("<inertia> has no ixy attribute"));
+  EXPECT_THAT(load_error(one_link_with(R"(<inertial><mass value="2"/><inertia ixx="1" iyy="inf" izz="1" ixy="0" ixz="0" iyz="0"/></inertial>)")),
+              HasSubstr("<inertia iyy=\"inf\"> is not a finite number"));
+  // Negative mass (total_mass() used to return -5) and negative inertia.
+  EXPECT_THAT(load_error(one_link_with("<inertial><mass value=\"-5\"/>" + inertia + "</inertial>")),
+              HasSubstr("link 'b': <mass value=\"-5\"> must be a finite number >= 0 (kg)"));
+  const std::string negative = load_error(one_link_with(
+      R"(<inertial><mass value="1"/><inertia ixx="-1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial>)"));
+  EXPECT_THAT(negative, HasSubstr("link 'b': <inertia> is not positive semi-definite (principal moments -1, 1, 1 kg m^2)"));
+  // Positive diagonal, indefinite tensor: eigenvalues 1 -+ 2 and 1.
+  EXPECT_THAT(load_error(one_link_with(
+                  R"(<inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="2" ixz="0" iyz="0"/></inertial>)")),
+              HasSubstr("principal moments -1, 1, 3 kg m^2"));
+  // Finite inputs whose conversion to the link frame (m c c^T) overflows.
+  EXPECT_THAT(load_error(one_link_with("<inertial><origin xyz=\"1e9 0 0\"/><mass value=\"1e300\"/>" + inertia +
+                                       "</inertial>")),
+              HasSubstr("link 'b': its inertia overflows"));
+  EXPECT_THAT(load_error(one_link_with("<inertial><mass value=\"1\"/>" + inertia + "</inertial><inertial/>")),
+              HasSubstr("link 'b' has more than one <inertial>"));
+  // Valid: a massless virtual link, a point mass (zero tensor), a rank-2 (rod) tensor.
+  for (const char* ok : {R"(<inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>)",
+                         R"(<inertial><mass value="3"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>)",
+                         R"(<inertial><mass value="1"/><inertia ixx="0.5" iyy="0.5" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>)"}) {
+    const RobotDescription d = load_urdf_string(one_link_with(ok));
+    EXPECT_GE(d.total_mass(), 0.0);
+  }
+  EXPECT_DOUBLE_EQ(load_urdf_string(one_link_with(R"(<inertial><mass value="3"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>)")).total_mass(), 3.0);
+}
+
+TEST(UrdfHardening, OriginsAreCheckedComponentByComponent) {
+  // 1e308 + 1e308 overflows, but each component is finite: the message says what is wrong.
+  const std::string e = load_error(xml_with(R"(<link name="a"/><link name="b"/>
+    <joint name="j" type="fixed"><parent link="a"/><child link="b"/><origin xyz="1e308 1e308 0"/></joint>)"));
+  EXPECT_THAT(e, HasSubstr("joint 'j': <origin xyz=\"1e308 1e308 0\"> has a component beyond 1e9 m in magnitude"));
+  EXPECT_THAT(e, Not(HasSubstr("not three finite numbers")));
+  // At the bound: loaded, and the frame is exactly the origin.
+  const RobotDescription d = load_urdf_string(xml_with(R"(<link name="a"/><link name="b"/>
+    <joint name="j" type="fixed"><parent link="a"/><child link="b"/><origin xyz="1e9 -1e9 0.5" rpy="1e300 0 0"/></joint>)"));
+  const KDL::Frame f = GetTreeElementSegment(d.tree.getSegment("b")->second).pose(0.0);
+  EXPECT_EQ(f.p.x(), 1e9);
+  EXPECT_EQ(f.p.y(), -1e9);
+  EXPECT_EQ(f.p.z(), 0.5);
+  EXPECT_THAT(load_error(xml_with(R"(<link name="a"/><link name="b"/>
+    <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="1e308 1e308 0"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>)")),
+              Not(HasSubstr("not three finite numbers")));   // a valid (huge) axis direction
+  EXPECT_THAT(load_error(xml_with(R"(<link name="a"/><link name="b"/>
+    <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+      <mimic joint="j" multiplier="nan"/></joint>)")),
+              HasSubstr("joint 'j': <mimic multiplier=\"nan\"> is not a finite number"));
+}
+
+TEST(UrdfHardening, BinaryDataDirectoriesAndNonXmlGetClearMessages) {
+  // Random binary, as a string and as a file.
+  std::mt19937 rng(7);
+  std::string binary(4096, '\0');
+  for (char& c : binary) c = static_cast<char>(rng() & 0xFF);
+  EXPECT_THAT(load_error(binary), HasSubstr("not a text file"));
+  const std::string bin_path = write_temp("random.bin", binary);
+  try {
+    load_urdf_file(bin_path);
+    ADD_FAILURE() << "binary file loaded";
+  } catch (const std::runtime_error& err) {
+    EXPECT_THAT(err.what(), HasSubstr("URDF: not a text file"));
+    EXPECT_THAT(err.what(), HasSubstr("[in " + bin_path + "]"));
+  }
+  // Binary without a NUL byte: not UTF-8.
+  EXPECT_THAT(load_error("\xff\xfe<robot name=\"x\"/>"), HasSubstr("not a text file: invalid UTF-8 byte 0xff at line 1, column 1"));
+  EXPECT_THAT(load_error("<robot name=\"\xc3\x28\"/>"), HasSubstr("not a text file: invalid UTF-8 byte 0xc3 at line 1, column 14"));
+  EXPECT_THAT(load_error("<robot>\n\x01\x02</robot>"), HasSubstr("not a text file: control character 0x01 at line 2, column 1"));
+  // UTF-8 names and a leading byte-order mark are fine.
+  EXPECT_EQ(load_urdf_string("\xEF\xBB\xBF<robot name=\"r\xC3\xB6\"><link name=\"\xE2\x82\xAC\"/></robot>").root_link,
+            "\xE2\x82\xAC");
+  // A directory, a missing file, an empty file, a text that is not XML, an oversized one.
+  auto file_error = [](const std::string& path, const UrdfLoadOptions& o = {}) {
+    try {
+      load_urdf_file(path, o);
+    } catch (const std::runtime_error& err) {
+      return std::string(err.what());
+    }
+    return std::string("(no exception)");
+  };
+  const std::string dir = std::string(JUGGLER_SOURCE_DIR) + "/examples";
+  EXPECT_EQ(file_error(dir), "URDF: '" + dir + "' is a directory, not a URDF file");
+  EXPECT_THAT(file_error(dir + "/no_such.urdf"), HasSubstr("cannot open file '" + dir + "/no_such.urdf'"));
+  EXPECT_THAT(file_error(write_temp("empty.urdf", "")), HasSubstr("URDF: the description is empty"));
+  EXPECT_THAT(load_error(" \n\t "), HasSubstr("the description is empty"));
+  EXPECT_THAT(load_error("hello, robot\nworld"), HasSubstr("not XML: the text starts with 'hello, robot world' where '<' was expected"));
+  UrdfLoadOptions small;
+  small.max_bytes = 100;
+  EXPECT_THAT(load_error(planar_chain(3), small), HasSubstr("bytes, more than UrdfLoadOptions::max_bytes = 100"));
+  EXPECT_THAT(file_error(write_temp("chain3.urdf", planar_chain(3)), small), HasSubstr("more than UrdfLoadOptions::max_bytes = 100"));
+  EXPECT_THAT(file_error("/dev/zero", small), HasSubstr("larger than UrdfLoadOptions::max_bytes = 100"));   // no size, no end
+  // Invalid options.
+  UrdfLoadOptions bad;
+  bad.max_tree_depth = 0;
+  EXPECT_THROW(load_urdf_string(planar_chain(3), bad), std::invalid_argument);
+  try {
+    bad.validate();
+  } catch (const std::invalid_argument& err) {
+    EXPECT_THAT(err.what(), HasSubstr("UrdfLoadOptions.max_tree_depth = 0: expected an integer in [1, 1000]"));
+  }
 }

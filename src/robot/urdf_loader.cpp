@@ -1,20 +1,32 @@
 // URDF -> KDL::Tree (see include/juggler/robot/urdf_loader.h).
 //
-// Two passes. (1) A structural check on the XML itself (TinyXML, the parser urdfdom 3
-// uses and exports), because urdfdom reports problems only on its console and returns
-// null, and silently defaults a missing axis to (1, 0, 0). (2) urdfdom builds the model
-// (numbers, poses, limits, mimic), from which the KDL tree is made.
+// Three passes. (0) Guards on the raw text, before any XML parser sees it: size, UTF-8
+// text (not binary), XML, and the element nesting depth that TinyXML would recurse to.
+// (1) A structural check on the XML itself (TinyXML, the parser urdfdom 3 uses and
+// exports), because urdfdom reports problems only on its console and returns null or,
+// for a broken <inertial>, keeps the link with a zero or partial inertia; it also
+// silently defaults a missing axis to (1, 0, 0). (2) urdfdom builds the model (numbers,
+// poses, limits, mimic), from which the KDL tree is made, iteratively.
 #include "juggler/robot/urdf_loader.h"
 
+#include <juggler/core/validate.h>
+
+#include <Eigen/Eigenvalues>
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace juggler::robot {
 
@@ -39,11 +51,304 @@ double RobotDescription::total_mass() const {
   return m;
 }
 
+void UrdfLoadOptions::validate() const {
+  const Validator v("UrdfLoadOptions");
+  v.require(max_bytes >= 1 && max_bytes <= (std::size_t{256} << 20), "max_bytes", max_bytes,
+            "a size in [1, 268435456] bytes (256 MiB)");
+  v.require(max_xml_depth >= 2 && max_xml_depth <= 1000, "max_xml_depth", max_xml_depth, "an integer in [2, 1000]");
+  v.require(max_tree_depth >= 1 && max_tree_depth <= 1000, "max_tree_depth", max_tree_depth,
+            "an integer in [1, 1000] (KDL and urdfdom recurse once per level)");
+}
+
 namespace {
 
 [[noreturn]] void fail(const std::string& what) { throw std::runtime_error("URDF: " + what); }
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
+// ---- pass 0: the raw text ------------------------------------------------------------
+
+// 1-based line and column of a byte offset.
+std::string where(const std::string& s, std::size_t offset) {
+  offset = std::min(offset, s.size());
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i < offset; ++i) {
+    if (s[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+std::string hex_byte(unsigned char c) {
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "0x%02x", static_cast<unsigned>(c));
+  return buf;
+}
+
+// UTF-8 text without NUL bytes or control characters other than tab, LF and CR, and
+// without U+FEFF, U+FFFE or U+FFFF except a leading byte-order mark. Binary data fails
+// here. (Besides the message, this is what the depth scan below relies on: TinyXML then
+// steps over multi-byte characters exactly as over single bytes, and never reads past
+// the end of the text.)
+void check_text(const std::string& s) {
+  const auto* u = reinterpret_cast<const unsigned char*>(s.data());
+  const std::size_t n = s.size();
+  std::size_t i = (n >= 3 && u[0] == 0xEF && u[1] == 0xBB && u[2] == 0xBF) ? 3 : 0;
+  while (i < n) {
+    const unsigned char c = u[i];
+    if (c < 0x80) {
+      if (c == 0) fail("not a text file: a NUL byte at byte " + std::to_string(i) + " (" + where(s, i) + "); binary data?");
+      if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F)
+        fail("not a text file: control character " + hex_byte(c) + " at " + where(s, i) + "; binary data?");
+      ++i;
+      continue;
+    }
+    int len = 0;
+    unsigned cp = 0;
+    if (c >= 0xC2 && c <= 0xDF) { len = 2; cp = c & 0x1Fu; }
+    else if (c >= 0xE0 && c <= 0xEF) { len = 3; cp = c & 0x0Fu; }
+    else if (c >= 0xF0 && c <= 0xF4) { len = 4; cp = c & 0x07u; }
+    bool ok = len > 0 && i + static_cast<std::size_t>(len) <= n;
+    for (int k = 1; ok && k < len; ++k) {
+      ok = (u[i + k] & 0xC0u) == 0x80u;
+      cp = (cp << 6) | (u[i + k] & 0x3Fu);
+    }
+    // Overlong forms, surrogates, beyond U+10FFFF.
+    if (ok) ok = !(len == 3 && cp < 0x800) && !(len == 4 && (cp < 0x10000 || cp > 0x10FFFF)) && !(cp >= 0xD800 && cp <= 0xDFFF);
+    if (!ok) fail("not a text file: invalid UTF-8 byte " + hex_byte(c) + " at " + where(s, i) + "; binary data?");
+    if (cp == 0xFEFF || cp == 0xFFFE || cp == 0xFFFF)
+      fail("not a text file: U+" + std::string(cp == 0xFEFF ? "FEFF" : cp == 0xFFFE ? "FFFE" : "FFFF") + " at " +
+           where(s, i) + " (a byte-order mark or non-character inside the text)");
+    i += static_cast<std::size_t>(len);
+  }
+}
+
+// TinyXML 2.6.2's character classes (it counts every byte >= 127 as a letter).
+bool tx_space(unsigned char c) { return std::isspace(c) || c == '\n' || c == '\r'; }
+bool tx_alpha(unsigned char c) { return c < 127 ? std::isalpha(c) != 0 : true; }
+bool tx_name_char(unsigned char c) {
+  return (c < 127 ? std::isalnum(c) != 0 : true) || c == '_' || c == '-' || c == '.' || c == ':';
+}
+
+// The element nesting TinyXML 2.6.2 (TiXmlDocument::Parse) reaches on a text that passed
+// check_text, found without recursion: a scan that consumes the text exactly as TinyXML
+// does along every path it accepts (start and end tags, quoted and unquoted attribute
+// values, comments, CDATA, declarations, unknown "<!...>" / "<?...>" nodes, text, and
+// TinyXML's entity rule: "&#...;" skips to the next ';' when the characters before it
+// back to the last '#' (or 'x') are digits). Where TinyXML stops with an error the scan
+// stops too (or carries on, which can only over-count), so the depth it reports bounds
+// TinyXML's recursion. It also refuses what would make TinyXML read past the end of
+// the text (an unterminated comment, CDATA section or quoted attribute value).
+class XmlDepthScan {
+ public:
+  XmlDepthScan(const std::string& s, int max_depth) : s_(s), n_(s.size()), max_depth_(max_depth) {}
+
+  void run() {
+    if (n_ >= 3 && s_.compare(0, 3, "\xEF\xBB\xBF") == 0) i_ = 3;  // TinyXML skips the UTF-8 mark
+    for (;;) {
+      skip_space();
+      if (i_ >= n_) return;
+      if (s_[i_] != '<') {
+        if (depth_ == 0) return;  // the document ends at text outside any element
+        if (!text()) return;
+        continue;
+      }
+      if (depth_ > 0 && starts(i_, "</")) {  // the end tag "</name>" of the open element
+        const std::size_t gt = s_.find('>', i_ + 2);
+        if (gt == std::string::npos) return;
+        i_ = gt + 1;
+        --depth_;
+        continue;
+      }
+      if (!node()) return;
+    }
+  }
+
+ private:
+  char at(std::size_t k) const { return k < n_ ? s_[k] : '\0'; }
+  bool starts(std::size_t k, const char* t) const {
+    for (; *t; ++t, ++k)
+      if (at(k) != *t) return false;
+    return true;
+  }
+  bool starts_ci(std::size_t k, const char* t) const {
+    for (; *t; ++t, ++k)
+      if (std::tolower(static_cast<unsigned char>(at(k))) != *t) return false;
+    return true;
+  }
+  void skip_space() {
+    while (i_ < n_ && tx_space(static_cast<unsigned char>(s_[i_]))) ++i_;
+  }
+  [[noreturn]] void unterminated(std::size_t from, const char* what) const {
+    fail(std::string("XML error at ") + where(s_, from) + ": " + what);
+  }
+
+  // An entity at s_[k] == '&' as TinyXML's GetEntity reads it: the index after it, or
+  // npos where TinyXML fails.
+  std::size_t entity(std::size_t k) const {
+    if (at(k + 1) == '#' && at(k + 2) != '\0') {
+      const bool hex = at(k + 2) == 'x';
+      if (hex && at(k + 3) == '\0') return std::string::npos;
+      const std::size_t q = s_.find(';', k + (hex ? 3 : 2));
+      if (q == std::string::npos) return std::string::npos;
+      for (std::size_t j = q - 1; s_[j] != (hex ? 'x' : '#'); --j) {
+        const char c = s_[j];
+        const bool digit = (c >= '0' && c <= '9') || (hex && ((c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F')));
+        if (!digit) return std::string::npos;
+      }
+      return q + 1;
+    }
+    for (const char* e : {"&amp;", "&lt;", "&gt;", "&quot;", "&apos;"})
+      if (starts(k, e)) return k + std::char_traits<char>::length(e);
+    return k + 1;
+  }
+
+  // Element text up to the next '<'. False where TinyXML fails.
+  bool text() {
+    while (i_ < n_ && s_[i_] != '<') {
+      if (s_[i_] == '&') {
+        const std::size_t k = entity(i_);
+        if (k == std::string::npos) return false;
+        i_ = k;
+      } else {
+        ++i_;
+      }
+    }
+    return true;
+  }
+
+  // A name (element or attribute). False where TinyXML fails.
+  bool name() {
+    if (!(i_ < n_ && (tx_alpha(static_cast<unsigned char>(s_[i_])) || s_[i_] == '_'))) return false;
+    while (i_ < n_ && tx_name_char(static_cast<unsigned char>(s_[i_]))) ++i_;
+    return i_ < n_;
+  }
+
+  // name = value, at a name. False where TinyXML fails.
+  bool attribute() {
+    const std::size_t start = i_;
+    if (!name()) return false;
+    skip_space();
+    if (at(i_) != '=') return false;
+    ++i_;
+    skip_space();
+    if (i_ >= n_) return false;
+    const char quote = s_[i_];
+    if (quote == '"' || quote == '\'') {
+      ++i_;
+      while (i_ < n_ && s_[i_] != quote) {
+        if (s_[i_] == '&') {
+          const std::size_t k = entity(i_);
+          if (k == std::string::npos) return false;
+          i_ = k;
+        } else {
+          ++i_;
+        }
+      }
+      if (i_ >= n_) unterminated(start, "unterminated attribute value (no closing quote)");
+      ++i_;
+      return true;
+    }
+    while (i_ < n_ && !tx_space(static_cast<unsigned char>(s_[i_])) && s_[i_] != '/' && s_[i_] != '>') {
+      if (s_[i_] == '"' || s_[i_] == '\'') return false;
+      ++i_;
+    }
+    return true;
+  }
+
+  // The node at '<' (TinyXML's Identify and the node's Parse). False where TinyXML stops.
+  bool node() {
+    const std::size_t start = i_;
+    if (starts_ci(i_, "<?xml")) {  // declaration: attributes version / encoding / standalone
+      i_ += 5;
+      while (i_ < n_) {
+        if (s_[i_] == '>') {
+          ++i_;
+          return true;
+        }
+        skip_space();
+        if (i_ >= n_) return false;
+        if (starts_ci(i_, "version") || starts_ci(i_, "encoding") || starts_ci(i_, "standalone")) {
+          if (!attribute()) return false;
+        } else {
+          while (i_ < n_ && s_[i_] != '>' && !tx_space(static_cast<unsigned char>(s_[i_]))) ++i_;
+        }
+      }
+      return false;
+    }
+    if (starts(i_, "<!--")) {
+      const std::size_t end = s_.find("-->", i_ + 4);
+      if (end == std::string::npos) unterminated(start, "unterminated comment (<!-- without -->)");
+      i_ = end + 3;
+      return true;
+    }
+    if (starts(i_, "<![CDATA[")) {
+      const std::size_t end = s_.find("]]>", i_ + 9);
+      if (end == std::string::npos) unterminated(start, "unterminated CDATA section (<![CDATA[ without ]]>)");
+      i_ = end + 3;
+      return true;
+    }
+    const unsigned char next = static_cast<unsigned char>(at(i_ + 1));
+    if (starts(i_, "<!") || !(tx_alpha(next) || next == '_')) {  // unknown: up to '>'
+      const std::size_t gt = s_.find('>', i_ + 1);
+      i_ = gt == std::string::npos ? n_ : gt + 1;
+      return true;
+    }
+    // An element's start tag: one level deeper than the open element (counted for an
+    // empty element too, so that the depth is that of TinyXML's tree).
+    ++i_;
+    if (!name()) return false;
+    if (depth_ + 1 > max_depth_)
+      fail("elements nested more than " + std::to_string(max_depth_) + " deep at " + where(s_, start) +
+           " (UrdfLoadOptions::max_xml_depth; a URDF needs about 5)");
+    for (;;) {
+      skip_space();
+      if (i_ >= n_) return false;
+      if (s_[i_] == '/') {  // empty element
+        if (at(i_ + 1) != '>') return false;
+        i_ += 2;
+        return true;
+      }
+      if (s_[i_] == '>') {
+        ++i_;
+        ++depth_;
+        return true;
+      }
+      if (!attribute() || i_ >= n_) return false;
+    }
+  }
+
+  const std::string& s_;
+  std::size_t n_;
+  int max_depth_;
+  std::size_t i_ = 0;
+  int depth_ = 0;
+};
+
+// Pass 0: everything that is refused before an XML parser runs.
+void check_input(const std::string& xml, const UrdfLoadOptions& options) {
+  if (xml.size() > options.max_bytes)
+    fail("the description is " + std::to_string(xml.size()) + " bytes, more than UrdfLoadOptions::max_bytes = " +
+         std::to_string(options.max_bytes));
+  check_text(xml);
+  std::size_t first = (xml.size() >= 3 && xml.compare(0, 3, "\xEF\xBB\xBF") == 0) ? 3 : 0;
+  while (first < xml.size() && tx_space(static_cast<unsigned char>(xml[first]))) ++first;
+  if (first == xml.size()) fail("the description is empty");
+  if (xml[first] != '<') {
+    std::string head = xml.substr(first, 24);
+    while (!head.empty() && (static_cast<unsigned char>(head.back()) & 0x80u)) head.pop_back();  // no cut character
+    for (char& c : head)
+      if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+    fail("not XML: the text starts with '" + head + (xml.size() - first > 24 ? "..." : "") + "' where '<' was expected");
+  }
+  XmlDepthScan(xml, options.max_xml_depth).run();
+}
+
+// ---- pass 1: the XML structure -------------------------------------------------------
+
+std::string in_quotes(const std::string& s) { return "'" + s + "'"; }
 
 bool parse_vec3(const char* text, double out[3]) {
   if (!text) return false;
@@ -66,6 +371,56 @@ bool is_movable(const std::string& type) {
   return type == "revolute" || type == "continuous" || type == "prismatic";
 }
 
+// <origin xyz rpy> of a joint or an inertial: three finite numbers each (checked one by
+// one: a sum of finite values may overflow), lengths within kMaxUrdfLength.
+void check_origin(const TiXmlElement* origin, const std::string& who) {
+  if (!origin) return;
+  for (const char* field : {"xyz", "rpy"}) {
+    const char* text = origin->Attribute(field);
+    if (!text) continue;
+    double v[3];
+    const std::string what = who + ": <origin " + field + "=\"" + text + "\">";
+    if (!parse_vec3(text, v) || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+      fail(what + " is not three finite numbers");
+    if (field[0] == 'x' && std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2])}) > kMaxUrdfLength)
+      fail(what + " has a component beyond 1e9 m in magnitude (kMaxUrdfLength)");
+  }
+}
+
+// A link's <inertial>, as urdfdom reads it (it ignores its own failure to parse one and
+// keeps the link with a zero or partial inertia): <mass value> a finite number >= 0,
+// <inertia> with all six finite components forming a positive semi-definite tensor.
+void check_inertial(const TiXmlElement* link, const std::string& who) {
+  const TiXmlElement* inertial = link->FirstChildElement("inertial");
+  if (!inertial) return;
+  if (inertial->NextSiblingElement("inertial")) fail(who + " has more than one <inertial>");
+  check_origin(inertial->FirstChildElement("origin"), who + " <inertial>");
+  const TiXmlElement* mass = inertial->FirstChildElement("mass");
+  if (!mass || !mass->Attribute("value")) fail(who + ": <inertial> has no <mass value=\"...\"/>");
+  double m = 0.0;
+  if (!parse_double(mass->Attribute("value"), m) || !std::isfinite(m) || m < 0.0)
+    fail(who + ": <mass value=\"" + mass->Attribute("value") + "\"> must be a finite number >= 0 (kg)");
+  const TiXmlElement* inertia = inertial->FirstChildElement("inertia");
+  if (!inertia) fail(who + ": <inertial> has no <inertia ixx=... iyz=.../>");
+  double c[6];
+  const char* names[6] = {"ixx", "iyy", "izz", "ixy", "ixz", "iyz"};
+  for (int k = 0; k < 6; ++k) {
+    const char* text = inertia->Attribute(names[k]);
+    if (!text) fail(who + ": <inertia> has no " + names[k] + " attribute (urdfdom needs all six)");
+    if (!parse_double(text, c[k]) || !std::isfinite(c[k]))
+      fail(who + ": <inertia " + names[k] + "=\"" + text + "\"> is not a finite number (kg m^2)");
+  }
+  Eigen::Matrix3d I;
+  I << c[0], c[3], c[4], c[3], c[1], c[5], c[4], c[5], c[2];
+  const Eigen::Vector3d lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I, Eigen::EigenvaluesOnly).eigenvalues();
+  if (!lambda.allFinite() || lambda[0] < -1e-9 * lambda.cwiseAbs().maxCoeff()) {
+    std::ostringstream msg;
+    msg << who << ": <inertia> is not positive semi-definite (principal moments " << lambda[0] << ", " << lambda[1]
+        << ", " << lambda[2] << " kg m^2)";
+    fail(msg.str());
+  }
+}
+
 // Pass 1: the structure of the XML, with messages that name the element.
 void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
   TiXmlDocument doc;
@@ -83,8 +438,9 @@ void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
   for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link")) {
     const char* name = e->Attribute("name");
     if (!name || !*name) fail("a <link> (line " + std::to_string(e->Row()) + ") has no name attribute");
-    if (!links.insert(name).second) fail("link " + quoted(name) + " is defined more than once");
+    if (!links.insert(name).second) fail("link " + in_quotes(name) + " is defined more than once");
     link_order.push_back(name);
+    check_inertial(e, "link " + in_quotes(name));
   }
   if (links.empty()) fail("the robot has no <link>");
 
@@ -97,7 +453,7 @@ void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
     if (!name_attr || !*name_attr) fail("a <joint> (line " + std::to_string(e->Row()) + ") has no name attribute");
     JointXml j;
     j.name = name_attr;
-    const std::string who = "joint " + quoted(j.name);
+    const std::string who = "joint " + in_quotes(j.name);
     if (joints.count(j.name)) fail(who + " is defined more than once");
     const char* type = e->Attribute("type");
     if (!type) fail(who + " has no type attribute");
@@ -105,38 +461,32 @@ void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
     if (j.type == "floating" || j.type == "planar")
       fail(who + " has type " + j.type + ": unsupported (expected revolute, continuous, prismatic or fixed)");
     if (!is_movable(j.type) && j.type != "fixed")
-      fail(who + " has unknown type " + quoted(j.type) + " (expected revolute, continuous, prismatic or fixed)");
+      fail(who + " has unknown type " + in_quotes(j.type) + " (expected revolute, continuous, prismatic or fixed)");
     const TiXmlElement* parent = e->FirstChildElement("parent");
     const TiXmlElement* child = e->FirstChildElement("child");
     if (!parent || !parent->Attribute("link")) fail(who + " has no <parent link=\"...\"/>");
     if (!child || !child->Attribute("link")) fail(who + " has no <child link=\"...\"/>");
     j.parent = parent->Attribute("link");
     j.child = child->Attribute("link");
-    if (!links.count(j.parent)) fail(who + ": parent link " + quoted(j.parent) + " is not defined");
-    if (!links.count(j.child)) fail(who + ": child link " + quoted(j.child) + " is not defined");
-    if (j.parent == j.child) fail(who + ": link " + quoted(j.child) + " is its own parent (a cycle)");
+    if (!links.count(j.parent)) fail(who + ": parent link " + in_quotes(j.parent) + " is not defined");
+    if (!links.count(j.child)) fail(who + ": child link " + in_quotes(j.child) + " is not defined");
+    if (j.parent == j.child) fail(who + ": link " + in_quotes(j.child) + " is its own parent (a cycle)");
     if (parent_of.count(j.child))
-      fail("link " + quoted(j.child) + " has two parent joints, " + quoted(joint_into[j.child]) + " and " +
-           quoted(j.name) + " (a kinematic loop; URDF describes trees only)");
+      fail("link " + in_quotes(j.child) + " has two parent joints, " + in_quotes(joint_into[j.child]) + " and " +
+           in_quotes(j.name) + " (a kinematic loop; URDF describes trees only)");
     parent_of[j.child] = j.parent;
     joint_into[j.child] = j.name;
 
-    if (const TiXmlElement* origin = e->FirstChildElement("origin")) {
-      double v[3];
-      if (origin->Attribute("xyz") && (!parse_vec3(origin->Attribute("xyz"), v) || !std::isfinite(v[0] + v[1] + v[2])))
-        fail(who + ": <origin xyz=\"" + origin->Attribute("xyz") + "\"> is not three finite numbers");
-      if (origin->Attribute("rpy") && (!parse_vec3(origin->Attribute("rpy"), v) || !std::isfinite(v[0] + v[1] + v[2])))
-        fail(who + ": <origin rpy=\"" + origin->Attribute("rpy") + "\"> is not three finite numbers");
-    }
+    check_origin(e->FirstChildElement("origin"), who);
     if (is_movable(j.type)) {
       const TiXmlElement* axis = e->FirstChildElement("axis");
       if (!axis) {
         if (options.require_axis) fail(who + " of type " + j.type + " has no <axis> (URDF would default it to 1 0 0)");
       } else {
         double a[3];
-        if (!parse_vec3(axis->Attribute("xyz"), a) || !std::isfinite(a[0] + a[1] + a[2]))
+        if (!parse_vec3(axis->Attribute("xyz"), a) || !std::isfinite(a[0]) || !std::isfinite(a[1]) || !std::isfinite(a[2]))
           fail(who + ": <axis xyz=...> is missing or not three finite numbers");
-        if (std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) < 1e-12) fail(who + ": <axis> is the zero vector");
+        if (std::hypot(a[0], a[1], a[2]) < 1e-12) fail(who + ": <axis> is the zero vector (norm below 1e-12)");
       }
       const TiXmlElement* limit = e->FirstChildElement("limit");
       if (!limit && j.type != "continuous") fail(who + " of type " + j.type + " has no <limit> (lower, upper, effort, velocity)");
@@ -160,19 +510,25 @@ void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
       if (!target || !*target) fail(who + ": <mimic> has no joint attribute");
       if (!is_movable(j.type)) fail(who + " of type " + j.type + " cannot mimic another joint");
       j.mimic = target;
+      for (const char* field : {"multiplier", "offset"}) {
+        double value = 0.0;
+        const char* text = mimic->Attribute(field);
+        if (text && (!parse_double(text, value) || !std::isfinite(value)))
+          fail(who + ": <mimic " + field + "=\"" + text + "\"> is not a finite number");
+      }
     }
     joints[j.name] = j;
   }
   for (const auto& kv : joints) {
     const JointXml& j = kv.second;
     if (j.mimic.empty()) continue;
-    const std::string who = "joint " + quoted(j.name);
+    const std::string who = "joint " + in_quotes(j.name);
     auto it = joints.find(j.mimic);
-    if (it == joints.end()) fail(who + " mimics joint " + quoted(j.mimic) + ", which is not defined");
+    if (it == joints.end()) fail(who + " mimics joint " + in_quotes(j.mimic) + ", which is not defined");
     if (j.mimic == j.name) fail(who + " mimics itself");
-    if (!is_movable(it->second.type)) fail(who + " mimics the " + it->second.type + " joint " + quoted(j.mimic));
+    if (!is_movable(it->second.type)) fail(who + " mimics the " + it->second.type + " joint " + in_quotes(j.mimic));
     if (!it->second.mimic.empty())
-      fail(who + " mimics " + quoted(j.mimic) + ", which is itself a mimic joint (chains are not supported)");
+      fail(who + " mimics " + in_quotes(j.mimic) + ", which is itself a mimic joint (chains are not supported)");
   }
 
   // Roots and cycles: every link but one has exactly one parent (checked above).
@@ -191,29 +547,40 @@ void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
     std::string msg = "links form a cycle: ";
     std::size_t first = 0;
     while (path[first] != start) ++first;
-    for (std::size_t i = path.size(); i-- > first;) msg += quoted(parent_of.at(path[i])) + " -> ";
-    msg += quoted(parent_of.at(path.back()));
-    return msg + " (joint " + quoted(joint_into.at(start)) + " closes it)";
+    for (std::size_t i = path.size(); i-- > first;) msg += in_quotes(parent_of.at(path[i])) + " -> ";
+    msg += in_quotes(parent_of.at(path.back()));
+    return msg + " (joint " + in_quotes(joint_into.at(start)) + " closes it)";
   };
   if (roots.empty()) fail(describe_cycle(link_order.front()) + "; no root link is left");
   if (roots.size() > 1) {
     std::string list;
-    for (const auto& r : roots) list += (list.empty() ? "" : ", ") + quoted(r);
+    for (const auto& r : roots) list += (list.empty() ? "" : ", ") + in_quotes(r);
     fail("several root links (" + list + "): every link but one needs a parent joint");
   }
   // Links not reachable from the root hang from a cycle.
   std::map<std::string, std::vector<std::string>> children;
   for (const auto& kv : parent_of) children[kv.second].push_back(kv.first);
+  // Depth: links on the path from the root (the root counts 1).
   std::set<std::string> reached{roots.front()};
-  std::vector<std::string> stack{roots.front()};
+  std::vector<std::pair<std::string, int>> stack{{roots.front(), 1}};
+  int deepest = 1;
+  std::string deepest_link = roots.front();
   while (!stack.empty()) {
-    const std::string l = stack.back();
+    const auto [l, depth] = stack.back();
     stack.pop_back();
+    if (depth > deepest) {
+      deepest = depth;
+      deepest_link = l;
+    }
     for (const auto& c : children[l])
-      if (reached.insert(c).second) stack.push_back(c);
+      if (reached.insert(c).second) stack.emplace_back(c, depth + 1);
   }
   for (const auto& l : link_order)
     if (!reached.count(l)) fail(describe_cycle(l));
+  if (deepest > options.max_tree_depth)
+    fail("the kinematic tree is " + std::to_string(deepest) + " links deep (root " + in_quotes(roots.front()) +
+         " to link " + in_quotes(deepest_link) + "), more than UrdfLoadOptions::max_tree_depth = " +
+         std::to_string(options.max_tree_depth) + " (KDL and urdfdom recurse once per level)");
 }
 
 KDL::Vector to_kdl(const urdf::Vector3& v) { return KDL::Vector(v.x, v.y, v.z); }
@@ -243,23 +610,49 @@ KDL::Joint to_kdl(const urdf::Joint& j) {
     case urdf::Joint::FIXED:
       return KDL::Joint(j.name, KDL::Joint::None);
     default:
-      fail("joint " + quoted(j.name) + " has an unsupported type");
+      fail("joint " + in_quotes(j.name) + " has an unsupported type");
   }
 }
 
-void add_children(const urdf::Link& link, RobotDescription& out, std::map<std::string, std::string>& mimic_names) {
-  for (const auto& child : link.child_links) {
-    const urdf::Joint& j = *child->parent_joint;
+// A converted inertia must be finite (each input is, but m c c^T or a rotation of a huge
+// tensor may overflow).
+bool finite(const KDL::RigidBodyInertia& I) {
+  const KDL::RotationalInertia R = I.getRotationalInertia();
+  bool ok = std::isfinite(I.getMass());
+  for (int k = 0; k < 3; ++k) ok = ok && std::isfinite(I.getCOG()(k));
+  for (int k = 0; k < 9; ++k) ok = ok && std::isfinite(R.data[k]);
+  return ok;
+}
+
+KDL::RigidBodyInertia inertia_of(const urdf::Link& link) {
+  if (!link.inertial) return KDL::RigidBodyInertia::Zero();
+  const KDL::RigidBodyInertia I = to_kdl(*link.inertial);
+  if (!finite(I)) fail("link " + in_quotes(link.name) + ": its inertia overflows when moved to the link frame (values too large)");
+  return I;
+}
+
+// The tree in depth-first order of insertion (KDL numbers the movable joints that way),
+// with an explicit stack: no recursion per level.
+void add_tree(const urdf::Link& root, RobotDescription& out, std::map<std::string, std::string>& mimic_names) {
+  std::vector<std::pair<const urdf::Link*, std::size_t>> stack{{&root, 0}};
+  while (!stack.empty()) {
+    auto& [link_ptr, next] = stack.back();
+    if (next == link_ptr->child_links.size()) {
+      stack.pop_back();
+      continue;
+    }
+    const urdf::Link& link = *link_ptr;
+    const urdf::Link& child = *link.child_links[next++];
+    const urdf::Joint& j = *child.parent_joint;
     const KDL::Frame parent_T_child = to_kdl(j.parent_to_joint_origin_transform);
-    const KDL::RigidBodyInertia inertia = child->inertial ? to_kdl(*child->inertial) : KDL::RigidBodyInertia::Zero();
-    const KDL::Segment segment(child->name, to_kdl(j), parent_T_child, inertia);
-    if (!out.tree.addSegment(segment, link.name)) fail("link " + quoted(child->name) + " could not be added to the KDL tree");
+    const KDL::Segment segment(child.name, to_kdl(j), parent_T_child, inertia_of(child));
+    if (!out.tree.addSegment(segment, link.name)) fail("link " + in_quotes(child.name) + " could not be added to the KDL tree");
     if (j.type == urdf::Joint::FIXED) {
       out.fixed_joints.push_back(j.name);
     } else {
       JointInfo info;
       info.name = j.name;
-      info.child_link = child->name;
+      info.child_link = child.name;
       info.parent_link = link.name;
       info.kind = j.type == urdf::Joint::PRISMATIC ? JointKind::kPrismatic
                 : j.type == urdf::Joint::CONTINUOUS ? JointKind::kContinuous
@@ -278,17 +671,19 @@ void add_children(const urdf::Link& link, RobotDescription& out, std::map<std::s
         mimic_names[j.name] = j.mimic->joint_name;
       }
       // KDL numbers joints in insertion order: keep joints[] aligned with q_nr.
-      const unsigned q_nr = GetTreeElementQNr(out.tree.getSegment(child->name)->second);
-      if (q_nr != out.joints.size()) fail("internal: KDL joint numbering out of order at joint " + quoted(j.name));
+      const unsigned q_nr = GetTreeElementQNr(out.tree.getSegment(child.name)->second);
+      if (q_nr != out.joints.size()) fail("internal: KDL joint numbering out of order at joint " + in_quotes(j.name));
       out.joints.push_back(std::move(info));
     }
-    add_children(*child, out, mimic_names);
+    stack.emplace_back(&child, 0);  // invalidates link_ptr / next: not used below
   }
 }
 
 }  // namespace
 
 RobotDescription load_urdf_string(const std::string& xml, const UrdfLoadOptions& options) {
+  options.validate();
+  check_input(xml, options);
   check_structure(xml, options);
   urdf::ModelInterfaceSharedPtr model;
   try {
@@ -303,30 +698,49 @@ RobotDescription load_urdf_string(const std::string& xml, const UrdfLoadOptions&
   out.name = model->getName();
   out.root_link = model->getRoot()->name;
   out.tree = KDL::Tree(out.root_link);
-  if (const auto& inertial = model->getRoot()->inertial) {
-    out.root_inertia = to_kdl(*inertial);
+  if (model->getRoot()->inertial) {
+    out.root_inertia = inertia_of(*model->getRoot());
     out.root_has_inertia = true;
   }
   std::map<std::string, std::string> mimic_names;
-  add_children(*model->getRoot(), out, mimic_names);
+  add_tree(*model->getRoot(), out, mimic_names);
   for (const auto& kv : mimic_names) {
     const int self = out.joint_index(kv.first);
     const int master = out.joint_index(kv.second);
-    if (master < 0) fail("joint " + quoted(kv.first) + " mimics " + quoted(kv.second) + ", which is not a movable joint");
+    if (master < 0) fail("joint " + in_quotes(kv.first) + " mimics " + in_quotes(kv.second) + ", which is not a movable joint");
     out.joints[self].mimic_of = master;
   }
   return out;
 }
 
 RobotDescription load_urdf_file(const std::string& path, const UrdfLoadOptions& options) {
+  options.validate();
+  const std::string in_path = " [in " + path + "]";
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(st)) throw std::runtime_error("URDF: '" + path + "' is a directory, not a URDF file");
+  if (std::filesystem::is_regular_file(st)) {
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (!ec && size > options.max_bytes)
+      throw std::runtime_error("URDF: the file is " + std::to_string(size) +
+                               " bytes, more than UrdfLoadOptions::max_bytes = " + std::to_string(options.max_bytes) +
+                               in_path);
+  }
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("URDF: cannot open file '" + path + "'");
-  std::ostringstream text;
-  text << in.rdbuf();
+  if (!in) throw std::runtime_error("URDF: cannot open file '" + path + "'" + (ec ? " (" + ec.message() + ")" : std::string()));
+  // Read at most max_bytes + 1 (a pipe or a device has no size to check first).
+  std::string text;
+  char buf[65536];
+  while (text.size() <= options.max_bytes && in.read(buf, sizeof buf).gcount() > 0)
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+  if (in.bad()) throw std::runtime_error("URDF: cannot read file '" + path + "'");
+  if (text.size() > options.max_bytes)
+    throw std::runtime_error("URDF: the file is larger than UrdfLoadOptions::max_bytes = " +
+                             std::to_string(options.max_bytes) + " bytes" + in_path);
   try {
-    return load_urdf_string(text.str(), options);
+    return load_urdf_string(text, options);
   } catch (const std::runtime_error& e) {
-    throw std::runtime_error(std::string(e.what()) + " [in " + path + "]");
+    throw std::runtime_error(std::string(e.what()) + in_path);
   }
 }
 

@@ -15,10 +15,13 @@
 // Errors: every structural problem throws std::runtime_error with a message naming the
 // element and the problem ("joint 'j2': parent link 'foo' is not defined", "links form a
 // cycle: a -> b -> a", "joint 'j3' of type revolute has no <axis>", "joint 'j4' has type
-// floating: unsupported (revolute, continuous, prismatic, fixed)").
+// floating: unsupported (revolute, continuous, prismatic, fixed)"). Bad input of any kind
+// (binary data, a directory, 40,000 nested elements, a 10,000-link chain, NaN or negative
+// inertials) ends in such an error, never in a crash: docs/bad_input.md lists the checks.
 #include <kdl/rigidbodyinertia.hpp>
 #include <kdl/tree.hpp>
 
+#include <cstddef>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -78,12 +81,39 @@ struct UrdfLoadOptions {
   /// URDF lets a revolute/continuous/prismatic joint omit <axis> (default (1, 0, 0)).
   /// That default is a frequent modelling slip, so by default a missing axis is an error.
   bool require_axis = true;
+
+  /// Input guards, checked before any XML parsing (docs/bad_input.md). The largest
+  /// description accepted, in bytes (a URDF of the public robots is 13-50 KB; TinyXML
+  /// holds ~10x the text in memory, and urdfdom parses it a second time).
+  std::size_t max_bytes = std::size_t{4} << 20;   // 4 MiB
+  /// The deepest element nesting accepted. TinyXML parses (and frees) nested elements
+  /// by recursion, one stack frame per level, and crashes on ~40,000 levels; a URDF
+  /// needs 5 (robot > link > visual > geometry > mesh), vendor extensions a few more.
+  int max_xml_depth = 64;
+  /// The most links on any root-to-leaf path of the kinematic tree. KDL copies a tree
+  /// and urdfdom frees its links by recursion, one stack frame per level (a 10,000-link
+  /// chain overflows an 8 MB stack under AddressSanitizer); 1,000 levels take well under
+  /// 1 MB of stack in every build, and a real robot has a few dozen.
+  int max_tree_depth = 1000;
+
+  /// Throws std::invalid_argument naming the bad field (include/juggler/core/validate.h).
+  void validate() const;
 };
 
+/// Largest magnitude (m) of a component of a joint or inertial <origin xyz>: with at most
+/// max_tree_depth links on a path, forward kinematics then stays finite for finite q.
+inline constexpr double kMaxUrdfLength = 1e9;
+
 /// Load a URDF from an XML string. Throws std::runtime_error naming the element and the
-/// problem when the description is malformed or uses an unsupported joint type.
+/// problem when the description is malformed or uses an unsupported joint type, and,
+/// before any XML parsing, when the text is empty, larger than options.max_bytes, not
+/// UTF-8 text (binary data), not XML, or nested deeper than options.max_xml_depth; after
+/// it, when the tree is deeper than options.max_tree_depth or an <inertial> is invalid
+/// (missing or non-finite mass or inertia, negative mass, a tensor that is not positive
+/// semi-definite). Throws std::invalid_argument if the options are invalid.
 RobotDescription load_urdf_string(const std::string& xml, const UrdfLoadOptions& options = {});
-/// Load a URDF file. Throws std::runtime_error if the file cannot be read or is malformed.
+/// Load a URDF file. Throws std::runtime_error if the path is a directory, cannot be
+/// read, is larger than options.max_bytes, or its content is refused as above.
 RobotDescription load_urdf_file(const std::string& path, const UrdfLoadOptions& options = {});
 
 }  // namespace juggler::robot
