@@ -34,6 +34,13 @@ class AllocationCounter {
 };
 }  // namespace juggler::test
 
+// The replacements pair malloc with free by design; gcc's -Wmismatched-new-delete (seen
+// with -O1 and the sanitizers) does not know that operator new here is malloc.
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#define JUGGLER_ALLOC_COUNTER_POP 1
+#endif
 inline void* juggler_counted_alloc(std::size_t n) {
   if (juggler::test::allocation_counting()) ++juggler::test::allocation_count();
   if (void* p = std::malloc(n ? n : 1)) return p;
@@ -41,7 +48,21 @@ inline void* juggler_counted_alloc(std::size_t n) {
 }
 void* operator new(std::size_t n) { return juggler_counted_alloc(n); }
 void* operator new[](std::size_t n) { return juggler_counted_alloc(n); }
+// The nothrow forms too, so that every allocation and release of the program pairs
+// malloc with free (AddressSanitizer reports a nothrow new of its own released by this
+// delete as an alloc-dealloc mismatch).
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  if (juggler::test::allocation_counting()) ++juggler::test::allocation_count();
+  return std::malloc(n ? n : 1);
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#ifdef JUGGLER_ALLOC_COUNTER_POP
+#pragma GCC diagnostic pop
+#undef JUGGLER_ALLOC_COUNTER_POP
+#endif

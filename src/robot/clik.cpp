@@ -111,9 +111,11 @@ Clik::Clik(std::shared_ptr<const RobotModel> model, const ClikFrames& frames, co
   qdot2_ = VecX::Zero(n);
   s_ = VecX::Zero(n);
   f_ = VecX::Ones(n);
-  llt_ = Eigen::LLT<MatX>(rows);
+  // Sized by a first decomposition, never by move-assigning Eigen::LLT<MatX>(rows) or
+  // SelfAdjointEigenSolver<MatX>(rows): those constructors leave m_info uninitialised in
+  // Eigen 3.4 and the assignment copies it (UBSan: "load of value 32767, which is not a
+  // valid value for type 'ComputationInfo'"). compute() sizes and sets every member.
   llt_.compute(MatX::Identity(rows, rows));
-  eig_ = Eigen::SelfAdjointEigenSolver<MatX>(rows);
   eig_.compute(MatX::Identity(rows, rows), Eigen::EigenvaluesOnly);
 }
 
