@@ -124,6 +124,25 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/jugglerConfig.cmake
         DESTINATION ${JUGGLER_CMAKE_DIR})
 configure_file(cmake/JugglerDependencies.cmake ${CMAKE_CURRENT_BINARY_DIR}/JugglerDependencies.cmake COPYONLY)
 
+# --- viewer (issue 16, docs/replay.md): the browser replay page --------------------------
+# viewer/ bundles the page's script with esbuild (npm packages pinned in its lock file);
+# write_replay (src/sim/replay.cpp) finds the bundle in the build tree or the install
+# prefix, and works without it (it then says what to build).
+find_program(JUGGLER_NODE node)
+find_program(JUGGLER_NPM npm)
+if(JUGGLER_NODE AND JUGGLER_NPM)
+  set(_juggler_viewer_default ON)
+else()
+  set(_juggler_viewer_default OFF)
+endif()
+option(JUGGLER_BUILD_VIEWER "Bundle the browser replay page (viewer/, needs node and npm)" ${_juggler_viewer_default})
+set_source_files_properties(src/sim/replay.cpp PROPERTIES COMPILE_DEFINITIONS
+  "JUGGLER_VIEWER_BUILD_DIR=\"${CMAKE_BINARY_DIR}/viewer\";JUGGLER_VIEWER_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/juggler/viewer\"")
+if(JUGGLER_BUILD_VIEWER)
+  add_subdirectory(viewer)
+endif()
+# --- end viewer ---------------------------------------------------------------------------
+
 # ---------------------------------------------------------------------------
 if(JUGGLER_BUILD_EXAMPLES)
   add_subdirectory(examples)

@@ -9,3 +9,19 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libeigen3-dev libnlopt-dev libnlopt-cxx-dev liborocos-kdl-dev liburdfdom-dev \
   libgtest-dev libgmock-dev libbenchmark-dev libboost-dev libceres-dev \
   libyaml-cpp-dev gnuplot-nox >/dev/null
+
+# --- viewer (issue 16, docs/replay.md) ----------------------------------------------------
+# Debian's chromium for the browser test of the replay page; node with its own npm (the
+# image's; Debian's nodejs and npm only where node is absent: Debian's npm conflicts with
+# the image's node); the viewer's npm packages as pinned in viewer/package-lock.json,
+# installed only when missing or older than the lock file.
+$SUDO apt-get install -y -qq --no-install-recommends chromium >/dev/null
+if ! command -v node >/dev/null 2>&1; then
+  $SUDO apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null
+fi
+viewer="$(cd "$(dirname "${BASH_SOURCE[0]}")/../viewer" && pwd)"
+if [ ! -f "$viewer/node_modules/.package-lock.json" ] || [ "$viewer/package-lock.json" -nt "$viewer/node_modules/.package-lock.json" ] \
+   || [ ! -e "$viewer/node_modules/.bin/esbuild" ] || [ ! -d "$viewer/node_modules/playwright-core" ]; then
+  (cd "$viewer" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+fi
+# --- end viewer ---------------------------------------------------------------------------

@@ -39,3 +39,5 @@ add_test(NAME packaging
     -DJUGGLER_WORK_DIR=${CMAKE_BINARY_DIR}/packaging-test
     -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging/run_packaging_test.cmake)
 set_tests_properties(packaging PROPERTIES TIMEOUT 900)
+
+add_subdirectory(browser)  # replay page: writer unit test and browser test (issue 16, docs/replay.md)
