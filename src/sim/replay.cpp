@@ -253,9 +253,10 @@ void write_pose(Out& o, const Eigen::Isometry3d& T) {
 }
 
 /// The JSON document as a classic script: `window.JUGGLER_REPLAY = JSON.parse('...');`.
-/// A page from file:// can load a script but not fetch a file, and V8 parses a long
-/// string with JSON.parse many times faster than the same data as an object literal
-/// (21 MB: 0.3 s against 8 s in Chromium 156), hence the string.
+/// A page from file:// can load a script but not fetch a file. V8 reads a string handed
+/// to JSON.parse faster than the same data as an object literal (a 21 MB replay of
+/// decimal numbers in Chromium 156 on the loaded 2-core machine: 5.1 s against 8.6 s to
+/// the script's first statement; docs/replay.md).
 std::string data_script(const std::string& json) {
   std::string s;
   s.reserve(json.size() + json.size() / 64 + 256);

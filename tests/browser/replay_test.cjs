@@ -90,12 +90,12 @@ function project(cam, p) {
   return [(ndc[0] + 1) / 2 * cam.width, (1 - ndc[1]) / 2 * cam.height];
 }
 
-async function openReplay(browser, dir, errors) {
+async function openReplay(browser, dir, errors, query = '') {
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, deviceScaleFactor: 1 });
   page.on('console', (m) => { if (m.type() === 'error') errors.push(`${path.basename(dir)}: console: ${m.text()}`); });
   page.on('pageerror', (e) => errors.push(`${path.basename(dir)}: page error: ${e.message}`));
   page.on('requestfailed', (r) => errors.push(`${path.basename(dir)}: request failed: ${r.url()}`));
-  const url = 'file://' + path.resolve(dir, 'replay.html');
+  const url = 'file://' + path.resolve(dir, 'replay.html') + query;
   const t0 = Date.now();
   await page.goto(url, { waitUntil: 'load', timeout: 30000 });
   await page.waitForFunction(() => window.jugglerViewer && (window.jugglerViewer.ready || window.jugglerViewer.error), null, { timeout: 30000, polling: 50 });
@@ -117,8 +117,10 @@ async function main() {
     executablePath: args.chromium,
     headless: true,
     args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-      '--allow-file-access-from-files'],
+      '--disable-component-update', '--disable-sync',
+      // WebGL in software, asked for explicitly (Chromium is retiring its silent fallback)
+      '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+    ],
   });
   const errors = [];
   let links = 0, loadS = NaN, fps = NaN;
@@ -126,7 +128,7 @@ async function main() {
     // ---- case 1 ---------------------------------------------------------------------------
     const dir1 = path.join(args.replays, 'case1');
     const data = readReplay(dir1);
-    const { page } = await openReplay(browser, dir1, errors);
+    const { page } = await openReplay(browser, dir1, errors, '?antialias=1');   // screenshot quality
     const info = await page.evaluate(() => window.jugglerViewer.info());
     links = info.links;
     const expectLinks = urdfLinkCount(args.urdf);
@@ -176,7 +178,7 @@ async function main() {
     const dir3 = path.join(args.replays, 'case3-paper');
     if (fs.existsSync(dir3)) {
       const data3 = readReplay(dir3);
-      const r3 = await openReplay(browser, dir3, errors);
+      const r3 = await openReplay(browser, dir3, errors, '?antialias=1');
       const m = data3.impacts[Math.min(4, data3.impacts.length - 1)];
       await r3.page.evaluate((t) => window.jugglerViewer.seek(t), m.t + 0.05);
       await r3.page.screenshot({ path: path.join(args.shots, 'replay_case3-paper.png') });
@@ -188,7 +190,7 @@ async function main() {
     const dirB = path.join(args.replays, 'baxter');
     if (args.baxter_urdf && fs.existsSync(dirB)) {
       const before = errors.length;
-      const rb = await openReplay(browser, dirB, errors);
+      const rb = await openReplay(browser, dirB, errors, '?antialias=1');
       const ib = await rb.page.evaluate(() => window.jugglerViewer.info());
       const nb = urdfLinkCount(args.baxter_urdf);
       check(ib.links === nb, 'Baxter: the scene has the URDF\'s links', `${ib.links} drawn, ${nb} in ${path.basename(args.baxter_urdf)}`);
@@ -214,7 +216,8 @@ async function main() {
     const s1 = await rs.page.evaluate(() => ({ ...window.jugglerViewer.stats(), now: performance.now(), t: window.jugglerViewer.time() }));
     fps = (s1.frames - s0.frames) / ((s1.now - s0.now) / 1000);
     const renderMs = (s1.renderMs - s0.renderMs) / Math.max(s1.frames - s0.frames, 1);
-    check(fps > 0 && s1.t > s0.t, 'synthetic: plays', `${fps.toFixed(1)} frames/s, ${renderMs.toFixed(1)} ms per render, run time ${s0.t.toFixed(2)} -> ${s1.t.toFixed(2)} s`);
+    check(fps > 0 && s1.t > s0.t, 'synthetic: plays', `${fps.toFixed(1)} frames/s (${infoS.renderer}${infoS.antialias ? ', multisampled' : ''}), ` +
+      `${renderMs.toFixed(1)} ms of script per render, run time ${s0.t.toFixed(2)} -> ${s1.t.toFixed(2)} s`);
     await rs.page.screenshot({ path: path.join(args.shots, 'replay_synthetic.png') });
     await rs.page.close();
   } finally {

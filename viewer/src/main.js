@@ -3,7 +3,8 @@
 // as disks of their true radius, the ball as a sphere of its true radius with its trail,
 // the planned impact points and the targets. Controls: play/pause (button or space),
 // scrub (slider), speed, camera orbit (drag), zoom (wheel). The panel shows, at the
-// current time, the last impact's number, its paddle and its error.
+// current time, the last impact's number, its paddle and its error. replay.html?antialias=1
+// (or 0) forces multisampling on (off); by default it is off on a software renderer.
 //
 // window.jugglerViewer is the page's interface for scripts and the browser test:
 //   ready, error           true once drawn / the reason it could not be
@@ -48,9 +49,23 @@ function boot() {
 
   // ---- renderer, scene, camera ---------------------------------------------------------
   const canvas = el('view');
+  // Multisampling only on a GPU: a software renderer (SwiftShader, llvmpipe) is bound by
+  // its fill rate and plays about twice as fast without it.
+  const glRenderer = (() => {
+    try {
+      const gl = document.createElement('canvas').getContext('webgl2');
+      const ext = gl && gl.getExtension('WEBGL_debug_renderer_info');
+      const name = gl ? String(gl.getParameter(ext ? ext.UNMASKED_RENDERER_WEBGL : gl.RENDERER)) : '';
+      if (gl) { const lose = gl.getExtension('WEBGL_lose_context'); if (lose) lose.loseContext(); }
+      return name;
+    } catch (e) { return ''; }
+  })();
+  const software = /swiftshader|llvmpipe|softpipe|software/i.test(glRenderer);
+  const aaParam = new URLSearchParams(window.location.search).get('antialias');   // ?antialias=1 or 0
+  const antialias = aaParam === '1' ? true : aaParam === '0' ? false : !software;
   let renderer;
   try {
-    renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    renderer = new THREE.WebGLRenderer({ canvas, antialias, preserveDrawingBuffer: true });
   } catch (e) {
     fail('WebGL is not available in this browser: ' + e.message);
     return;
@@ -173,7 +188,7 @@ function boot() {
   const grid = new THREE.GridHelper(Math.ceil(Math.max(size.x, size.y, 1) + 1), Math.ceil(Math.max(size.x, size.y, 1) + 1) * 4, 0x9aa0a8, 0xd0d4da);
   grid.rotation.x = Math.PI / 2;                  // GridHelper lies in x-z: turn it into x-y
   const centre = box.getCenter(new THREE.Vector3());
-  grid.position.set(centre.x, centre.y, box.min.z);
+  grid.position.set(centre.x, centre.y, box.min.z - (robot ? 0 : 0.3));   // no robot: a floor below the paddles
   scene.add(grid);
   const look = action.getCenter(new THREE.Vector3());
   const radius = Math.max(action.getSize(new THREE.Vector3()).length() / 2, 0.4);
@@ -292,7 +307,7 @@ function boot() {
         impacts: track.impacts.length, shapes: robotInfo ? robotInfo.shapes : null,
         notes: robotInfo ? robotInfo.notes : [], missing: robotInfo ? robotInfo.missing : [],
         planned: planned ? planned.count : 0, targets: targets ? targets.count : 0,
-        t0: track.t0, t1: track.t1,
+        t0: track.t0, t1: track.t1, renderer: glRenderer, antialias,
       };
     },
     ballWorld() { const v = ball.getWorldPosition(new THREE.Vector3()); return [v.x, v.y, v.z]; },
