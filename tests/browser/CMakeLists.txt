@@ -49,11 +49,16 @@ else()
              COMMAND replay_synthetic --urdf ${_baxter} --minutes 0.25 --out ${_out}/baxter --viewer ${_viewer})
     list(APPEND _setup browser_replay_baxter)
   endif()
+  # Embedded meshes: a small arm whose STL files ship beside its URDF (one not shipped).
+  set(_mesh_arm ${CMAKE_CURRENT_SOURCE_DIR}/data/mesh_arm/mesh_arm.urdf)
+  add_test(NAME browser_replay_mesh_arm
+           COMMAND replay_synthetic --urdf ${_mesh_arm} --minutes 0.1 --out ${_out}/mesh_arm --viewer ${_viewer})
+  list(APPEND _setup browser_replay_mesh_arm)
   set_tests_properties(${_setup} PROPERTIES FIXTURES_SETUP juggler_replays TIMEOUT 300)
   add_test(NAME browser_replay
            COMMAND ${JUGGLER_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.cjs
                    --replays ${_out} --shots ${CMAKE_CURRENT_BINARY_DIR}/screenshots
                    --viewer-src ${CMAKE_SOURCE_DIR}/viewer --chromium ${JUGGLER_CHROMIUM}
-                   --urdf ${CMAKE_SOURCE_DIR}/examples/robot/semi_humanoid.urdf --baxter-urdf ${_baxter})
+                   --urdf ${CMAKE_SOURCE_DIR}/examples/robot/semi_humanoid.urdf --baxter-urdf ${_baxter} --mesh-urdf ${_mesh_arm})
   set_tests_properties(browser_replay PROPERTIES FIXTURES_REQUIRED juggler_replays TIMEOUT 180)
 endif()

@@ -2,7 +2,7 @@
 // playwright-core (from viewer/node_modules: no browser download).
 //
 //   node tests/browser/replay_test.cjs --replays DIR --shots DIR --viewer-src viewer
-//        [--chromium /usr/bin/chromium] [--urdf examples/robot/semi_humanoid.urdf] [--baxter-urdf FILE]
+//        [--chromium /usr/bin/chromium] [--urdf examples/robot/semi_humanoid.urdf] [--baxter-urdf FILE] [--mesh-urdf FILE]
 //
 // DIR holds case1/, case3-paper/ (replay_case) and synthetic-20min/ (replay_synthetic).
 // Checks, each a number that could be wrong:
@@ -18,6 +18,8 @@
 //   - case 3 (paper timing): loads without errors; screenshot.
 //   - Baxter (a public URDF naming package:// meshes that are not shipped): the URDF's
 //     links, fallback shapes from collision primitives, nothing logged as an error.
+//   - a small arm with STL meshes shipped beside its URDF: both embedded and drawn as its
+//     visuals, its one missing mesh replaced by its collision cylinder.
 //   - the 20-minute synthetic run: loads (navigation to first frame drawn) within LOAD_S;
 //     its playback frame rate is measured (software rendering, SwiftShader).
 // Prints "RESULT replay links=... load_s=... fps=... errors=0" and "N passed, M failed".
@@ -188,7 +190,7 @@ async function main() {
 
     // ---- Baxter: a public URDF whose meshes are not shipped --------------------------------
     const dirB = path.join(args.replays, 'baxter');
-    if (args.baxter_urdf && fs.existsSync(dirB)) {
+    if (args.baxter_urdf && fs.existsSync(args.baxter_urdf) && fs.existsSync(dirB)) {
       const before = errors.length;
       const rb = await openReplay(browser, dirB, errors, '?antialias=1');
       const ib = await rb.page.evaluate(() => window.jugglerViewer.info());
@@ -201,6 +203,21 @@ async function main() {
       await rb.page.evaluate(() => window.jugglerViewer.seek(2.0));
       await rb.page.screenshot({ path: path.join(args.shots, 'replay_baxter.png') });
       await rb.page.close();
+    }
+
+    // ---- embedded meshes: a small arm with its STL files beside its URDF ------------------
+    const dirM = path.join(args.replays, 'mesh_arm');
+    if (args.mesh_urdf && fs.existsSync(args.mesh_urdf) && fs.existsSync(dirM)) {
+      const before = errors.length;
+      const dataM = readReplay(dirM);
+      const rm = await openReplay(browser, dirM, errors);
+      const im = await rm.page.evaluate(() => window.jugglerViewer.info());
+      const a = im.drawnAs;
+      check(Object.keys(dataM.robot.meshes).length === 2 && a.base === 'visual' && a.link1 === 'visual' && a.link2 === 'visual' &&
+        a.tool === 'collision' && im.missing.length === 1 && im.missing[0] === 'package://mesh_arm/meshes/missing.stl' &&
+        errors.length === before, 'mesh arm: embedded STL meshes drawn, the missing one replaced by its collision cylinder',
+        `${Object.keys(dataM.robot.meshes).length} meshes embedded; ${JSON.stringify(a)}; missing ${JSON.stringify(im.missing)}`);
+      await rm.page.close();
     }
 
     // ---- 20-minute synthetic run: load time and playback frame rate ---------------------

@@ -14,8 +14,10 @@ out="$build/tests/browser/replays" shots="$(mktemp -d)"
 "$build/tests/browser/replay_synthetic" --out "$out/synthetic-20min" --viewer "$build/viewer" >/dev/null
 baxter="$root/../shared/data/urdf/baxter.urdf"
 [ -f "$baxter" ] && "$build/tests/browser/replay_synthetic" --urdf "$baxter" --minutes 0.25 --out "$out/baxter" --viewer "$build/viewer" >/dev/null
+mesh="$root/tests/browser/data/mesh_arm/mesh_arm.urdf"
+"$build/tests/browser/replay_synthetic" --urdf "$mesh" --minutes 0.1 --out "$out/mesh_arm" --viewer "$build/viewer" >/dev/null
 node "$root/tests/browser/replay_test.cjs" --replays "$out" --shots "$shots" --viewer-src "$root/viewer" \
-  --urdf "$root/examples/robot/semi_humanoid.urdf" --baxter-urdf "$baxter"
+  --urdf "$root/examples/robot/semi_humanoid.urdf" --baxter-urdf "$baxter" --mesh-urdf "$mesh"
 for f in replay_case1.png replay_case3-paper.png replay_baxter.png; do
   [ -f "$shots/$f" ] && cp "$shots/$f" "$root/docs/figures/$f"
 done

@@ -61,6 +61,8 @@ function boot() {
     } catch (e) { return ''; }
   })();
   const software = /swiftshader|llvmpipe|softpipe|software/i.test(glRenderer);
+  // Lambert shading throughout (urdf-loader's own materials are Phong): short shaders,
+  // quick to compile and to run on a software renderer.
   const aaParam = new URLSearchParams(window.location.search).get('antialias');   // ?antialias=1 or 0
   const antialias = aaParam === '1' ? true : aaParam === '0' ? false : !software;
   let renderer;
@@ -104,15 +106,15 @@ function boot() {
   const paddleColors = [0x1f77b4, 0x2ca02c];        // right blue, left green (as the 2-D figures)
   const paddles = [0, 1].map((k) => {
     // polygon offset: the disk wins over a hand link's shape lying in its very plane
-    const m = new THREE.Mesh(paddleGeom, new THREE.MeshStandardMaterial({
-      color: paddleColors[k], roughness: 0.5, polygonOffset: true, polygonOffsetFactor: -2, polygonOffsetUnits: -4 }));
+    const m = new THREE.Mesh(paddleGeom, new THREE.MeshLambertMaterial({
+      color: paddleColors[k], polygonOffset: true, polygonOffsetFactor: -2, polygonOffsetUnits: -4 }));
     m.name = `paddle_${data.paddle_names[k]}`;
     m.userData.jugglerKind = 'paddle';
     scene.add(m);
     return m;
   });
   const ball = new THREE.Mesh(new THREE.SphereGeometry(data.ball_radius, 32, 16),
-    new THREE.MeshStandardMaterial({ color: 0xff7f0e, roughness: 0.4 }));
+    new THREE.MeshLambertMaterial({ color: 0xff7f0e }));
   ball.name = 'ball';
   ball.userData.jugglerKind = 'ball';
   ball.layers.enable(BALL_LAYER);
@@ -306,6 +308,9 @@ function boot() {
         joints: jointObjects.length, paddles: paddleCount, balls: ballCount, frames: track.n,
         impacts: track.impacts.length, shapes: robotInfo ? robotInfo.shapes : null,
         notes: robotInfo ? robotInfo.notes : [], missing: robotInfo ? robotInfo.missing : [],
+        drawnAs: robot ? Object.fromEntries(Object.entries(robot.links).map(([n, l]) => [n, l.userData.drawnAs])) : {},
+        triangles: robot ? (() => { let n = 0; robot.traverse((o) => { if (o.isMesh && o.visible !== false && o.geometry) {
+          const g = o.geometry; n += (g.index ? g.index.count : g.attributes.position.count) / 3; } }); return n; })() : 0,
         planned: planned ? planned.count : 0, targets: targets ? targets.count : 0,
         t0: track.t0, t1: track.t1, renderer: glRenderer, antialias,
       };

@@ -59,8 +59,8 @@ export function inertiaBox(mass, I) {
   return { size: [side(0), side(1), side(2)], axes: V };
 }
 
-const fallbackMaterial = new THREE.MeshStandardMaterial({ color: 0x8fa3b8, roughness: 0.7, metalness: 0.1 });
-const collisionMaterial = new THREE.MeshStandardMaterial({ color: 0xb8a38f, roughness: 0.8 });
+const fallbackMaterial = new THREE.MeshLambertMaterial({ color: 0x8fa3b8 });
+const collisionMaterial = new THREE.MeshLambertMaterial({ color: 0xb8a38f });
 
 function hasGeometry(obj) {
   let found = false;
