@@ -12,6 +12,11 @@ target_link_libraries(replay_synthetic PRIVATE juggler::sim)
 target_compile_options(replay_synthetic PRIVATE ${JUGGLER_WARNING_FLAGS})
 target_compile_definitions(replay_synthetic PRIVATE JUGGLER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
+# The page's time model (viewer/src/track.js) in node's own test runner.
+if(JUGGLER_NODE)
+  add_test(NAME viewer_track COMMAND ${JUGGLER_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/track_test.mjs)
+endif()
+
 find_program(JUGGLER_CHROMIUM NAMES chromium chromium-browser)
 set(_why "")
 set(_node_version 0)
