@@ -1,8 +1,11 @@
 // NIST StRD nonlinear regression suite through juggler::nls::LevenbergMarquardt: every
 // problem in ../shared/data/nist from both start points, ONE set of default options.
-// Score: LRE = -log10(|x - c| / |c|), minimum over the parameters.
+// Score: LRE = -log10(|x - c| / |c|), minimum over the parameters. The covariance at each
+// solution is scored the same way against the certified standard deviations of the files
+// (NIST's sd = sqrt of the diagonal of s2 (J^T J)^-1, s2 = RSS / (m - n)).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -12,6 +15,8 @@
 
 namespace {
 
+using juggler::nls::CovarianceResult;
+using juggler::nls::CovarianceStatus;
 using juggler::nls::LevenbergMarquardt;
 using juggler::nls::LmOptions;
 using juggler::nls::LmStatus;
@@ -25,6 +30,8 @@ struct Outcome {
   LmSummary summary;
   double lre_params;
   double lre_rss;
+  CovarianceResult cov;
+  double lre_sd;  // min over the parameters of the LRE of the standard deviations
 };
 
 template <typename Model>
@@ -34,9 +41,12 @@ Outcome solve_one(const juggler::nist::Problem& p, int start, const LmOptions& o
   LevenbergMarquardt<F> solver(options);
   typename LevenbergMarquardt<F>::ParameterVector x;
   for (int j = 0; j < p.n; ++j) x[j] = p.start(start)[static_cast<size_t>(j)];
-  Outcome o{p.name, start, solver.solve(f, x), 0, 0};
+  Outcome o{p.name, start, solver.solve(f, x), 0, 0, {}, 0};
   o.lre_params = juggler::nist::min_lre(x, p.certified);
   o.lre_rss = juggler::nist::lre(2.0 * o.summary.final_cost, p.certified_rss);
+  typename LevenbergMarquardt<F>::SquareMatrix cov;
+  o.cov = solver.covariance(cov);
+  o.lre_sd = juggler::nist::min_lre(juggler::nls::standard_deviations(cov), p.certified_sd);
   return o;
 }
 
@@ -108,21 +118,46 @@ TEST(Nist, DefaultOptionsSolveTheSuite) {
                 o.name.c_str(), o.start, juggler::nls::to_string(o.summary.status), o.lre_params, o.lre_rss,
                 o.summary.iterations, o.summary.accepted_steps, o.summary.residual_evaluations,
                 o.summary.jacobian_evaluations, o.summary.solve_time_s * 1e6);
-    // Honest status: a solve that claims convergence is at the certified optimum.
-    if (juggler::nls::converged(o.summary.status)) {
-      EXPECT_GE(o.lre_params, 6.0) << o.name << " start " << o.start << " claims "
-                                   << juggler::nls::to_string(o.summary.status);
-    } else {
-      // The one known miss: MGH17 from start 1 crawls along the valley b4 = b5 (the two
-      // exponentials merge) and reports the iteration cap, not a convergence.
-      EXPECT_TRUE(o.name == "MGH17" && o.start == 1) << o.name << " start " << o.start << ": "
-                                                      << juggler::nls::to_string(o.summary.status);
-    }
+    // Every solve converges, and a solve that claims convergence is at the certified
+    // optimum (MGH17 from start 1 walks its valley for ~400 iterations: within the cap).
+    EXPECT_TRUE(juggler::nls::converged(o.summary.status)) << o.name << " start " << o.start << ": "
+                                                          << juggler::nls::to_string(o.summary.status);
+    EXPECT_GE(o.lre_params, 6.0) << o.name << " start " << o.start << " claims "
+                                 << juggler::nls::to_string(o.summary.status);
     // The returned cost is the cost of the returned parameters, and never above the start.
     EXPECT_LE(o.summary.final_cost, o.summary.initial_cost) << o.name;
   }
   std::printf("solved6 = %d / 42\n", solved6);
-  EXPECT_GE(solved6, 41);
+  std::printf("RESULT nist solves=%zu solved6=%d\n", outcomes.size(), solved6);
+  EXPECT_EQ(solved6, 42);
+}
+
+// The standard deviations at every solution against the certified ones: s2 (J^T J)^-1 from
+// the solver's own QR factor, at LRE >= 4 (NIST certifies them to ~6 digits; the solution
+// is certified-accurate to LRE >= 6, and the sd moves with it to first order).
+TEST(Nist, StandardDeviationsMatchTheCertifiedOnes) {
+  const auto outcomes = run_suite(LmOptions());
+  ASSERT_EQ(outcomes.size(), 42u);
+  double min_sd_lre = 11.0;
+  std::string worst;
+  double min_rcond = 1.0;
+  std::printf("%-9s %-5s %-4s %-6s %-7s %-13s %s\n", "problem", "start", "rank", "status", "sd-LRE", "s2", "1/cond(J)");
+  for (const auto& o : outcomes) {
+    std::printf("%-9s %-5d %-4d %-6s %-7.2f %.6e  %.2e\n", o.name.c_str(), o.start, o.cov.rank,
+                o.cov.status == CovarianceStatus::kOk ? "ok" : juggler::nls::to_string(o.cov.status), o.lre_sd,
+                o.cov.residual_variance, o.cov.reciprocal_condition);
+    min_rcond = std::min(min_rcond, o.cov.reciprocal_condition);
+    EXPECT_EQ(o.cov.status, CovarianceStatus::kOk) << o.name << " start " << o.start;
+    EXPECT_GE(o.lre_sd, 4.0) << o.name << " start " << o.start;
+    if (o.lre_sd < min_sd_lre) {
+      min_sd_lre = o.lre_sd;
+      worst = o.name + "/" + std::to_string(o.start);
+    }
+  }
+  // The default rank_tolerance (1e-10) leaves a margin over the worst-conditioned problem.
+  std::printf("smallest 1/cond of the equilibrated Jacobian: %.2e\n", min_rcond);
+  EXPECT_GT(min_rcond, 100 * juggler::nls::CovarianceOptions().rank_tolerance);
+  std::printf("RESULT nist_sd solves=%zu min_sd_lre=%.2f worst=%s\n", outcomes.size(), min_sd_lre, worst.c_str());
 }
 
 }  // namespace

@@ -1,16 +1,30 @@
 // Unit tests of juggler::nls::LevenbergMarquardt: known minima (Rosenbrock, More-Garbow-
 // Hillstrom problems), the three Jacobian modes, failures, non-finite input, zero-residual
-// and rank-deficient problems, bounds, option validation, and no allocation in a solve.
+// and rank-deficient problems, bounds, option validation, and no allocation in a solve;
+// robust losses (definitions, the SciPy and Ceres conventions, Triggs' correction, robust
+// fits against closed-form conditions and against SciPy's least_squares) and the parameter
+// covariance (closed forms, rank deficiency, statuses), both without allocation.
+// tests/test_nls_plain.cpp runs this file again with the plain-Eigen column kernels.
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <random>
+#include <sstream>
+#include <string>
+#include <vector>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 
 #include "alloc_counter.h"
 #include "juggler/nls/levenberg_marquardt.h"
+#include "nist_problems.h"
 
 namespace {
 
@@ -457,6 +471,603 @@ TEST(LevenbergMarquardt, BoundedDynamicSolveAllocatesNothing) {
   EXPECT_TRUE(juggler::nls::converged(s.status));
   EXPECT_NEAR(x[0], 2.0, 1e-10);
   EXPECT_NEAR(x[1], -0.3, 1e-10);
+}
+
+// ---- robust losses ---------------------------------------------------------------------------
+
+using juggler::nls::CovarianceOptions;
+using juggler::nls::CovarianceStatus;
+using juggler::nls::LossKind;
+using juggler::nls::RobustLoss;
+
+TEST(RobustLoss, DefinitionsFollowSciPyAndCeres) {
+  // Written out here from the two libraries' documentation, independently of the code:
+  // SciPy least_squares: rho_C(s) = C^2 rho(s / C^2) with rho(z) of each loss;
+  // Ceres: HuberLoss(a), SoftLOneLoss(a), CauchyLoss(a) with a = C, ArctanLoss(a) with a = C^2.
+  auto scipy = [](LossKind k, double C, double s) {
+    const double z = s / (C * C);
+    double rho = z;
+    switch (k) {
+      case LossKind::kTrivial: rho = z; break;
+      case LossKind::kHuber: rho = z <= 1 ? z : 2 * std::sqrt(z) - 1; break;
+      case LossKind::kSoftL1: rho = 2 * (std::sqrt(1 + z) - 1); break;
+      case LossKind::kCauchy: rho = std::log(1 + z); break;
+      case LossKind::kArctan: rho = std::atan(z); break;
+    }
+    return C * C * rho;
+  };
+  auto ceres = [](LossKind k, double a, double s) {
+    switch (k) {
+      case LossKind::kHuber: return s > a * a ? 2 * a * std::sqrt(s) - a * a : s;
+      case LossKind::kSoftL1: return 2 * a * a * (std::sqrt(1 + s / (a * a)) - 1);
+      case LossKind::kCauchy: return a * a * std::log(1 + s / (a * a));
+      case LossKind::kArctan: return a * std::atan(s / a);
+      default: return s;
+    }
+  };
+  for (LossKind k : {LossKind::kTrivial, LossKind::kHuber, LossKind::kSoftL1, LossKind::kCauchy, LossKind::kArctan}) {
+    for (double C : {0.01, 0.3, 1.0, 7.0}) {
+      const RobustLoss loss{k, C};
+      const double a = k == LossKind::kArctan ? C * C : C;  // Ceres' parameter
+      for (double s : {0.0, 1e-6, 0.01, 0.5, 1.0, 2.0, 49.0, 1e4}) {
+        const auto v = juggler::nls::evaluate(loss, s);
+        EXPECT_NEAR(v.rho, scipy(k, C, s), 1e-13 * (1 + std::abs(v.rho))) << to_string(k) << " C " << C << " s " << s;
+        if (k != LossKind::kTrivial) {
+          EXPECT_NEAR(v.rho, ceres(k, a, s), 1e-12 * (1 + std::abs(v.rho))) << to_string(k) << " C " << C << " s " << s;
+        }
+        // Derivatives against central differences, where the loss bends (z = s / C^2 in
+        // [1e-3, 1e6]; away from Huber's kink at z = 1).
+        const double z = s / (C * C);
+        if (z >= 1e-3 && z <= 1e6 && !(k == LossKind::kHuber && std::abs(z - 1) < 1e-3)) {
+          const double h = 1e-5 * s;
+          const auto p = juggler::nls::evaluate(loss, s + h), m = juggler::nls::evaluate(loss, s - h);
+          EXPECT_NEAR(v.d1, (p.rho - m.rho) / (2 * h), 1e-7 * (1 + std::abs(v.d1))) << to_string(k) << " s " << s;
+          EXPECT_NEAR(v.d2, (p.d1 - m.d1) / (2 * h), 1e-4 * std::abs(v.d2) + 1e-12 / (C * C))
+              << to_string(k) << " C " << C << " s " << s;
+        }
+        // Small residuals: every loss is the plain square to first order.
+        if (s == 1e-6) {
+          EXPECT_NEAR(v.d1, 1.0, 2e-6 / (C * C));
+        }
+      }
+    }
+  }
+}
+
+TEST(RobustLoss, TriggsCorrectionReproducesTheRobustModel) {
+  // One block of 3 residuals, 4 parameters. The corrected r~, J~ must give the robust
+  // cost's gradient rho' J^T r and Gauss-Newton Hessian J^T (rho' I + 2 rho'' r r^T) J
+  // where rho'' > 0 (a convex loss, here rho = s + s^2 / 2), and Ceres' reweighting
+  // sqrt(rho') where rho'' <= 0 (Cauchy).
+  std::mt19937 rng(5);
+  std::normal_distribution<double> nd;
+  Eigen::Vector3d r;
+  Eigen::Matrix<double, 3, 4> J;
+  for (int i = 0; i < 3; ++i) r[i] = nd(rng);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 4; ++j) J(i, j) = nd(rng);
+  const double s = r.squaredNorm();
+  {
+    const juggler::nls::LossValue rho{s + 0.5 * s * s, 1.0 + s, 1.0};
+    const auto c = juggler::nls::detail::make_corrector(s, rho);
+    const Eigen::Vector3d rt = c.residual_scaling * r;
+    const Eigen::Matrix<double, 3, 4> Jt = c.sqrt_rho1 * (J - c.alpha_sq_norm * r * (r.transpose() * J));
+    const Eigen::Vector4d g = rho.d1 * J.transpose() * r;
+    const Eigen::Matrix4d H = J.transpose() * (rho.d1 * Eigen::Matrix3d::Identity() + 2 * rho.d2 * r * r.transpose()) * J;
+    EXPECT_LT((Jt.transpose() * rt - g).norm(), 1e-12 * g.norm());
+    EXPECT_LT((Jt.transpose() * Jt - H).norm(), 1e-12 * H.norm());
+  }
+  {
+    const auto rho = juggler::nls::evaluate(RobustLoss{LossKind::kCauchy, 0.7}, s);
+    ASSERT_LT(rho.d2, 0.0);
+    const auto c = juggler::nls::detail::make_corrector(s, rho);
+    EXPECT_DOUBLE_EQ(c.alpha_sq_norm, 0.0);
+    EXPECT_DOUBLE_EQ(c.residual_scaling, std::sqrt(rho.d1));
+    EXPECT_DOUBLE_EQ(c.sqrt_rho1, std::sqrt(rho.d1));
+    // The in-place correction of a block does the same.
+    Eigen::Vector3d rr = r;
+    Eigen::Matrix<double, 3, 4> JJ = J;
+    double scale[1], alpha[1];
+    juggler::nls::detail::correct(RobustLoss{LossKind::kCauchy, 0.7}, rr.data(), JJ.data(), 3, 4, 3, scale, alpha);
+    EXPECT_LT((rr - std::sqrt(rho.d1) * r).norm(), 1e-15);
+    EXPECT_LT((JJ - std::sqrt(rho.d1) * J).norm(), 1e-14);
+  }
+}
+
+// 1-D location with gross outliers: the robust estimate m solves sum_i psi(m - y_i) = 0,
+// psi(r) = rho'(r^2) r (the M-estimator's condition, independent of the solver).
+struct Location {
+  static constexpr int NUM_PARAMETERS = 1, NUM_RESIDUALS = 12;
+  const double* y;
+  template <typename T> bool operator()(const T* m, T* r) const {
+    for (int i = 0; i < 12; ++i) r[i] = m[0] - y[i];
+    return true;
+  }
+};
+
+TEST(RobustLoss, LocationEstimatesSatisfyTheirEstimatingEquation) {
+  const double y[12] = {1.02, 0.97, 1.05, 0.99, 1.01, 0.96, 1.03, 0.98, 1.00, 1.04, 9.0, -7.5};
+  for (LossKind k : {LossKind::kHuber, LossKind::kSoftL1, LossKind::kCauchy, LossKind::kArctan}) {
+    LmOptions o;
+    o.loss = RobustLoss{k, 0.05};
+    LevenbergMarquardt<Location> solver(o);
+    Eigen::Matrix<double, 1, 1> m(0.0);
+    const auto s = solver.solve(Location{y}, m);
+    EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(k) << ": " << to_string(s.status);
+    double psi = 0, scale = 0;
+    for (double yi : y) {
+      const double ri = m[0] - yi;
+      const double d1 = juggler::nls::evaluate(o.loss, ri * ri).d1;
+      psi += d1 * ri;
+      scale += d1;
+    }
+    // The estimating equation to the accuracy the function criterion implies (a relative
+    // cost reduction of 1e-12 left: m within ~1e-7 of the root).
+    EXPECT_LT(std::abs(psi) / scale, 1e-6) << to_string(k);
+    EXPECT_NEAR(m[0], 1.005, 0.03) << to_string(k);  // the inliers' centre, the outliers ignored
+    // The reported cost is the robust cost at m.
+    double cost = 0;
+    for (double yi : y) cost += 0.5 * juggler::nls::evaluate(o.loss, (m[0] - yi) * (m[0] - yi)).rho;
+    EXPECT_NEAR(s.final_cost, cost, 1e-14 * cost);
+    EXPECT_NEAR(solver.residuals()[10], m[0] - 9.0, 1e-15);  // the raw residuals
+  }
+  // The plain mean is dragged away by the outliers.
+  LevenbergMarquardt<Location> plain;
+  Eigen::Matrix<double, 1, 1> m(0.0);
+  plain.solve(Location{y}, m);
+  EXPECT_NEAR(m[0], (1.02 + 0.97 + 1.05 + 0.99 + 1.01 + 0.96 + 1.03 + 0.98 + 1.00 + 1.04 + 9.0 - 7.5) / 12, 1e-12);
+}
+
+// The ball-state estimator's shape: 3-D positions of 64 camera frames (bounded-dynamic,
+// blocks of 3) fitted by p0 + v0 t + g t^2 / 2 (6 parameters), a few frames gross outliers.
+struct BallTrack {
+  static constexpr int NUM_PARAMETERS = 6, NUM_RESIDUALS = Eigen::Dynamic, MAX_RESIDUALS = 3 * 64;
+  const double* t;      // frame times
+  const double* p;      // measured positions, 3 per frame
+  int frames = 64;
+  int NumResiduals() const { return 3 * frames; }
+  template <typename T> bool operator()(const T* x, T* r) const {
+    const double g[3] = {0.0, 0.0, -9.81};
+    for (int k = 0; k < frames; ++k)
+      for (int i = 0; i < 3; ++i) r[3 * k + i] = x[i] + x[3 + i] * t[k] + 0.5 * g[i] * t[k] * t[k] - p[3 * k + i];
+    return true;
+  }
+};
+
+struct BallData {
+  std::vector<double> t, p;
+  Eigen::Matrix<double, 6, 1> truth;
+  std::vector<int> outliers;
+};
+BallData ball_data(unsigned seed, int frames) {
+  BallData d;
+  d.truth << 0.1, -0.2, 1.0, 0.5, 0.3, 3.0;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.002);  // 2 mm camera noise
+  for (int k = 0; k < frames; ++k) {
+    const double t = k / 120.0;
+    d.t.push_back(t);
+    const double g[3] = {0.0, 0.0, -9.81};
+    for (int i = 0; i < 3; ++i) d.p.push_back(d.truth[i] + d.truth[3 + i] * t + 0.5 * g[i] * t * t + noise(rng));
+  }
+  for (int k : {7, 30, 51}) {  // three frames 0.3 m off
+    d.outliers.push_back(k);
+    d.p[3 * k + 0] += 0.3;
+    d.p[3 * k + 2] -= 0.3;
+  }
+  return d;
+}
+
+TEST(RobustLoss, BlockCauchyFitAndCovarianceAllocateNothing) {
+  const BallData d = ball_data(3, 64);
+  const BallTrack f{d.t.data(), d.p.data(), 64};
+  LmOptions o;
+  o.loss = RobustLoss{LossKind::kCauchy, 0.01};  // 1 cm
+  o.loss_block_size = 3;
+  LevenbergMarquardt<BallTrack> solver(o);
+  LevenbergMarquardt<BallTrack>::ParameterVector x = LevenbergMarquardt<BallTrack>::ParameterVector::Zero();
+  LevenbergMarquardt<BallTrack>::SquareMatrix cov, corr;
+  juggler::nls::LmSummary s;
+  juggler::nls::CovarianceResult c;
+  Eigen::Matrix<double, 6, 1> sd;
+  for (int pass = 0; pass < 2; ++pass) {  // the second pass reuses the workspace
+    x.setZero();
+    juggler::test::AllocationCounter counter;
+    Eigen::internal::set_is_malloc_allowed(false);
+    s = solver.solve(f, x);
+    c = solver.covariance(cov);
+    sd = juggler::nls::standard_deviations(cov);
+    corr = juggler::nls::correlation(cov);
+    Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_EQ(counter.count(), 0u);
+  }
+  EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+  EXPECT_EQ(c.status, CovarianceStatus::kOk);
+  EXPECT_EQ(c.rank, 6);
+  // The outliers are ignored: the estimate is within a few standard errors of the truth
+  // (inlier-only: sd(p0) ~ 0.5 mm, sd(v0) ~ 4 mm/s), whereas the plain fit is off by cm.
+  for (int j = 0; j < 6; ++j) EXPECT_LT(std::abs(x[j] - d.truth[j]), 5 * sd[j] + 1e-4) << j;
+  LevenbergMarquardt<BallTrack> plain;
+  LevenbergMarquardt<BallTrack>::ParameterVector xp = LevenbergMarquardt<BallTrack>::ParameterVector::Zero();
+  plain.solve(f, xp);
+  EXPECT_GT(std::abs(xp[0] - d.truth[0]), 0.005);
+  // Covariance: Ceres' definition with the corrected Jacobian, s2 (J^T W J)^-1 with
+  // W = rho'(s_b) per frame and s2 = 2 cost / (m - n), from the closed form here.
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  double cost = 0;
+  for (int k = 0; k < 64; ++k) {
+    Eigen::Matrix<double, 3, 6> Jk = Eigen::Matrix<double, 3, 6>::Zero();
+    Jk.leftCols<3>().setIdentity();
+    Jk.rightCols<3>() = d.t[k] * Eigen::Matrix3d::Identity();
+    Eigen::Vector3d rk;
+    for (int i = 0; i < 3; ++i) rk[i] = solver.residuals()[3 * k + i];
+    const auto v = juggler::nls::evaluate(o.loss, rk.squaredNorm());
+    A += v.d1 * Jk.transpose() * Jk;
+    cost += 0.5 * v.rho;
+  }
+  EXPECT_NEAR(cost, s.final_cost, 1e-12 * cost);
+  const Eigen::Matrix<double, 6, 6> expected = (2 * cost / (192 - 6)) * A.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
+  EXPECT_NEAR(c.residual_variance, 2 * cost / (192 - 6), 1e-12 * c.residual_variance);
+  EXPECT_LT((cov - expected).norm(), 1e-9 * expected.norm());
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_NEAR(sd[j], std::sqrt(expected(j, j)), 1e-9 * sd[j]);
+    EXPECT_DOUBLE_EQ(corr(j, j), 1.0);
+  }
+  EXPECT_NEAR(corr(0, 3), expected(0, 3) / std::sqrt(expected(0, 0) * expected(3, 3)), 1e-9);
+  EXPECT_LT(corr(0, 3), -0.5);  // position and velocity of the same axis anti-correlate
+}
+
+// 9 parameters (p0, v0 and a constant acceleration), fixed sizes, Huber loss: no heap.
+struct BallTrackAccel {
+  static constexpr int NUM_PARAMETERS = 9, NUM_RESIDUALS = 3 * 40;
+  const double* t;
+  const double* p;
+  template <typename T> bool operator()(const T* x, T* r) const {
+    for (int k = 0; k < 40; ++k)
+      for (int i = 0; i < 3; ++i)
+        r[3 * k + i] = x[i] + x[3 + i] * t[k] + 0.5 * x[6 + i] * t[k] * t[k] - p[3 * k + i];
+    return true;
+  }
+};
+
+TEST(RobustLoss, FixedSizeHuberFitAndCovarianceAllocateNothing) {
+  const BallData d = ball_data(9, 40);
+  LmOptions o;
+  o.loss = RobustLoss{LossKind::kHuber, 0.005};
+  o.loss_block_size = 3;
+  LevenbergMarquardt<BallTrackAccel> solver(o);
+  Eigen::Matrix<double, 9, 1> x = Eigen::Matrix<double, 9, 1>::Zero();
+  Eigen::Matrix<double, 9, 9> cov;
+  juggler::nls::LmSummary s;
+  juggler::nls::CovarianceResult c;
+  {
+    juggler::test::AllocationCounter counter;
+    Eigen::internal::set_is_malloc_allowed(false);
+    s = solver.solve(BallTrackAccel{d.t.data(), d.p.data()}, x);
+    c = solver.covariance(cov);
+    const auto sd = juggler::nls::standard_deviations(cov);
+    const auto corr = juggler::nls::correlation(cov);
+    Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_EQ(counter.count(), 0u);
+    EXPECT_TRUE(sd.allFinite());
+    EXPECT_TRUE(corr.allFinite());
+  }
+  EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+  EXPECT_EQ(c.status, CovarianceStatus::kOk);
+  EXPECT_NEAR(x[8], -9.81, 0.5);  // the fitted gravity
+}
+
+TEST(RobustLoss, BadBlockSizeAndOptionsAreReported) {
+  LmOptions o;
+  o.loss = RobustLoss{LossKind::kCauchy, 1.0};
+  o.loss_block_size = 5;  // 12 residuals are not blocks of 5
+  LevenbergMarquardt<Location> solver(o);
+  const double y[12] = {};
+  Eigen::Matrix<double, 1, 1> m(0.0);
+  EXPECT_EQ(solver.solve(Location{y}, m).status, LmStatus::kInvalidInput);
+  EXPECT_EQ(m[0], 0.0);
+  o.loss_block_size = 0;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.loss_block_size = 1;
+  o.loss.scale = 0.0;
+  try {
+    o.validate();
+    FAIL() << "expected a throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("LmOptions.loss.scale = 0"), std::string::npos) << e.what();
+  }
+  o.loss.scale = 1.0;
+  o.loss.kind = static_cast<LossKind>(9);
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  EXPECT_STREQ(to_string(LossKind::kSoftL1), "soft_l1");
+}
+
+// ---- robust fit of Misra1a with gross outliers, and its SciPy peer ----------------------------
+
+struct MisraFit {
+  static constexpr int NUM_PARAMETERS = 2, NUM_RESIDUALS = 14;
+  const double* x;
+  const double* y;
+  const double* w = nullptr;  // optional weights (0 drops a point)
+  template <typename T> bool operator()(const T* b, T* r) const {
+    using std::exp;
+    for (int i = 0; i < 14; ++i) r[i] = (b[0] * (1.0 - exp(-b[1] * x[i])) - y[i]) * (w ? w[i] : 1.0);
+    return true;
+  }
+};
+
+struct RobustCase {
+  juggler::nist::Problem p;
+  std::vector<double> y;  // with the outliers
+  int outlier[2];
+};
+// Misra1a with 2 of its 14 points (seeded) moved by 15..30 (150..300 times the residual
+// standard deviation 0.10).
+RobustCase misra_with_outliers() {
+  RobustCase c{juggler::nist::parse_file(std::string(JUGGLER_SHARED_DIR) + "/data/nist/Misra1a.dat", "Misra1a"),
+               {}, {0, 0}};
+  c.y = c.p.y;
+  std::mt19937 rng(17);
+  std::uniform_int_distribution<int> pick(0, 13);
+  c.outlier[0] = pick(rng);
+  do c.outlier[1] = pick(rng); while (c.outlier[1] == c.outlier[0]);
+  std::uniform_real_distribution<double> magnitude(15.0, 30.0);
+  std::bernoulli_distribution sign(0.5);
+  for (int i : c.outlier) c.y[static_cast<size_t>(i)] += (sign(rng) ? 1.0 : -1.0) * magnitude(rng);
+  return c;
+}
+
+constexpr double kMisraScale = 0.25;  // f_scale: ~2.4 residual sd, the Cauchy loss's usual tuning
+
+Eigen::Vector2d robust_misra(const RobustCase& c, LossKind kind, double* cost = nullptr,
+                             LmStatus* status = nullptr) {
+  LmOptions o;
+  o.loss = RobustLoss{kind, kMisraScale};
+  LevenbergMarquardt<MisraFit> solver(o);
+  Eigen::Vector2d b(c.p.start2[0], c.p.start2[1]);
+  const auto s = solver.solve(MisraFit{c.p.x1.data(), c.y.data()}, b);
+  if (cost) *cost = s.final_cost;
+  if (status) *status = s.status;
+  return b;
+}
+
+double max_rel_error(const Eigen::Vector2d& b, const std::vector<double>& ref) {
+  return std::max(std::abs(b[0] / ref[0] - 1), std::abs(b[1] / ref[1] - 1));
+}
+
+TEST(RobustFit, CauchyRecoversMisra1aDespiteOutliers) {
+  const RobustCase c = misra_with_outliers();
+  // The plain loss misses the certified parameters by far more than 10 %.
+  LevenbergMarquardt<MisraFit> plain;
+  Eigen::Vector2d bp(c.p.start2[0], c.p.start2[1]);
+  const auto sp = plain.solve(MisraFit{c.p.x1.data(), c.y.data()}, bp);
+  const double plain_err = max_rel_error(bp, c.p.certified);
+  EXPECT_GT(plain_err, 0.10);
+  // The oracle: the fit of the 12 clean points alone.
+  const std::vector<double> w = [&] {
+    std::vector<double> v(14, 1.0);
+    for (int i : c.outlier) v[static_cast<size_t>(i)] = 0.0;
+    return v;
+  }();
+  LevenbergMarquardt<MisraFit> clean;
+  Eigen::Vector2d bc(c.p.start2[0], c.p.start2[1]);
+  clean.solve(MisraFit{c.p.x1.data(), c.y.data(), w.data()}, bc);
+  LmStatus st;
+  const Eigen::Vector2d cauchy = robust_misra(c, LossKind::kCauchy, nullptr, &st);
+  EXPECT_TRUE(juggler::nls::converged(st)) << to_string(st);
+  const Eigen::Vector2d soft = robust_misra(c, LossKind::kSoftL1);
+  const double cauchy_err = max_rel_error(cauchy, c.p.certified), soft_err = max_rel_error(soft, c.p.certified);
+  std::printf("Misra1a, outliers at points %d and %d, f_scale %.2f: max relative parameter error\n", c.outlier[0] + 1,
+              c.outlier[1] + 1, kMisraScale);
+  std::printf("  plain    %.3g %%  (%s, b1 = %.6g)\n", 100 * plain_err, to_string(sp.status), bp[0]);
+  std::printf("  soft_l1  %.3g %%  (b = %.10g, %.10g)\n", 100 * soft_err, soft[0], soft[1]);
+  std::printf("  cauchy   %.3g %%  (b = %.10g, %.10g)\n", 100 * cauchy_err, cauchy[0], cauchy[1]);
+  std::printf("  12 clean points alone %.3g %%\n", 100 * max_rel_error(bc, c.p.certified));
+  std::printf("RESULT robust_fit plain_err_pct=%.3g cauchy_err_pct=%.3g soft_l1_err_pct=%.3g\n", 100 * plain_err,
+              100 * cauchy_err, 100 * soft_err);
+  EXPECT_LT(cauchy_err, 0.01);
+  // Cauchy ignores the outliers: it lands within 0.2 % of the clean-points fit.
+  EXPECT_LT(std::abs(cauchy[0] / bc[0] - 1), 2e-3);
+  EXPECT_LT(std::abs(cauchy[1] / bc[1] - 1), 2e-3);
+  EXPECT_LT(soft_err, plain_err);  // soft-L1 bounds the outliers' pull without removing it
+}
+
+// Runs tests/scipy_robust_fit.py with /usr/bin/python3; false (and the reason) if SciPy is
+// not available.
+bool scipy_fit(const RobustCase& c, const char* loss, Eigen::Vector2d& b, double& cost, std::string& why) {
+  if (access("/usr/bin/python3", X_OK) != 0) {
+    why = "/usr/bin/python3 not found";
+    return false;
+  }
+  const std::string data = std::string(JUGGLER_BINARY_DIR) + "/tests/scipy_robust_fit_" + std::to_string(getpid()) + ".txt";
+  {
+    std::ofstream out(data);
+    out.precision(17);
+    for (int i = 0; i < 14; ++i) out << c.p.x1[static_cast<size_t>(i)] << " " << c.y[static_cast<size_t>(i)] << "\n";
+  }
+  std::ostringstream cmd;
+  cmd.precision(17);
+  cmd << "/usr/bin/python3 " << JUGGLER_SOURCE_DIR << "/tests/scipy_robust_fit.py " << loss << " " << kMisraScale << " "
+      << c.p.start2[0] << " " << c.p.start2[1] << " " << data << " 2>&1";
+  FILE* pipe = popen(cmd.str().c_str(), "r");
+  std::string out;
+  if (pipe) {
+    char buf[512];
+    while (fgets(buf, sizeof buf, pipe)) out += buf;
+  }
+  const int rc = pipe ? pclose(pipe) : -1;
+  std::remove(data.c_str());
+  if (!pipe || !WIFEXITED(rc) || WEXITSTATUS(rc) == 2) {
+    why = "SciPy not available (apt-get install python3-scipy): " + out;
+    return false;
+  }
+  std::istringstream is(out);
+  if (WEXITSTATUS(rc) != 0 || !(is >> b[0] >> b[1] >> cost)) {
+    ADD_FAILURE() << "scipy_robust_fit.py failed: " << out;
+    why = "failed";
+    return false;
+  }
+  return true;
+}
+
+TEST(RobustFit, MatchesSciPyLeastSquares) {
+  const RobustCase c = misra_with_outliers();
+  for (const auto& [kind, name] : {std::pair<LossKind, const char*>{LossKind::kCauchy, "cauchy"},
+                                   {LossKind::kSoftL1, "soft_l1"}, {LossKind::kHuber, "huber"},
+                                   {LossKind::kArctan, "arctan"}}) {
+    Eigen::Vector2d ref;
+    double ref_cost = 0;
+    std::string why;
+    if (!scipy_fit(c, name, ref, ref_cost, why)) {
+      if (why == "failed") return;
+      GTEST_SKIP() << why;
+    }
+    double cost = 0;
+    const Eigen::Vector2d b = robust_misra(c, kind, &cost);
+    std::printf("%-8s ours b = %.12g %.12g cost %.12g | scipy b = %.12g %.12g cost %.12g | rel diff %.2e\n", name, b[0],
+                b[1], cost, ref[0], ref[1], ref_cost, max_rel_error(b, {ref[0], ref[1]}));
+    // 1e-8 for the losses of the robust-fit test (Cauchy, soft-L1). Huber and arctan are
+    // flatter at their optimum: both solvers stop at the precision of the cost there
+    // (neither gets closer with tighter tolerances), which is ~1e-8 in the parameters.
+    const bool main_loss = kind == LossKind::kCauchy || kind == LossKind::kSoftL1;
+    EXPECT_LT(max_rel_error(b, {ref[0], ref[1]}), main_loss ? 1e-8 : 5e-8) << name;
+    EXPECT_NEAR(cost, ref_cost, 1e-10 * ref_cost) << name;  // the same definition of the cost
+  }
+}
+
+// ---- parameter covariance ----------------------------------------------------------------------
+
+TEST(Covariance, LinearProblemMatchesTheClosedForm) {
+  std::mt19937 rng(21);
+  std::normal_distribution<double> nd;
+  const int m = 30, n = 4;
+  Eigen::MatrixXd A(m, n);
+  Eigen::VectorXd b(m);
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < n; ++j) A(i, j) = nd(rng) * std::pow(10.0, j);  // units 1 .. 1000
+    b[i] = nd(rng);
+  }
+  DenseLinear f{&A, &b};
+  LevenbergMarquardt<DenseLinear> solver;
+  Eigen::MatrixXd cov;
+  EXPECT_EQ(solver.covariance(cov).status, CovarianceStatus::kNotSolved);  // before any solve
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  ASSERT_TRUE(juggler::nls::converged(solver.solve(f, x).status));
+  const Eigen::MatrixXd AtA_inv = (A.transpose() * A).ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+  const double s2 = (A * x - b).squaredNorm() / (m - n);
+  auto c = solver.covariance(cov);
+  EXPECT_EQ(c.status, CovarianceStatus::kOk);
+  EXPECT_EQ(c.rank, n);
+  EXPECT_NEAR(c.residual_variance, s2, 1e-12 * s2);
+  EXPECT_LT((cov - s2 * AtA_inv).norm(), 1e-10 * (s2 * AtA_inv).norm());
+  CovarianceOptions unscaled;
+  unscaled.scale_by_residual_variance = false;
+  c = solver.covariance(cov, unscaled);
+  EXPECT_EQ(c.status, CovarianceStatus::kOk);
+  EXPECT_LT((cov - AtA_inv).norm(), 1e-10 * AtA_inv.norm());
+  const Eigen::VectorXd sd = juggler::nls::standard_deviations(cov);
+  for (int j = 0; j < n; ++j) EXPECT_NEAR(sd[j], std::sqrt(AtA_inv(j, j)), 1e-10 * sd[j]);
+  CovarianceOptions bad;
+  bad.rank_tolerance = 0;
+  EXPECT_EQ(solver.covariance(cov, bad).status, CovarianceStatus::kInvalidOptions);
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
+TEST(Covariance, RankDeficiencyIsReportedNeverHidden) {
+  // Column 2 = column 0 + column 1: rank 2 of 3.
+  std::mt19937 rng(4);
+  std::normal_distribution<double> nd;
+  const int m = 12;
+  Eigen::MatrixXd A(m, 3);
+  Eigen::VectorXd b(m);
+  for (int i = 0; i < m; ++i) {
+    A(i, 0) = nd(rng);
+    A(i, 1) = 100 * nd(rng);
+    A(i, 2) = A(i, 0) + A(i, 1);
+    b[i] = nd(rng);
+  }
+  DenseLinear f{&A, &b};
+  LevenbergMarquardt<DenseLinear> solver;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(3);
+  ASSERT_TRUE(juggler::nls::usable(solver.solve(f, x).status));
+  Eigen::MatrixXd cov;
+  auto c = solver.covariance(cov);
+  EXPECT_EQ(c.status, CovarianceStatus::kRankDeficient);
+  EXPECT_EQ(c.rank, 2);
+  EXPECT_FALSE(juggler::nls::usable(c.status));
+  EXPECT_TRUE(cov.array().isNaN().all());  // no silent numbers
+  CovarianceOptions pinv;
+  pinv.allow_pseudo_inverse = true;
+  pinv.scale_by_residual_variance = false;
+  c = solver.covariance(cov, pinv);
+  EXPECT_EQ(c.status, CovarianceStatus::kPseudoInverse);
+  EXPECT_TRUE(juggler::nls::usable(c.status));
+  EXPECT_EQ(c.rank, 2);
+  // A generalised inverse of A^T A: (A^T A) cov (A^T A) = A^T A, and symmetric.
+  const Eigen::MatrixXd AtA = A.transpose() * A;
+  EXPECT_LT((AtA * cov * AtA - AtA).norm(), 1e-9 * AtA.norm());
+  EXPECT_LT((cov - cov.transpose()).norm(), 1e-14 * cov.norm());
+  // Every estimable combination c^T x (c = A^T u, in the row space of A) has its true
+  // variance u^T P u, P the projection on the column space of A, whatever the generalised
+  // inverse; here c = A^T e_0, and P from the first two columns (the same column space).
+  const Eigen::VectorXd cr = A.row(0).transpose();
+  const Eigen::MatrixXd Ar = A.leftCols(2);  // the same column space, full rank
+  const Eigen::Vector2d cr2 = Ar.row(0).transpose();
+  const double var_true = cr2.dot((Ar.transpose() * Ar).ldlt().solve(cr2));
+  EXPECT_NEAR(cr.dot(cov * cr), var_true, 1e-9 * var_true);
+}
+
+TEST(Covariance, StatusesForUnsolvedAndSquareProblems) {
+  LevenbergMarquardt<Rosenbrock> solver;
+  Eigen::Matrix2d cov;
+  EXPECT_EQ(solver.covariance(cov).status, CovarianceStatus::kNotSolved);
+  EXPECT_TRUE(cov.array().isNaN().all());
+  Eigen::Vector2d x(-1.2, 1.0);
+  ASSERT_TRUE(juggler::nls::converged(solver.solve(Rosenbrock{}, x).status));
+  // m = n: no residual variance.
+  EXPECT_EQ(solver.covariance(cov).status, CovarianceStatus::kTooFewResiduals);
+  // Unscaled: (J^T J)^-1 = (J^T J)^-1 at (1, 1), J = [-20 10; -1 0].
+  CovarianceOptions unscaled;
+  unscaled.scale_by_residual_variance = false;
+  ASSERT_EQ(solver.covariance(cov, unscaled).status, CovarianceStatus::kOk);
+  Eigen::Matrix2d J;
+  J << -20.0 * x[0], 10.0, -1.0, 0.0;
+  const Eigen::Matrix2d expected = (J.transpose() * J).ldlt().solve(Eigen::Matrix2d::Identity());
+  EXPECT_LT((cov - expected).norm(), 1e-8 * expected.norm());
+  // A failed solve: no Jacobian at the returned point.
+  x << std::numeric_limits<double>::quiet_NaN(), 1.0;
+  solver.solve(Rosenbrock{}, x);
+  EXPECT_EQ(solver.covariance(cov, unscaled).status, CovarianceStatus::kNotSolved);
+  EXPECT_STREQ(to_string(CovarianceStatus::kRankDeficient), "rank deficient");
+}
+
+TEST(Covariance, StandardDeviationsAndCorrelation) {
+  Eigen::Matrix3d cov;
+  cov << 4.0, 1.2, -0.5, 1.2, 9.0, 0.0, -0.5, 0.0, 0.25;
+  const Eigen::Vector3d sd = juggler::nls::standard_deviations(cov);
+  EXPECT_DOUBLE_EQ(sd[0], 2.0);
+  EXPECT_DOUBLE_EQ(sd[1], 3.0);
+  EXPECT_DOUBLE_EQ(sd[2], 0.5);
+  const Eigen::Matrix3d c = juggler::nls::correlation(cov);
+  EXPECT_DOUBLE_EQ(c(0, 1), 0.2);
+  EXPECT_DOUBLE_EQ(c(1, 0), 0.2);
+  EXPECT_DOUBLE_EQ(c(0, 2), -0.5);
+  EXPECT_DOUBLE_EQ(c(2, 2), 1.0);
+  cov(2, 2) = -1.0;  // not a variance
+  EXPECT_TRUE(std::isnan(juggler::nls::standard_deviations(cov)[2]));
+  EXPECT_TRUE(std::isnan(juggler::nls::correlation(cov)(0, 2)));
+}
+
+TEST(LmStatusPattern, FollowsCoreStatus) {
+  static_assert(juggler::is_status_enum_v<LmStatus>);
+  static_assert(juggler::is_status_enum_v<CovarianceStatus>);
+  EXPECT_TRUE(juggler::nls::usable(LmStatus::kMaxIterations));
+  EXPECT_FALSE(juggler::nls::usable(LmStatus::kNonFinite));
+  EXPECT_TRUE(juggler::nls::converged(LmStatus::kConvergedStep));
+  EXPECT_FALSE(juggler::nls::converged(LmStatus::kStalled));
+  EXPECT_TRUE(juggler::is_degraded(LmStatus::kStalled));
+  EXPECT_STREQ(to_string(LmStatus::kStalled), "stalled: no cost reduction possible");
+  EXPECT_STREQ(to_string(static_cast<LmStatus>(42)), "unknown status");
 }
 
 }  // namespace

@@ -1,12 +1,15 @@
 #pragma once
 // juggler::nls::LevenbergMarquardt: a header-only nonlinear least-squares solver,
 //
-//   minimise  cost(x) = 1/2 |r(x)|^2   over x in R^n, optionally within a box lo <= x <= hi,
+//   minimise  cost(x) = 1/2 sum_b rho(|r_b(x)|^2)   over x in R^n, optionally within a box lo <= x <= hi,
 //
-// templated on a residual functor (the concept is documented in residual_function.h:
-// compile-time sizes NUM_PARAMETERS / NUM_RESIDUALS or Eigen::Dynamic with an optional
-// MAX_*, a templated `bool operator()(const T* x, T* r) const`, an optional analytic
-// Jacobian `bool operator()(const double* x, double* r, double* J) const`).
+// r_b the blocks of loss_block_size consecutive residuals and rho the robust loss of
+// LmOptions.loss (trivial by default: cost = 1/2 |r(x)|^2), templated on a residual
+// functor (the concept is documented in residual_function.h: compile-time sizes
+// NUM_PARAMETERS / NUM_RESIDUALS or Eigen::Dynamic with an optional MAX_*, a templated
+// `bool operator()(const T* x, T* r) const`, an optional analytic Jacobian
+// `bool operator()(const double* x, double* r, double* J) const`). The options, statuses
+// and summary are in lm_options.h; losses and covariance are documented in docs/nls.md.
 //
 //   struct Rosenbrock {
 //     static constexpr int NUM_PARAMETERS = 2, NUM_RESIDUALS = 2;
@@ -20,31 +23,49 @@
 //   Eigen::Vector2d x(-1.2, 1.0);
 //   const juggler::nls::LmSummary s = solver.solve(Rosenbrock{}, x);
 //   if (juggler::nls::converged(s.status)) ...
+//   Eigen::Matrix2d cov;
+//   if (juggler::nls::usable(solver.covariance(cov).status)) ...   // s2 (J^T J)^-1 at x
 //
 // Method. Each iteration solves the damped linear least-squares problem
 //     min_d |J d + r|^2 + lambda |D d|^2
 // through a Householder QR of J (computed once per accepted point; never the normal
 // equations, so accuracy follows cond(J), not cond(J)^2) and a Givens elimination of
-// the damping rows for each lambda (Moré 1978 / MINPACK's qrsolv, without pivoting).
+// the damping rows for each lambda (More 1978 / MINPACK's qrsolv, without pivoting).
 // D is Marquardt's scaling: the running maximum of the Jacobian column norms, which makes
 // the iteration invariant to the units of the parameters. lambda follows Nielsen's rule
 // (1999): after a step with gain ratio rho > 0 it is multiplied by
 // max(1/3, 1 - (2 rho - 1)^3); after a rejected step by nu (nu = 2, 4, 8, ...).
-// After a very successful step (rho >= 0.75) the Gauss-Newton step of the new point (it
-// is computed there anyway, for the step criterion) is tried first when its scaled
-// length is within twice that of the step just taken (MINPACK's trust-region rule):
-// quadratic convergence without waiting for lambda to decay by 3 per step. A rejected
-// Gauss-Newton trial leaves lambda as it was and the damped step follows.
-// Cost per iteration: one evaluation with the Jacobian at the trial point (autodiff and
-// analytic modes; the residuals come with it and are never re-evaluated), a Householder
-// QR at accepted points only, and one Givens factorisation per lambda, shared by the step
-// and its geodesic correction. The QR applies its reflectors two at a time (one pass of
-// two dots and one update pass per column, for the trailing columns and r together, in
-// SIMD kernels over groups of columns; the update pass also yields the norm the next
-// reflector needs) and scales each reflector by a reciprocal; a Givens rotation whose
-// cosine rounds to 1 skips its square root.
-// Optional: geodesic acceleration (Transtrum & Sethna 2012) and box bounds (projection
-// of each trial point, and variables held at a bound whose gradient pushes outwards).
+// With a robust loss, r and J are those of the corrected least-squares model of the
+// robust cost (robust_loss.h: Triggs' correction as Ceres applies it), refreshed at each
+// accepted point; the gain ratio compares with the robust cost itself.
+//
+// The iteration (run(), top to bottom), in named steps:
+//  1. gauss_newton_trial: after a very successful step (rho >= 0.75) the Gauss-Newton
+//     step of the new point (computed there anyway, for the step criterion) is tried
+//     first when its scaled length is within twice that of the step just taken (MINPACK's
+//     trust-region rule): quadratic convergence without waiting for lambda to decay by 3
+//     per step. A rejected Gauss-Newton trial leaves lambda as it was.
+//  2. damped_step: otherwise the step at the current lambda.
+//  3. geodesic_correction (optional; Transtrum & Sethna 2012): where the linear model
+//     has just done poorly (start, after a rejection or a gain ratio below 0.25), one
+//     residual evaluation gives the second directional derivative and a second-order
+//     correction of the step.
+//  4. evaluate_trial: the trial point's residuals (with its Jacobian, in autodiff and
+//     analytic modes: needed anyway when the step is accepted, the common case) and the
+//     gain ratio.
+//  5. accept (new point: loss correction, QR, criteria; lambda decreases) or reject
+//     (lambda increases).
+// Cost per iteration: one evaluation with the Jacobian at the trial point (the residuals
+// come with it and are never re-evaluated), a Householder QR at accepted points only, and
+// one Givens factorisation per lambda, shared by the step and its geodesic correction.
+// The QR applies its reflectors two at a time (one pass of two dots and one update pass
+// per column, for the trailing columns and r together, in column kernels over groups of
+// columns; the update pass also yields the norm the next reflector needs) and scales each
+// reflector by a reciprocal; a Givens rotation whose cosine rounds to 1 skips its square
+// root. The column kernels are detail/column_kernels.h (SIMD packets by default, plain
+// Eigen with JUGGLER_NLS_PLAIN_KERNELS; the second template argument selects them).
+// Optional: box bounds (projection of each trial point, and variables held at a bound
+// whose gradient pushes outwards).
 //
 // Stopping criteria, evaluated at every accepted point with the QR of J at hand; each is
 // a statement about the returned x, so a status never claims more than was reached:
@@ -59,9 +80,12 @@
 // The criteria use the Gauss-Newton step of the current point, never the damped step
 // (a heavily damped step is small even far from a minimum).
 //
-// Real-time use: solve() never throws and never allocates when the sizes are fixed or
-// bounded (MAX_*); with unbounded dynamic sizes it allocates on the first solve (or a
-// size change) only. A solver object is the workspace; reuse it across solves.
+// Covariance: covariance() after a solve gives s2 (J^T J)^-1 at the returned point from
+// the QR factor R already at hand (covariance.h), with a status for rank deficiency.
+//
+// Real-time use: solve() and covariance() never throw and never allocate when the sizes
+// are fixed or bounded (MAX_*); with unbounded dynamic sizes they allocate on the first
+// solve (or a size change) only. A solver object is the workspace; reuse it across solves.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -70,121 +94,16 @@
 #include <string>
 
 #include <Eigen/Core>
-#include <Eigen/Householder>
 
+#include "juggler/nls/covariance.h"
+#include "juggler/nls/detail/column_kernels.h"
+#include "juggler/nls/lm_options.h"
 #include "juggler/nls/residual_function.h"
+#include "juggler/nls/robust_loss.h"
 
 namespace juggler::nls {
 
-/// Why a solve stopped. KDL sign convention: 0..2 converged (the criterion named),
-/// 3..4 degraded but usable (the best point found is returned; no criterion met),
-/// < 0 failure (the returned x is the last point where the residual was valid, or the
-/// start point untouched for invalid input).
-enum class LmStatus : int {
-  kConvergedGradient = 0,  ///< relative gradient <= gradient_tolerance (incl. zero residual)
-  kConvergedFunction = 1,  ///< predicted relative cost reduction <= function_tolerance
-  kConvergedStep = 2,      ///< relative Gauss-Newton step <= step_tolerance
-  kMaxIterations = 3,      ///< iteration cap reached
-  kStalled = 4,            ///< no step reduces the cost (damping overflow), no criterion met
-  kResidualFailed = -1,    ///< the residual functor reported failure (and could not be avoided)
-  kNonFinite = -2,         ///< a non-finite residual, Jacobian, gradient or step was met
-  kInvalidInput = -3,      ///< non-finite start, empty problem, bounds inconsistent, mode unavailable
-};
-
-inline const char* to_string(LmStatus s) {
-  switch (s) {
-    case LmStatus::kConvergedGradient: return "converged: gradient";
-    case LmStatus::kConvergedFunction: return "converged: function";
-    case LmStatus::kConvergedStep: return "converged: step";
-    case LmStatus::kMaxIterations: return "iteration cap reached";
-    case LmStatus::kStalled: return "stalled: no cost reduction possible";
-    case LmStatus::kResidualFailed: return "residual function failed";
-    case LmStatus::kNonFinite: return "non-finite value";
-    case LmStatus::kInvalidInput: return "invalid input";
-  }
-  return "unknown";
-}
-/// One of the three convergence criteria was met.
-constexpr bool converged(LmStatus s) { return static_cast<int>(s) >= 0 && static_cast<int>(s) <= 2; }
-/// The returned parameters are a valid (best-so-far) point.
-constexpr bool usable(LmStatus s) { return static_cast<int>(s) >= 0; }
-
-/// Diagonal scaling D of the damping term lambda |D d|^2.
-enum class LmScaling : int {
-  kMarquardt = 0,  ///< D_j = running max of |J_j| (MINPACK mode 1): scale invariant
-  kJacobi = 1,     ///< D_j = |J_j| at the current point (Ceres' choice), floored at 1e-6 max|J_j|
-  kNone = 2,       ///< D = I (Levenberg's original damping)
-};
-
-struct LmOptions {
-  /// Cap on iterations (each one solves for a step and evaluates the residual once).
-  int max_iterations = 200;
-  /// See the stopping criteria at the top of this file. Defaults: the
-  /// function criterion bounds the distance to the model's minimum at ~1e-10 standard
-  /// errors, the step criterion at ~1e-10 relative.
-  double function_tolerance = 1e-12;
-  double gradient_tolerance = 1e-14;
-  double step_tolerance = 1e-10;
-  /// Initial lambda, relative to D^2 (with Marquardt scaling: to the squared column norms).
-  double initial_damping = 1e-3;
-  LmScaling scaling = LmScaling::kMarquardt;
-  JacobianMode jacobian = JacobianMode::kAutomatic;
-  /// Geodesic acceleration (Transtrum & Sethna 2012): one extra residual evaluation for a
-  /// second-order correction a of the step d, in the iterations where the linear model
-  /// has just done poorly (start, after a rejected step or a gain ratio below 0.25); the
-  /// corrected step d + a/2 is tried when 2|D a| / |D d| <= geodesic_max_ratio.
-  bool geodesic_acceleration = true;
-  double geodesic_max_ratio = 0.75;
-  double geodesic_step = 0.1;  ///< finite-difference step h of the second directional derivative
-  /// Relative step of central differences (kCentralDifference).
-  double central_difference_step = 6.0554544523933395e-06;
-
-  /// Throws std::invalid_argument naming the bad field and its valid range.
-  void validate() const {
-    auto bad = [](const char* field, const char* range, double v) {
-      throw std::invalid_argument(std::string("LmOptions.") + field + " = " + std::to_string(v) +
-                                  ": expected " + range);
-    };
-    auto finite = [](double v) { return std::isfinite(v); };
-    if (max_iterations < 1) bad("max_iterations", ">= 1", max_iterations);
-    if (!finite(function_tolerance) || function_tolerance < 0 || function_tolerance >= 1)
-      bad("function_tolerance", "in [0, 1)", function_tolerance);
-    if (!finite(gradient_tolerance) || gradient_tolerance < 0 || gradient_tolerance >= 1)
-      bad("gradient_tolerance", "in [0, 1)", gradient_tolerance);
-    if (!finite(step_tolerance) || step_tolerance < 0 || step_tolerance >= 1)
-      bad("step_tolerance", "in [0, 1)", step_tolerance);
-    if (!finite(initial_damping) || initial_damping <= 0 || initial_damping > 1e16)
-      bad("initial_damping", "in (0, 1e16]", initial_damping);
-    if (scaling != LmScaling::kMarquardt && scaling != LmScaling::kJacobi && scaling != LmScaling::kNone)
-      bad("scaling", "kMarquardt, kJacobi or kNone", static_cast<int>(scaling));
-    if (static_cast<int>(jacobian) < 0 || static_cast<int>(jacobian) > 3)
-      bad("jacobian", "a JacobianMode", static_cast<int>(jacobian));
-    if (!finite(geodesic_max_ratio) || geodesic_max_ratio <= 0)
-      bad("geodesic_max_ratio", "> 0", geodesic_max_ratio);
-    if (!finite(geodesic_step) || geodesic_step <= 0 || geodesic_step > 1)
-      bad("geodesic_step", "in (0, 1]", geodesic_step);
-    if (!finite(central_difference_step) || central_difference_step <= 0 || central_difference_step > 0.1)
-      bad("central_difference_step", "in (0, 0.1]", central_difference_step);
-  }
-};
-
-struct LmSummary {
-  LmStatus status = LmStatus::kInvalidInput;
-  int iterations = 0;            ///< steps computed and tried
-  int accepted_steps = 0;        ///< steps that reduced the cost
-  int residual_evaluations = 0;  ///< residual-only evaluations (trial points, geodesic probes)
-  int jacobian_evaluations = 0;  ///< Jacobian evaluations (each also gives the residuals)
-  double initial_cost = std::numeric_limits<double>::quiet_NaN();  ///< 1/2 |r(x0)|^2
-  double final_cost = std::numeric_limits<double>::quiet_NaN();    ///< 1/2 |r(x)|^2 at the returned x
-  double gradient_max_norm = std::numeric_limits<double>::quiet_NaN();  ///< |J^T r|_inf (free variables)
-  double relative_gradient = std::numeric_limits<double>::quiet_NaN();  ///< gradient criterion's figure
-  double relative_reduction = std::numeric_limits<double>::quiet_NaN(); ///< function criterion's figure
-  double relative_step = std::numeric_limits<double>::quiet_NaN();      ///< step criterion's figure
-  double damping = std::numeric_limits<double>::quiet_NaN();            ///< final lambda
-  double solve_time_s = 0;       ///< wall time of solve()
-};
-
-template <typename Functor>
+template <typename Functor, typename Kernels = detail::DefaultKernels>
 class LevenbergMarquardt {
  public:
   using Traits = ResidualTraits<Functor>;
@@ -207,6 +126,10 @@ class LevenbergMarquardt {
                                   ": the functor does not provide it (analytic needs operator()(x, r, J), "
                                   "autodiff a templated operator() and a compile-time parameter count)");
     options_ = options;
+    // The mode resolved once (kAutomatic never reaches the evaluator).
+    mode_ = Traits::resolve(options.jacobian);
+    trial_jacobian_ = mode_ != JacobianMode::kCentralDifference;
+    use_loss_ = !options.loss.trivial();
     evaluator_.central_step = options.central_difference_step;
   }
   const LmOptions& options() const { return options_; }
@@ -227,19 +150,38 @@ class LevenbergMarquardt {
   void clear_bounds() { has_bounds_ = false; }
   bool has_bounds() const { return has_bounds_; }
 
-  /// Minimises 1/2 |f(x)|^2 from x; x is overwritten with the result. Never throws.
+  /// Minimises the cost from x; x is overwritten with the result. Never throws.
   LmSummary solve(const Functor& f, ParameterVector& x) {
     const auto t0 = std::chrono::steady_clock::now();
     LmSummary s;
+    factor_at_x_ = false;
     s.status = run(f, x, s);
     s.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return s;
   }
 
-  /// Residuals at the returned point of the last solve (when it was usable).
-  const ResidualVector& residuals() const { return r_; }
+  /// Residuals r(x) (before any loss) at the returned point of the last solve (when it
+  /// was usable).
+  const ResidualVector& residuals() const { return use_loss_ ? r_raw_ : r_; }
+
+  /// Parameter covariance at the point returned by the last solve, from the Jacobian
+  /// there (with a robust loss: the corrected one, as Ceres does): s2 (J^T J)^-1 with
+  /// s2 = 2 cost / (m - n), or (J^T J)^-1 unscaled (covariance.h, docs/nls.md). cov is
+  /// resized to n x n (NaN unless the status is usable). A parameter held at a bound has a
+  /// zero Jacobian column: the problem is then rank deficient. Never throws; no
+  /// allocation for fixed or bounded sizes.
+  CovarianceResult covariance(SquareMatrix& cov, const CovarianceOptions& options = {}) const {
+    if (n_ > 0 && (cov.rows() != n_ || cov.cols() != n_)) cov.resize(n_, n_);
+    if (!factor_at_x_) {
+      cov.setConstant(std::numeric_limits<double>::quiet_NaN());
+      return CovarianceResult{};
+    }
+    return detail::covariance_from_r(R_, n_, m_, cost_, options, cov);
+  }
 
  private:
+  using Ops = detail::ColumnOps<Kernels>;
+
   // ---- sizes --------------------------------------------------------------------------
   // The parameter count as a compile-time constant when it is one: every O(n) and O(n^2)
   // loop below then has a fixed trip count and unrolls.
@@ -258,6 +200,7 @@ class LevenbergMarquardt {
       active_.resize(n); R_.resize(n, n); S_.resize(n, n); Gc_.resize(n, n); Gs_.resize(n, n);
     }
     if (r_.size() != m) { r_.resize(m); r_new_.resize(m); r_probe_.resize(m); qtr_full_.resize(m); }
+    if (use_loss_ && r_raw_.size() != m) { r_raw_.resize(m); loss_scale_.resize(m); loss_alpha_.resize(m); }
     if (J_.rows() != m || J_.cols() != n) { J_.resize(m, n); J_new_.resize(m, n); }
     evaluator_.resize(n, m);
   }
@@ -268,194 +211,7 @@ class LevenbergMarquardt {
     return true;
   }
 
-  // ---- small dense kernels on raw columns ----------------------------------------------
-  // The QR and the gradient work on a few (n <= ~10) long contiguous columns. The kernels
-  // below treat up to kGroup columns (given by pointers) per pass over a shared vector v,
-  // with Eigen's SIMD packets (scalar where Eigen does not vectorise): v is loaded once
-  // per group, and each column has its own accumulator.
-  using Packet = typename Eigen::internal::packet_traits<double>::type;
-  static constexpr int kPacket = Eigen::internal::packet_traits<double>::size;
-  static constexpr int kGroup = 8;
-
-  static double dot(const double* a, const double* b, int k) {
-    if (k <= 0) return 0.0;
-    return Eigen::Map<const Eigen::VectorXd>(a, k).dot(Eigen::Map<const Eigen::VectorXd>(b, k));
-  }
-
-  // out[g] = v . y[g] over len entries.
-  template <int G>
-  static void group_dot(const double* v, const double* const* y, int len, double* out) {
-    using namespace Eigen::internal;
-    Packet acc[G];
-    for (int g = 0; g < G; ++g) acc[g] = pset1<Packet>(0.0);
-    int i = 0;
-    for (; i + kPacket <= len; i += kPacket) {
-      const Packet vv = ploadu<Packet>(v + i);
-      for (int g = 0; g < G; ++g) acc[g] = padd(acc[g], pmul(vv, ploadu<Packet>(y[g] + i)));
-    }
-    for (int g = 0; g < G; ++g) out[g] = predux(acc[g]);
-    for (; i < len; ++i)
-      for (int g = 0; g < G; ++g) out[g] += v[i] * y[g][i];
-  }
-  // y[g] <- (I - tau u u^T) y[g], u = (1, ess[0..len-1)), for G columns of length len.
-  // Returns the squared norm of y[0][2..len) after the reflection (the tail that the
-  // next Householder step of the QR needs), accumulated in the same pass.
-  template <int G>
-  static double group_reflect(const double* ess, double tau, double* const* y, int len) {
-    using namespace Eigen::internal;
-    double w[G];
-    const double* yc[G];
-    for (int g = 0; g < G; ++g) yc[g] = y[g] + 1;
-    group_dot<G>(ess, yc, len - 1, w);
-    for (int g = 0; g < G; ++g) {
-      w[g] = tau * (w[g] + y[g][0]);
-      y[g][0] -= w[g];
-    }
-    if (len < 2) return 0.0;
-    // y[g][1 + i] -= w[g] ess[i], i < len - 1; entry i = 0 first (it is not in the tail).
-    for (int g = 0; g < G; ++g) y[g][1] -= w[g] * ess[0];
-    Packet wp[G];
-    for (int g = 0; g < G; ++g) wp[g] = pset1<Packet>(w[g]);
-    Packet sq = pset1<Packet>(0.0);
-    const int n1 = len - 1;
-    int i = 1;
-    for (; i + kPacket <= n1; i += kPacket) {
-      const Packet vv = ploadu<Packet>(ess + i);
-      for (int g = 0; g < G; ++g) {
-        double* p = y[g] + 1 + i;
-        const Packet u = psub(ploadu<Packet>(p), pmul(wp[g], vv));
-        pstoreu(p, u);
-        if (g == 0) sq = padd(sq, pmul(u, u));
-      }
-    }
-    double tail = predux(sq);
-    for (; i < n1; ++i) {
-      for (int g = 0; g < G; ++g) y[g][1 + i] -= w[g] * ess[i];
-      tail += y[0][1 + i] * y[0][1 + i];
-    }
-    return tail;
-  }
-  // Two consecutive reflectors in one pass: y[g] <- H2 H1 y[g], H1 = I - tau1 u1 u1^T with
-  // u1 = (1, e1[0..len-1)) from y's row 0, H2 = I - tau2 u2 u2^T with u2 = (1, e2[0..len-2))
-  // from row 1, and e12 = u2 . u1 (rows 1..). Since H1 y = y - w1 u1 with w1 = tau1 u1.y,
-  // u2 . (H1 y) = u2 . y - w1 e12: both dots come from one pass over y, and the update
-  // y - w1 u1 - w2 u2 from a second one (half the passes of two single reflections).
-  // Returns the squared norm of y[0][3..len) after both (the next step's tail). len >= 3.
-  template <int G>
-  static double group_reflect2(const double* e1, double tau1, const double* e2, double tau2, double e12,
-                               double* const* y, int len) {
-    using namespace Eigen::internal;
-    // Rows 2 .. len-1 pair e1[1 + i] and e2[i] with y[2 + i], i < len - 2.
-    const int nr = len - 2;
-    Packet a1[G], a2[G];
-    for (int g = 0; g < G; ++g) a1[g] = a2[g] = pset1<Packet>(0.0);
-    int i = 0;
-    for (; i + kPacket <= nr; i += kPacket) {
-      const Packet v1 = ploadu<Packet>(e1 + 1 + i), v2 = ploadu<Packet>(e2 + i);
-      for (int g = 0; g < G; ++g) {
-        const Packet yy = ploadu<Packet>(y[g] + 2 + i);
-        a1[g] = padd(a1[g], pmul(v1, yy));
-        a2[g] = padd(a2[g], pmul(v2, yy));
-      }
-    }
-    double w1[G], w2[G];
-    for (int g = 0; g < G; ++g) {
-      w1[g] = predux(a1[g]);
-      w2[g] = predux(a2[g]);
-    }
-    for (; i < nr; ++i)
-      for (int g = 0; g < G; ++g) {
-        w1[g] += e1[1 + i] * y[g][2 + i];
-        w2[g] += e2[i] * y[g][2 + i];
-      }
-    for (int g = 0; g < G; ++g) {
-      w1[g] = tau1 * (y[g][0] + e1[0] * y[g][1] + w1[g]);
-      w2[g] = tau2 * (y[g][1] + w2[g] - w1[g] * e12);
-      y[g][0] -= w1[g];
-      y[g][1] -= w1[g] * e1[0] + w2[g];
-      y[g][2] -= w1[g] * e1[1] + w2[g] * e2[0];  // row 2 first: it is not in the tail
-    }
-    Packet p1[G], p2[G];
-    for (int g = 0; g < G; ++g) {
-      p1[g] = pset1<Packet>(w1[g]);
-      p2[g] = pset1<Packet>(w2[g]);
-    }
-    Packet sq = pset1<Packet>(0.0);
-    i = 1;
-    for (; i + kPacket <= nr; i += kPacket) {
-      const Packet v1 = ploadu<Packet>(e1 + 1 + i), v2 = ploadu<Packet>(e2 + i);
-      for (int g = 0; g < G; ++g) {
-        double* p = y[g] + 2 + i;
-        const Packet u = psub(ploadu<Packet>(p), padd(pmul(p1[g], v1), pmul(p2[g], v2)));
-        pstoreu(p, u);
-        if (g == 0) sq = padd(sq, pmul(u, u));
-      }
-    }
-    double tail = predux(sq);
-    for (; i < nr; ++i) {
-      for (int g = 0; g < G; ++g) y[g][2 + i] -= w1[g] * e1[1 + i] + w2[g] * e2[i];
-      tail += y[0][2 + i] * y[0][2 + i];
-    }
-    return tail;
-  }
-  static constexpr int kGroup2 = 4;  // columns per two-reflector pass (2 accumulators each)
-  static double reflect2_columns(const double* e1, double tau1, const double* e2, double tau2, double e12,
-                                 double* const* y, int count, int len) {
-    double tail = 0;
-    for (int c = 0; c < count; c += kGroup2) {
-      double t = 0;
-      switch (std::min(kGroup2, count - c)) {
-        case 4: t = group_reflect2<4>(e1, tau1, e2, tau2, e12, y + c, len); break;
-        case 3: t = group_reflect2<3>(e1, tau1, e2, tau2, e12, y + c, len); break;
-        case 2: t = group_reflect2<2>(e1, tau1, e2, tau2, e12, y + c, len); break;
-        case 1: t = group_reflect2<1>(e1, tau1, e2, tau2, e12, y + c, len); break;
-        default: break;
-      }
-      if (c == 0) tail = t;
-    }
-    return tail;
-  }
-  // Applies one reflector to `count` columns y[c], kGroup at a time; returns the tail
-  // squared norm of y[0] (see group_reflect).
-  static double reflect_columns(const double* ess, double tau, double* const* y, int count, int len) {
-    double tail = 0;
-    for (int c = 0; c < count; c += kGroup) {
-      double t = 0;
-      switch (std::min(kGroup, count - c)) {
-        case 8: t = group_reflect<8>(ess, tau, y + c, len); break;
-        case 7: t = group_reflect<7>(ess, tau, y + c, len); break;
-        case 6: t = group_reflect<6>(ess, tau, y + c, len); break;
-        case 5: t = group_reflect<5>(ess, tau, y + c, len); break;
-        case 4: t = group_reflect<4>(ess, tau, y + c, len); break;
-        case 3: t = group_reflect<3>(ess, tau, y + c, len); break;
-        case 2: t = group_reflect<2>(ess, tau, y + c, len); break;
-        case 1: t = group_reflect<1>(ess, tau, y + c, len); break;
-        default: break;
-      }
-      if (c == 0) tail = t;
-    }
-    return tail;
-  }
-  // out[c] = v . (y + c * ld) over len entries, for `count` columns.
-  static void dot_columns(const double* v, const double* y, Eigen::Index ld, int count, int len, double* out) {
-    const double* cols[kGroup];
-    for (int c = 0; c < count; c += kGroup) {
-      const int g = std::min(kGroup, count - c);
-      for (int t = 0; t < g; ++t) cols[t] = y + (c + t) * ld;
-      switch (g) {
-        case 8: group_dot<8>(v, cols, len, out + c); break;
-        case 7: group_dot<7>(v, cols, len, out + c); break;
-        case 6: group_dot<6>(v, cols, len, out + c); break;
-        case 5: group_dot<5>(v, cols, len, out + c); break;
-        case 4: group_dot<4>(v, cols, len, out + c); break;
-        case 3: group_dot<3>(v, cols, len, out + c); break;
-        case 2: group_dot<2>(v, cols, len, out + c); break;
-        case 1: group_dot<1>(v, cols, len, out + c); break;
-        default: break;
-      }
-    }
-  }
-
+  // ---- Jacobian checks -------------------------------------------------------------
   // Squared column norms of an m x n Jacobian into sq; false when an entry is not finite.
   // (A non-finite norm is re-checked entry by entry: a finite Jacobian with entries above
   // 1e154 overflows the squares only.)
@@ -468,6 +224,27 @@ class LevenbergMarquardt {
     }
     if (std::isfinite(total)) return true;
     return all_finite(J.data(), n * m_);
+  }
+  // ---- robust loss ----------------------------------------------------------------------
+  // The cost of the raw residuals r; false when r or the cost is not finite.
+  bool cost_of(const ResidualVector& r, double& cost) const {
+    if (!use_loss_) {
+      cost = 0.5 * r.squaredNorm();
+      return std::isfinite(cost);
+    }
+    double raw = 0;
+    cost = detail::robust_cost(options_.loss, r.data(), m_, options_.loss_block_size, &raw);
+    return std::isfinite(raw) && std::isfinite(cost);
+  }
+
+  // With a loss, at a new point: r_raw_ and J_ hold the raw residuals and Jacobian; r_
+  // and J_ become those of the corrected model (robust_loss.h), colsq_ its column norms,
+  // and loss_scale_ / loss_alpha_ keep each block's correction (for the geodesic probe).
+  bool correct_point() {
+    r_ = r_raw_;
+    detail::correct(options_.loss, r_.data(), J_.data(), m_, np(), options_.loss_block_size, loss_scale_.data(),
+                    loss_alpha_.data());
+    return jacobian_finite(J_, colsq_) && all_finite(r_.data(), m_);
   }
 
   // ---- linear algebra -----------------------------------------------------------------
@@ -499,7 +276,7 @@ class LevenbergMarquardt {
       ck[0] = beta;
       return true;
     };
-    double* cols[kGroup];
+    double* cols[Ops::kGroup];
     // Columns first .. n-1 and then r, from row `row`, in groups of `group`: calls
     // apply(pointers, count) per group; returns the first group's result.
     auto for_groups = [&](int first, int row, int group, auto&& apply) {
@@ -520,7 +297,7 @@ class LevenbergMarquardt {
     int k = 0;
     while (k < k_end) {
       const int len = m - k;
-      const double tail = next_tail >= 0 ? next_tail : dot(col(k, k + 1), col(k, k + 1), len - 1);
+      const double tail = next_tail >= 0 ? next_tail : Ops::dot(col(k, k + 1), col(k, k + 1), len - 1);
       next_tail = -1;
       if (!make_reflector(k, tail)) {
         ++k;
@@ -532,28 +309,28 @@ class LevenbergMarquardt {
       if (k + 1 < k_end && len >= 3) {
         // Column k+1 alone, then its reflector, then both reflectors on the rest in one pass.
         double* c1 = col(k + 1, k);
-        const double t1 = group_reflect<1>(e1, tau1, &c1, len);
+        const double t1 = Kernels::template reflect<1>(e1, tau1, &c1, len);
         paired = make_reflector(k + 1, t1);
         if (paired) {
           const double* e2 = col(k + 1, k + 2);
-          const double e12 = e1[0] + dot(e2, e1 + 1, len - 2);
+          const double e12 = e1[0] + Ops::dot(e2, e1 + 1, len - 2);
           const double tau2 = tau_[k + 1];
-          const double t2 = for_groups(k + 2, k, kGroup2, [&](double* const* y, int g) {
-            return reflect2_columns(e1, tau1, e2, tau2, e12, y, g, len);
+          const double t2 = for_groups(k + 2, k, Ops::kGroup2, [&](double* const* y, int g) {
+            return Ops::reflect2_columns(e1, tau1, e2, tau2, e12, y, g, len);
           });
           if (k + 2 < n) next_tail = t2;
           k += 2;
           continue;
         }
         // Column k+1 needs no reflection: H_k alone on the rest (tail of k+2 unknown).
-        for_groups(k + 2, k, kGroup, [&](double* const* y, int g) { return reflect_columns(e1, tau1, y, g, len); });
+        for_groups(k + 2, k, Ops::kGroup, [&](double* const* y, int g) { return Ops::reflect_columns(e1, tau1, y, g, len); });
         k += 2;
         continue;
       }
       // The last reflector (or m < n): the trailing columns and r in groups, one pass over
       // the reflector per group, which also gives the tail norm of column k + 1.
       const double t0 =
-          for_groups(k + 1, k, kGroup, [&](double* const* y, int g) { return reflect_columns(e1, tau1, y, g, len); });
+          for_groups(k + 1, k, Ops::kGroup, [&](double* const* y, int g) { return Ops::reflect_columns(e1, tau1, y, g, len); });
       if (k + 1 < n) next_tail = t0;
       ++k;
     }
@@ -572,7 +349,7 @@ class LevenbergMarquardt {
     for (int k = 0; k < k_end; ++k) {
       if (tau_[k] == 0) continue;
       double* col = v.data() + k;
-      group_reflect<1>(A + static_cast<Eigen::Index>(k) * m + k + 1, tau_[k], &col, m - k);
+      Kernels::template reflect<1>(A + static_cast<Eigen::Index>(k) * m + k + 1, tau_[k], &col, m - k);
     }
   }
 
@@ -670,12 +447,12 @@ class LevenbergMarquardt {
   }
 
   // ---- per accepted point ---------------------------------------------------------------
-  // Given r_, J_ (fresh, finite), cost_ and the squared column norms colsq_ at x:
-  // scaling, active set, QR, gradient, the three criteria.
-  // Returns the status if a criterion is met, or kMaxIterations as "not yet".
+  // Given r_, J_ (fresh, finite; with a loss the corrected ones), cost_ and the squared
+  // column norms colsq_ at x: scaling, active set, QR, gradient, the three criteria.
+  // Returns the status if a criterion is met, or kNotYet.
   LmStatus prepare(const ParameterVector& x, LmSummary& s) {
     const int n = np();
-    const double rnorm = std::sqrt(2.0 * cost_);
+    const double rnorm = use_loss_ ? r_.norm() : std::sqrt(2.0 * cost_);
     double cmax = 0;
     for (int j = 0; j < n; ++j) {
       colnorm_[j] = std::sqrt(colsq_[j]);
@@ -690,7 +467,7 @@ class LevenbergMarquardt {
     }
     first_point_ = false;
     // Gradient from J before the QR: g = J^T r.
-    dot_columns(r_.data(), J_.data(), m_, n, m_, g_.data());
+    Ops::dot_columns(r_.data(), J_.data(), m_, n, m_, g_.data());
     // Active set: at a bound with the descent direction -g pointing out of the box.
     for (int j = 0; j < n; ++j) {
       bool act = false;
@@ -708,6 +485,7 @@ class LevenbergMarquardt {
     s.relative_gradient = gcos;
     if (!std::isfinite(gmax)) return LmStatus::kNonFinite;
     factorize();
+    factor_at_x_ = true;  // R_ is the factor of J at x: covariance() may use it
     // Nearly undamped Gauss-Newton step (a tiny lambda regularises rank deficiency).
     damped_factor(kGaussNewtonDamping);
     damped_apply(qtr_, d_);
@@ -732,7 +510,7 @@ class LevenbergMarquardt {
     if (gcos <= options_.gradient_tolerance) return LmStatus::kConvergedGradient;
     if (rel_step <= options_.step_tolerance && unexplained <= options_.function_tolerance * cost_)
       return LmStatus::kConvergedStep;
-    return LmStatus::kMaxIterations;
+    return kNotYet;
   }
 
   void project(ParameterVector& x) const {
@@ -741,7 +519,59 @@ class LevenbergMarquardt {
   }
 
   // ---- the iteration ----------------------------------------------------------------------
+  // "Not yet": no criterion met, no failure (prepare, accept and reject return it to go on).
+  static constexpr LmStatus kNotYet = LmStatus::kMaxIterations;
+
+  enum class Trial { kNone, kFailed, kNonFinite, kWorse };  // outcome of the last trial
+  struct Iteration {
+    double lambda = 0;
+    double nu = 2.0;
+    double last_rho = 0;   // gain ratio of the last accepted step (0 after a rejection)
+    double gn_radius = 0;  // > 0: a Gauss-Newton trial comes next if within it
+    Trial last = Trial::kNone;
+    bool gn_trial = false;  // this iteration's step is the Gauss-Newton step
+    double rho = -1;        // this iteration's gain ratio
+    double cost_new = 0;    // cost at this iteration's trial point
+  };
+
   LmStatus run(const Functor& f, ParameterVector& x, LmSummary& s) {
+    LmStatus st = start(f, x, s);
+    if (st != kNotYet) return st;
+    const int n = np();
+    Iteration it;
+    it.lambda = options_.initial_damping;
+    while (s.iterations < options_.max_iterations) {
+      ++s.iterations;
+      // 1-2. The step: the Gauss-Newton trial, or the damped step at lambda.
+      it.gn_trial = gauss_newton_trial(it);
+      if (!it.gn_trial) damped_step(it.lambda);
+      if (!all_finite(step_.data(), n)) return LmStatus::kNonFinite;
+      for (int j = 0; j < n; ++j)
+        if (active_[j]) step_[j] = 0;
+      // 3. Its geodesic correction, where the linear model has just done poorly.
+      bool geodesic_ok = true;
+      if (!it.gn_trial && options_.geodesic_acceleration && m_ >= n && it.last_rho < kGeodesicSkipRatio)
+        geodesic_ok = geodesic_correction(f, x, s);
+      // 4. The trial point and its gain ratio.
+      x_new_ = x + step_;
+      project(x_new_);
+      if (!all_finite(x_new_.data(), n)) return LmStatus::kNonFinite;
+      step_ = x_new_ - x;  // the step actually taken
+      bool accepted = false;
+      it.rho = -1;
+      if (!geodesic_ok) it.last = Trial::kWorse;
+      else if (step_.isZero(0.0)) break;  // below the resolution of x: nothing left to try
+      else accepted = evaluate_trial(f, s, it);
+      // 5. Acceptance: the new point, or more damping.
+      st = accepted ? accept(f, x, s, it) : reject(s, it);
+      if (st == LmStatus::kStalled) break;
+      if (st != kNotYet) return st;
+    }
+    return final_status(s, it);
+  }
+
+  // Checks the input, evaluates the start point and prepares it.
+  LmStatus start(const Functor& f, ParameterVector& x, LmSummary& s) {
     const int n = Traits::num_parameters(f);
     const int m = Traits::num_residuals(f);
     if (n < 1 || m < 1) return LmStatus::kInvalidInput;
@@ -749,179 +579,193 @@ class LevenbergMarquardt {
     if (kMaxM != Eigen::Dynamic && m > kMaxM) return LmStatus::kInvalidInput;
     if (x.size() != n) return LmStatus::kInvalidInput;
     if (has_bounds_ && lower_.size() != n) return LmStatus::kInvalidInput;
+    if (m % options_.loss_block_size != 0) return LmStatus::kInvalidInput;
     if (!all_finite(x.data(), n)) return LmStatus::kInvalidInput;
     resize(n, m);
     project(x);
-    const JacobianMode mode = options_.jacobian;
-
-    // Start point.
     first_point_ = true;
     ++s.jacobian_evaluations;
-    if (!evaluator_.jacobian(f, mode, x.data(), n, m, r_.data(), J_.data())) return LmStatus::kResidualFailed;
-    cost_ = 0.5 * r_.squaredNorm();
+    if (!evaluator_.jacobian(f, mode_, x.data(), n, m, r_.data(), J_.data())) return LmStatus::kResidualFailed;
+    if (use_loss_) r_raw_ = r_;
+    const bool finite = cost_of(use_loss_ ? r_raw_ : r_, cost_);
     s.initial_cost = s.final_cost = cost_;
-    if (!std::isfinite(cost_)) return LmStatus::kNonFinite;
+    if (!finite) return LmStatus::kNonFinite;
     if (!jacobian_finite(J_, colsq_)) return LmStatus::kNonFinite;
-    LmStatus st = prepare(x, s);
-    if (st != LmStatus::kMaxIterations) return st;
+    if (use_loss_ && !correct_point()) return LmStatus::kNonFinite;
+    return prepare(x, s);
+  }
 
-    const bool trial_jacobian = Traits::resolve(mode) != JacobianMode::kCentralDifference;
-    double last_rho = 0;
-    double lambda = options_.initial_damping;
-    double nu = 2.0;
-    enum class Trial { kNone, kFailed, kNonFinite, kWorse } last = Trial::kNone;
+  // 1. After a very successful step (gain ratio >= 0.75) the next step may be twice as
+  // long (MINPACK's trust-region rule): when the Gauss-Newton step d_ of the new point
+  // (from prepare) lies within that radius, it is tried first (lambda = 0). Once.
+  bool gauss_newton_trial(Iteration& it) {
+    if (it.gn_radius <= 0) return false;
+    const int n = np();
+    double dn = 0;
+    for (int j = 0; j < n; ++j) dn += (D_[j] * d_[j]) * (D_[j] * d_[j]);
+    const bool trial = std::sqrt(dn) <= it.gn_radius;
+    it.gn_radius = 0;
+    if (trial) step_ = d_;
+    return trial;
+  }
+
+  // 2. The damped step at lambda (its factorisation stays for the geodesic correction).
+  void damped_step(double lambda) {
+    damped_factor(lambda);
+    damped_apply(qtr_, step_);
+  }
+
+  // 3. Second directional derivative of r along the step from one probe,
+  //     r'' ~ (2/h) ((r(x + h d) - r(x)) / h - J d),
+  // and the correction a solving the damped problem for it (the same factorisation);
+  // the step becomes d + a/2 when 2 |D a| <= geodesic_max_ratio |D d|. False: the
+  // correction is too large to trust (the step counts as rejected). A failed probe
+  // leaves the step as it is.
+  bool geodesic_correction(const Functor& f, const ParameterVector& x, LmSummary& s) {
+    const int n = np();
     const double h = options_.geodesic_step;
-    // Trust radius (scaled norm) of the last very successful step, MINPACK's rule: after
-    // a step with gain ratio >= 0.75 the next one may be twice as long. When the
-    // Gauss-Newton step of the new point lies within it, that step is tried first
-    // (lambda = 0: quadratic convergence without waiting for lambda to decay).
-    double gn_radius = 0;
-    while (s.iterations < options_.max_iterations) {
-      ++s.iterations;
-      bool gn_trial = false;
-      if (gn_radius > 0) {
-        double dn = 0;
-        for (int j = 0; j < n; ++j) dn += (D_[j] * d_[j]) * (D_[j] * d_[j]);
-        gn_trial = std::sqrt(dn) <= gn_radius;
-        gn_radius = 0;
-      }
-      if (gn_trial) {
-        step_ = d_;
-      } else {
-        damped_factor(lambda);
-        damped_apply(qtr_, step_);
-      }
-      if (!all_finite(step_.data(), n)) return LmStatus::kNonFinite;
-      for (int j = 0; j < n; ++j)
-        if (active_[j]) step_[j] = 0;
+    x_new_ = x + h * step_;
+    project(x_new_);
+    ++s.residual_evaluations;
+    if (!evaluator_.residuals(f, x_new_.data(), r_probe_.data()) || !std::isfinite(r_probe_.squaredNorm()))
+      return true;
+    times_r(step_);
+    if (use_loss_) {
+      // The change of the corrected residual: the Jacobian's correction of r(x + h d) - r(x).
+      r_probe_ -= r_raw_;
+      detail::correct_vector(r_raw_.data(), loss_scale_.data(), loss_alpha_.data(), m_, options_.loss_block_size,
+                             r_probe_.data());
+      apply_qt(r_probe_);
+      for (int i = 0; i < n; ++i) dg_[i] = (2.0 / h) * (r_probe_[i] / h - rd_[i]);
+    } else {
+      apply_qt(r_probe_);
+      for (int i = 0; i < n; ++i) dg_[i] = (2.0 / h) * ((r_probe_[i] - qtr_full_[i]) / h - rd_[i]);
+    }
+    damped_apply(dg_, accel_);
+    for (int j = 0; j < n; ++j)
+      if (active_[j]) accel_[j] = 0;
+    const double vs = (D_.cwiseProduct(step_)).norm();
+    const double as = (D_.cwiseProduct(accel_)).norm();
+    if (!all_finite(accel_.data(), n) || 2.0 * as > options_.geodesic_max_ratio * vs) return false;
+    step_ += 0.5 * accel_;
+    return true;
+  }
 
-      bool geodesic_ok = true;
-      // The correction matters where the model is poor: the probe is made after a
-      // rejected step, at the start, and after a step whose gain ratio was below 0.25
-      // (the linear model predicted less than a quarter well); otherwise skipped.
-      if (!gn_trial && options_.geodesic_acceleration && m >= n && last_rho < kGeodesicSkipRatio) {
-        // Second directional derivative of r along step_: r'' ~ (2/h)((r(x+h d)-r(x))/h - J d).
-        x_new_ = x + h * step_;
-        project(x_new_);
-        ++s.residual_evaluations;
-        if (evaluator_.residuals(f, x_new_.data(), r_probe_.data()) && std::isfinite(r_probe_.squaredNorm())) {
-          apply_qt(r_probe_);
-          times_r(step_);
-          for (int i = 0; i < n; ++i) dg_[i] = (2.0 / h) * ((r_probe_[i] - qtr_full_[i]) / h - rd_[i]);
-          damped_apply(dg_, accel_);  // the same lambda: the factorisation of the step
-          for (int j = 0; j < n; ++j)
-            if (active_[j]) accel_[j] = 0;
-          const double vs = (D_.cwiseProduct(step_)).norm();
-          const double as = (D_.cwiseProduct(accel_)).norm();
-          if (all_finite(accel_.data(), n) && 2.0 * as <= options_.geodesic_max_ratio * vs)
-            step_ += 0.5 * accel_;
-          else
-            geodesic_ok = false;
-        }
-      }
+  // 4. Residuals at the trial point x_new_ (with its Jacobian in autodiff and analytic
+  // modes, in one pass: it is needed anyway when the step is accepted, the common case),
+  // the cost there and the gain ratio. True: accepted.
+  bool evaluate_trial(const Functor& f, LmSummary& s, Iteration& it) {
+    const int n = np();
+    bool ok;
+    if (trial_jacobian_) {
+      ++s.jacobian_evaluations;
+      ok = evaluator_.jacobian(f, mode_, x_new_.data(), n, m_, r_new_.data(), J_new_.data());
+    } else {
+      ++s.residual_evaluations;
+      ok = evaluator_.residuals(f, x_new_.data(), r_new_.data());
+    }
+    if (!ok) {
+      it.last = Trial::kFailed;
+      return false;
+    }
+    if (!cost_of(r_new_, it.cost_new) || (trial_jacobian_ && !jacobian_finite(J_new_, colsq_new_))) {
+      it.last = Trial::kNonFinite;
+      return false;
+    }
+    const double pred = predicted_reduction(step_);
+    // Trivial loss: cost - cost_new = 1/2 sum (r - r_new)(r + r_new), no cancellation of the costs.
+    const double actual = use_loss_ ? cost_ - it.cost_new : 0.5 * (r_ - r_new_).dot(r_ + r_new_);
+    if (!(actual > 0)) {
+      it.last = Trial::kWorse;
+      return false;
+    }
+    it.rho = pred > 0 ? actual / pred : 1.0;
+    const bool accepted = it.rho > kMinGainRatio;
+    it.last = accepted ? Trial::kNone : Trial::kWorse;
+    return accepted;
+  }
 
-      x_new_ = x + step_;
-      project(x_new_);
-      if (!all_finite(x_new_.data(), n)) return LmStatus::kNonFinite;
-      step_ = x_new_ - x;  // the step actually taken
-      bool accepted = false;
-      double rho = -1;
-      double cost_new = 0;
-      if (!geodesic_ok) {
-        last = Trial::kWorse;
-      } else if (step_.isZero(0.0)) {
-        // The step is below the resolution of x: nothing left to try at any lambda.
-        break;
-      } else {
-        // With autodiff or an analytic Jacobian the trial is evaluated with its Jacobian
-        // in one pass (it is needed anyway when the step is accepted, the common case).
-        bool ok;
-        if (trial_jacobian) {
-          ++s.jacobian_evaluations;
-          ok = evaluator_.jacobian(f, mode, x_new_.data(), n, m, r_new_.data(), J_new_.data());
-        } else {
-          ++s.residual_evaluations;
-          ok = evaluator_.residuals(f, x_new_.data(), r_new_.data());
-        }
-        if (!ok) {
-          last = Trial::kFailed;
-        } else {
-          cost_new = 0.5 * r_new_.squaredNorm();
-          if (!std::isfinite(cost_new) || (trial_jacobian && !jacobian_finite(J_new_, colsq_new_))) {
-            last = Trial::kNonFinite;
-          } else {
-            const double pred = predicted_reduction(step_);
-            // cost - cost_new = 1/2 sum (r - r_new)(r + r_new): no cancellation of the costs.
-            const double actual = 0.5 * (r_ - r_new_).dot(r_ + r_new_);
-            if (actual > 0) {
-              rho = pred > 0 ? actual / pred : 1.0;
-              accepted = rho > kMinGainRatio;
-              last = accepted ? Trial::kNone : Trial::kWorse;
-            } else {
-              last = Trial::kWorse;
-            }
-          }
-        }
-      }
-
-      if (accepted) {
-        if (!trial_jacobian) {
-          // Jacobian at the new point; its residuals are those of the trial (not re-evaluated).
-          ++s.jacobian_evaluations;
-          const bool ok = evaluator_.jacobian(f, mode, x_new_.data(), n, m, r_new_.data(), J_new_.data(),
-                                              /*residuals_given=*/true);
-          if (!ok || !jacobian_finite(J_new_, colsq_new_)) {
-            // Keep the consistent pair at x_new_ from the trial: it is better than x.
-            x = x_new_;
-            r_.swap(r_new_);
-            cost_ = cost_new;
-            s.final_cost = cost_;
-            ++s.accepted_steps;
-            s.damping = lambda;
-            return ok ? LmStatus::kNonFinite : LmStatus::kResidualFailed;
-          }
-        }
-        if (rho >= kGoodGainRatio) {
-          double sn = 0;
-          for (int j = 0; j < n; ++j) sn += (D_[j] * step_[j]) * (D_[j] * step_[j]);
-          gn_radius = 2.0 * std::sqrt(sn);
-        }
+  // 5a. The trial point becomes the current point: its Jacobian (central differences),
+  // loss correction, QR and criteria; lambda decreases by Nielsen's rule.
+  LmStatus accept(const Functor& f, ParameterVector& x, LmSummary& s, Iteration& it) {
+    const int n = np();
+    if (!trial_jacobian_) {
+      // Jacobian at the new point; its residuals are those of the trial (not re-evaluated).
+      ++s.jacobian_evaluations;
+      const bool ok = evaluator_.jacobian(f, mode_, x_new_.data(), n, m_, r_new_.data(), J_new_.data(),
+                                          /*residuals_given=*/true);
+      if (!ok || !jacobian_finite(J_new_, colsq_new_)) {
+        // Keep the consistent pair at x_new_ from the trial: it is better than x.
         x = x_new_;
-        ++s.accepted_steps;
-        r_.swap(r_new_);
-        J_.swap(J_new_);
-        colsq_.swap(colsq_new_);
-        cost_ = cost_new;
-        last_rho = rho;
-        st = prepare(x, s);
+        if (use_loss_) r_raw_.swap(r_new_);
+        else r_.swap(r_new_);
+        cost_ = it.cost_new;
+        factor_at_x_ = false;
         s.final_cost = cost_;
-        s.damping = lambda;
-        if (st != LmStatus::kMaxIterations) return st;
-        const double t = 2.0 * rho - 1.0;
-        lambda *= std::max(1.0 / 3.0, 1.0 - t * t * t);
-        lambda = std::max(lambda, kMinDamping);
-        nu = 2.0;
-      } else {
-        // The model says less than function_tolerance of the cost can be gained, and the
-        // cost refused to decrease: converged to the precision of the cost.
-        if (last == Trial::kWorse && s.relative_reduction <= options_.function_tolerance)
-          return LmStatus::kConvergedFunction;
-        if (gn_trial) continue;  // the damped step at the current lambda comes next
-        lambda *= nu;
-        nu *= 2.0;
-        last_rho = 0;
-        s.damping = lambda;
-        if (lambda > kMaxDamping || !std::isfinite(nu)) break;
+        ++s.accepted_steps;
+        s.damping = it.lambda;
+        return ok ? LmStatus::kNonFinite : LmStatus::kResidualFailed;
       }
     }
+    if (it.rho >= kGoodGainRatio) {
+      double sn = 0;
+      for (int j = 0; j < n; ++j) sn += (D_[j] * step_[j]) * (D_[j] * step_[j]);
+      it.gn_radius = 2.0 * std::sqrt(sn);
+    }
+    x = x_new_;
+    ++s.accepted_steps;
+    J_.swap(J_new_);
+    cost_ = it.cost_new;
+    if (use_loss_) {
+      r_raw_.swap(r_new_);
+      if (!correct_point()) {
+        factor_at_x_ = false;
+        s.final_cost = cost_;
+        return LmStatus::kNonFinite;
+      }
+    } else {
+      r_.swap(r_new_);
+      colsq_.swap(colsq_new_);
+    }
+    it.last_rho = it.rho;
+    const LmStatus st = prepare(x, s);
     s.final_cost = cost_;
-    if (s.iterations >= options_.max_iterations && last == Trial::kNone) return LmStatus::kMaxIterations;
-    switch (last) {
+    s.damping = it.lambda;
+    if (st != kNotYet) return st;
+    const double t = 2.0 * it.rho - 1.0;
+    it.lambda *= std::max(1.0 / 3.0, 1.0 - t * t * t);
+    it.lambda = std::max(it.lambda, kMinDamping);
+    it.nu = 2.0;
+    return kNotYet;
+  }
+
+  // 5b. The trial point is rejected: converged when the model cannot gain more than
+  // function_tolerance and the cost refused to decrease; after a Gauss-Newton trial the
+  // damped step at the same lambda comes next; else lambda grows by nu. kStalled: the
+  // damping overflowed.
+  LmStatus reject(LmSummary& s, Iteration& it) {
+    if (it.last == Trial::kWorse && s.relative_reduction <= options_.function_tolerance)
+      return LmStatus::kConvergedFunction;
+    if (it.gn_trial) return kNotYet;
+    it.lambda *= it.nu;
+    it.nu *= 2.0;
+    it.last_rho = 0;
+    s.damping = it.lambda;
+    if (it.lambda > kMaxDamping || !std::isfinite(it.nu)) return LmStatus::kStalled;
+    return kNotYet;
+  }
+
+  // After the loop: the iteration cap, the last trial's failure, or a stall.
+  LmStatus final_status(LmSummary& s, const Iteration& it) const {
+    s.final_cost = cost_;
+    const bool capped = s.iterations >= options_.max_iterations;
+    if (capped && it.last == Trial::kNone) return LmStatus::kMaxIterations;
+    switch (it.last) {
       case Trial::kFailed: return LmStatus::kResidualFailed;
       case Trial::kNonFinite: return LmStatus::kNonFinite;
       default: break;
     }
-    return s.iterations >= options_.max_iterations ? LmStatus::kMaxIterations : LmStatus::kStalled;
+    return capped ? LmStatus::kMaxIterations : LmStatus::kStalled;
   }
 
   static constexpr double kGaussNewtonDamping = 1e-20;
@@ -932,9 +776,13 @@ class LevenbergMarquardt {
   static constexpr double kGeodesicSkipRatio = 0.25;
 
   LmOptions options_;
+  JacobianMode mode_ = JacobianMode::kAutomatic;
   JacobianEvaluator<Functor> evaluator_;
+  bool use_loss_ = false;
   bool has_bounds_ = false;
   bool first_point_ = true;
+  bool trial_jacobian_ = true;
+  bool factor_at_x_ = false;  // R_ is the factor of the Jacobian at the returned point
   int n_ = 0, m_ = 0;
   double cost_ = 0;
   double factor_sqrt_lambda_ = 0;
@@ -942,6 +790,7 @@ class LevenbergMarquardt {
   ParameterVector x_new_, d_, dg_, step_, accel_, qtr_, g_, D_, colnorm_, colsq_, colsq_new_, rd_, rhs_, row_, tau_;
   Eigen::Matrix<int, kN, 1, 0, kMaxN, 1> active_;
   ResidualVector r_, r_new_, r_probe_, qtr_full_;
+  ResidualVector r_raw_, loss_scale_, loss_alpha_;  // with a loss: raw residuals, block corrections
   JacobianMatrix J_, J_new_;
   SquareMatrix R_, S_, Gc_, Gs_;
 };

@@ -39,26 +39,9 @@
 #include <Eigen/Core>
 
 #include "juggler/core/jet.h"
+#include "juggler/nls/lm_options.h"  // JacobianMode
 
 namespace juggler::nls {
-
-/// How the solver obtains the Jacobian.
-enum class JacobianMode : int {
-  kAutomatic = 0,          ///< analytic if the functor provides it, else autodiff, else central
-  kAnalytic = 1,           ///< the functor's operator()(x, r, J)
-  kAutoDiff = 2,           ///< forward-mode Jets through the templated operator()
-  kCentralDifference = 3,  ///< (r(x + h e_j) - r(x - h e_j)) / 2h, 2n residual evaluations
-};
-
-inline const char* to_string(JacobianMode m) {
-  switch (m) {
-    case JacobianMode::kAutomatic: return "automatic";
-    case JacobianMode::kAnalytic: return "analytic";
-    case JacobianMode::kAutoDiff: return "autodiff";
-    case JacobianMode::kCentralDifference: return "central-difference";
-  }
-  return "unknown";
-}
 
 namespace detail {
 
