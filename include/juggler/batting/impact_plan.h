@@ -5,7 +5,7 @@
 #include <string>
 
 #include <juggler/core/types.h>
-#include <juggler/nls/levenberg_marquardt.h>
+#include <juggler/nls/lm_options.h>
 
 namespace juggler::batting {
 
