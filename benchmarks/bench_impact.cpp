@@ -13,8 +13,14 @@
 // Worst case: 64 seeded impacts around case 1 (perturbed start, intervals 0.25-0.6 s);
 // each input is timed as the minimum of 15 repetitions (removes preemption noise, keeps
 // the input's own cost), the worst is the maximum over inputs.
+// Hostile worst case (issue 18): 1,728 hostile but finite inputs (intervals 1.1 ms to the
+// envelope's 5 s, speeds to 25 m/s, spins to 1.7e4 rad/s, targets near the impact, 3 m
+// away and 1 km out of reach) through the default solver; each timed once, then the 24
+// slowest re-timed as the minimum of 15 repetitions. The work bound
+// (ImpactOptions::max_flight_steps, max_solve_work) is what keeps it under 1 ms.
 // Ends with
 //   RESULT impact plan_us=<median> flights=<plan / flight> ratio_ceres=<ours / ceres>
+//   RESULT impact_worst worst_us=<max over hostile inputs> inputs=<n> work_limited=<k>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -211,6 +217,57 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
+/// The worst solve over hostile but finite inputs (see the header comment); prints the
+/// RESULT impact_worst line for the default solver (empty prefix), a plain line otherwise.
+void hostile_worst(batting::ImpactSolver<>& s, const char* prefix) {
+  struct Input {
+    ball::BallState x;
+    double dt_in, dt_out;
+    Vec3 target;
+  };
+  std::vector<Input> inputs;
+  const double dts[] = {0.0011, 0.3, 0.8, 1.2, 2.0, 5.0};
+  const Vec3 vs[] = {Vec3(1.65, -0.2, 0.05), Vec3(20, 0, 15), Vec3(0, 0, 15), Vec3(0, 3, -15)};
+  const Vec3 ws[] = {Vec3::Zero(), Vec3(40, -40, 40), Vec3(0, 300, 0), Vec3(1e4, -1e4, 1e4)};
+  const Vec3 ds[] = {Vec3(0.02, 0, 0.01), Vec3(3, 1, 2), Vec3(1e3, 0, 0)};
+  for (double a : dts)
+    for (double b : dts)
+      for (const Vec3& v : vs)
+        for (const Vec3& w : ws)
+          for (const Vec3& d : ds) {
+            const ball::BallState x(Vec3(0.25, 0.0, 0.4), v, w);
+            inputs.push_back({x, a, b, x.p + v * a + d});   // the target relative to a straight-line guess
+          }
+  std::vector<std::pair<double, std::size_t>> once;
+  int limited = 0, most_work = 0;
+  batting::ImpactPlan plan;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const Input& in = inputs[i];
+    once.emplace_back(min_time_us([&] { s.solve(in.x, in.dt_in, in.dt_out, in.target, plan); }, 1), i);
+    if (plan.status == batting::ImpactStatus::kWorkLimit) ++limited;
+    most_work = std::max(most_work, plan.flight_work);
+  }
+  std::sort(once.rbegin(), once.rend());
+  double worst = 0.0;
+  std::size_t worst_i = 0;
+  for (std::size_t k = 0; k < std::min<std::size_t>(24, once.size()); ++k) {
+    const Input& in = inputs[once[k].second];
+    const double t = min_time_us([&] { s.solve(in.x, in.dt_in, in.dt_out, in.target, plan); }, 15);
+    if (t > worst) {
+      worst = t;
+      worst_i = once[k].second;
+    }
+  }
+  const Input& w = inputs[worst_i];
+  s.solve(w.x, w.dt_in, w.dt_out, w.target, plan);
+  std::printf("%shostile inputs: %zu, %d stopped at the work limit, most work %d units (max_solve_work %d); worst %.1f us "
+              "at dt_in %.4g s, dt_out %.4g s, |v| %.3g m/s, |w| %.3g rad/s: %s, %d units, %d spin passes\n",
+              prefix, inputs.size(), limited, most_work, s.options().max_solve_work, worst, w.dt_in, w.dt_out,
+              w.x.v.norm(), w.x.w.norm(), batting::to_string(plan.status), plan.flight_work, plan.spin_iterations);
+  if (!*prefix)
+    std::printf("RESULT impact_worst worst_us=%.1f inputs=%zu work_limited=%d\n", worst, inputs.size(), limited);
+}
+
 void BM_ImpactPlan(benchmark::State& state) {
   for (auto _ : state) plan_once(kStart, 0.3, 0.5);
 }
@@ -288,5 +345,12 @@ int main(int argc, char** argv) {
               med_inputs, worst, worst / med_inputs, failures);
   std::printf("RESULT impact plan_us=%.2f flights=%.2f ratio_ceres=%.3f\n", plan_us, plan_us / flight_us,
               ceres_us > 0 ? plan_us / ceres_us : 0.0);
+  hostile_worst(solver(), "");
+  {  // the other real-time orientation rule, for information
+    batting::ImpactOptions o;
+    o.orientation = batting::OrientationRule::kNormalVelocity;
+    batting::ImpactSolver<> normal = batting::make_default_impact_solver(o);
+    hostile_worst(normal, "kNormalVelocity: ");
+  }
   return 0;
 }

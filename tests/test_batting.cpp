@@ -141,6 +141,7 @@ TEST_P(RandomCases, ResetMapReproducesPlan) {
   std::uniform_real_distribution<double> u(-1.0, 1.0), dt(0.2, 0.8), unit(0.0, 1.0);
   int feasible = 0, tried = 0;
   double worst_v = 0, worst_w = 0, worst_land = 0;
+  int most_steps = 0, most_passes = 0, most_stage1 = 0, most_stage2 = 0, most_orientation = 0;
   while (feasible < 1000 && tried < 5000) {
     ++tried;
     const bool spin = tried % 2 == 0;
@@ -163,6 +164,11 @@ TEST_P(RandomCases, ResetMapReproducesPlan) {
       continue;  // a legitimate refusal: not a feasible case
     ASSERT_EQ(st, ImpactStatus::kOk) << "case " << tried << ": " << batting::to_string(st);
     ++feasible;
+    most_steps = std::max(most_steps, plan.flight_work);
+    most_passes = std::max(most_passes, plan.spin_iterations);
+    most_stage1 = std::max(most_stage1, plan.stage1_iterations);
+    most_stage2 = std::max(most_stage2, plan.stage2_iterations / std::max(plan.spin_iterations, 1));
+    most_orientation = std::max(most_orientation, plan.orientation_iterations / std::max(plan.spin_iterations, 1));
     const ball::PostImpact post = rb.apply(plan.world_R_paddle, plan.world_v_paddle, plan.v_minus, plan.w_minus);
     worst_v = std::max(worst_v, (post.v - plan.v_plus).norm());
     if (rule == OrientationRule::kSpinTarget) {
@@ -188,6 +194,10 @@ TEST_P(RandomCases, ResetMapReproducesPlan) {
   RecordProperty("worst_v", std::to_string(worst_v));
   std::printf("rule %d: %d feasible of %d, worst |dv+| %.2e, worst spin %.2e, worst landing %.2e m\n",
               static_cast<int>(rule), feasible, tried, worst_v, worst_w, worst_land);
+  std::printf("rule %d work: at most %d step units of flight (budget %d), %d spin passes (cap %d), %d stage-1 and %d stage-2 "
+              "iterations per pass (cap %d), %d orientation iterations per pass\n",
+              static_cast<int>(rule), most_steps, o.max_solve_work, most_passes, o.max_spin_iterations,
+              most_stage1, most_stage2, o.lm.max_iterations, most_orientation);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllRules, RandomCases,
@@ -333,5 +343,110 @@ TEST(ImpactSolverRealTime, SolveDoesNotAllocate) {
     EXPECT_EQ(a, ImpactStatus::kOk);
     EXPECT_EQ(b, ImpactStatus::kOk);
     EXPECT_EQ(c, ImpactStatus::kInvalidInterval);
+  }
+}
+
+// ---- bounded work (issue 18): every solve stops within its work budget ----------------
+namespace {
+
+// The stated bound (ImpactOptions::max_solve_work): the budget, plus the one orientation
+// solve that may run past it (charged after it ends).
+int work_bound(const ImpactOptions& o) {
+  return o.max_solve_work + batting::detail::kOrientationIterationCost * o.orientation_lm.max_iterations;
+}
+
+}  // namespace
+
+TEST(ImpactSolverWork, LongIntervalsAndExtremeSpinsStopAtTheWorkLimit) {
+  auto solver = batting::make_default_impact_solver();
+  ImpactPlan plan;
+  // The issue's reproducer: dt_in = 5 ran 486 ms and ended in kPredictionFailed. Its
+  // backward mesh needs ~10^5 steps: refused before any flight (only the count is done).
+  EXPECT_EQ(solver.solve(kCase1Start, 5.0, 0.5, Vec3::Zero(), plan), ImpactStatus::kWorkLimit);
+  EXPECT_LE(plan.flight_work, 2 * solver.options().max_flight_steps / batting::detail::kMeshStepsPerCountUnit + 2);
+  EXPECT_EQ(plan.stage1_iterations, 0);
+  // A 5 s forward prediction (~6,900 steps) and a 10^4 rad/s spin (~4,400 steps for 0.5 s).
+  ImpactOptions forward;
+  forward.prediction = batting::PredictionMethod::kForward;
+  auto fwd = batting::make_default_impact_solver(forward);
+  EXPECT_EQ(fwd.solve(kCase1Start, 5.0, 0.5, Vec3::Zero(), plan), ImpactStatus::kWorkLimit);
+  ball::BallState spinning = kCase1Start;
+  spinning.w = Vec3(1e4, -1e4, 1e4);
+  EXPECT_EQ(solver.solve(spinning, 0.3, 0.5, Vec3::Zero(), plan), ImpactStatus::kWorkLimit);
+  // The status names the cause.
+  EXPECT_NE(std::string(batting::to_string(ImpactStatus::kWorkLimit)).find("work limit"), std::string::npos);
+  // A 1 s least-squares prediction of case 1 needs ~5,800 units: refused by the default
+  // limits, solved (to the forward flight) when they are raised, so the limit, not the
+  // solver, refused it.
+  ImpactOptions generous;
+  generous.max_flight_steps = 100000;
+  generous.max_solve_work = 100000000;
+  auto big = batting::make_default_impact_solver(generous);
+  ImpactPlan pre;
+  EXPECT_EQ(solver.predict(kCase1Start, 1.0, plan), ImpactStatus::kWorkLimit);
+  ASSERT_EQ(big.predict(kCase1Start, 1.0, pre), ImpactStatus::kOk);
+  EXPECT_GT(pre.flight_work, solver.options().max_solve_work);
+  const ball::BallState forward_1s = accurate_flight(big.model(), kCase1Start, 1.0);
+  EXPECT_LT((pre.p_imp - forward_1s.p).norm(), 1e-9);
+}
+
+TEST(ImpactSolverWork, ALowBudgetIsHonoured) {
+  ImpactOptions o;
+  o.max_solve_work = 600;
+  auto solver = batting::make_default_impact_solver(o);
+  ball::BallState spinning = kCase1Start;
+  spinning.w = Vec3(30, -40, 20);   // a spin loop of several passes: ~1,500 units
+  ImpactPlan plan;
+  const ImpactStatus st = solver.solve(spinning, 0.6, 0.7, Vec3::Zero(), plan);
+  EXPECT_TRUE(st == ImpactStatus::kWorkLimit || st == ImpactStatus::kNotConverged) << batting::to_string(st);
+  EXPECT_LE(plan.flight_work, work_bound(o));
+  auto full = batting::make_default_impact_solver();
+  EXPECT_EQ(full.solve(spinning, 0.6, 0.7, Vec3::Zero(), plan), ImpactStatus::kOk);
+  EXPECT_GT(plan.flight_work, o.max_solve_work);
+}
+
+TEST(ImpactSolverWork, HostileInputsStayWithinTheWorkBoundAndEveryOkPlanLands) {
+  // Intervals up to the envelope's 5 s, speeds to 25 m/s, spins to 1.7e4 rad/s, targets
+  // near the impact, 3 m away and far out of reach: the work of every solve is within the
+  // stated bound (wall-clock free: counted, not timed), the iteration caps hold, and a
+  // plan reported kOk lands on its target (independent integrator).
+  const double dts[] = {0.0011, 0.3, 0.8, 1.2, 2.0, 5.0};
+  const Vec3 vs[] = {Vec3(1.65, -0.2, 0.05), Vec3(20, 0, 15), Vec3(0, 0, 15), Vec3(0, 3, -15)};
+  const Vec3 ws[] = {Vec3::Zero(), Vec3(40, -40, 40), Vec3(0, 300, 0), Vec3(1e4, -1e4, 1e4)};
+  const Vec3 ds[] = {Vec3(0.02, 0, 0.01), Vec3(3, 1, 2), Vec3(1e3, 0, 0)};
+  for (auto rule : {OrientationRule::kSpinTarget, OrientationRule::kNormalVelocity}) {
+    auto solver = batting::make_default_impact_solver(with_rule(rule));
+    const ImpactOptions& o = solver.options();
+    int ok = 0, limited = 0, total = 0, most_work = 0;
+    double worst_land = 0.0;
+    for (double a : dts)
+      for (double b : dts)
+        for (const Vec3& v : vs)
+          for (const Vec3& w : ws)
+            for (const Vec3& d : ds) {
+              const ball::BallState x(Vec3(0.25, 0.0, 0.4), v, w);
+              ImpactPlan plan;
+              const ImpactStatus st = solver.solve(x, a, b, x.p + v * a + d, plan);
+              ++total;
+              most_work = std::max(most_work, plan.flight_work);
+              ASSERT_LE(plan.flight_work, work_bound(o)) << a << " " << b;
+              ASSERT_LE(plan.spin_iterations, o.max_spin_iterations);
+              ASSERT_LE(plan.stage1_iterations, o.lm.max_iterations);
+              ASSERT_LE(plan.stage2_iterations, o.lm.max_iterations * std::max(plan.spin_iterations, 1));
+              if (st == ImpactStatus::kWorkLimit) ++limited;
+              if (st != ImpactStatus::kOk) continue;
+              ++ok;
+              ASSERT_TRUE(plan.world_v_paddle.allFinite() && plan.world_R_paddle.allFinite());
+              const ball::PostImpact post =
+                  solver.rebound().apply(plan.world_R_paddle, plan.world_v_paddle, plan.v_minus, plan.w_minus);
+              const ball::BallState land = accurate_flight(solver.model(), ball::BallState(plan.p_imp, post.v, post.w), b);
+              worst_land = std::max(worst_land, (land.p - (x.p + v * a + d)).norm());
+            }
+    std::printf("rule %d: %d hostile inputs, %d ok, %d at the work limit, most work %d units (bound %d), worst "
+                "landing of an ok plan %.2e m\n",
+                static_cast<int>(rule), total, ok, limited, most_work, work_bound(o), worst_land);
+    EXPECT_GT(ok, 0);
+    EXPECT_GT(limited, 0);
+    EXPECT_LT(worst_land, 1e-8);
   }
 }

@@ -61,6 +61,9 @@ struct FlightSteps {
 
   double duration = 0.0;
   int equal_steps = 0;  ///< > 0: that many equal steps; 0: graded
+  /// for_each fails (and a flight on this mesh fails) past this many steps: a caller's
+  /// bound on the work of one flight (batting::ImpactOptions::max_flight_steps).
+  int max_steps = kMaxSteps;
   double gravity = 0.0, alpha = 0.0, h_aero = 0.0, h_min = 0.0;
   double v_h = 0.0, t_apex = 0.0;  ///< the reference speed profile (see speed_at)
 
@@ -117,12 +120,13 @@ struct FlightSteps {
   }
 
   /// Calls f(h) for each signed step in order; returns false if the count would exceed
-  /// kMaxSteps or a step is not finite (nothing is then guaranteed about the calls made).
+  /// max_steps (at most kMaxSteps) or a step is not finite (nothing is then guaranteed
+  /// about the calls made; at most max_steps of them).
   template <typename F>
   bool for_each(F&& f) const {
     if (!std::isfinite(duration)) return false;
     if (equal_steps > 0) {
-      if (equal_steps > kMaxSteps) return false;
+      if (equal_steps > std::min(max_steps, kMaxSteps)) return false;
       const double h = duration / equal_steps;
       for (int i = 0; i < equal_steps; ++i) f(h);
       return true;
@@ -130,7 +134,7 @@ struct FlightSteps {
     const double T = std::abs(duration), sign = duration < 0 ? -1.0 : 1.0;
     if (!(h_aero > 0.0) || !(alpha > 0.0)) return false;
     double t = 0.0;  // elapsed |time|
-    for (int i = 0; i < kMaxSteps; ++i) {
+    for (int i = 0, n = std::min(max_steps, kMaxSteps); i < n; ++i) {
       const double rest = T - t;
       if (rest <= 1e-15 * T) return true;
       // The turning bound at the slowest reference speed over the candidate step (the

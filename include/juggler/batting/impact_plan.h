@@ -53,6 +53,9 @@ enum class ImpactStatus : int {
   kThrowFailed = -10,         ///< stage 2 did not converge to a usable point
   kOrientationFailed = -11,   ///< the orientation rule's solve failed
   kInvalidOptions = -12,      ///< the solver's options are invalid (see ImpactOptions::check)
+  kWorkLimit = -13,           ///< a flight needs more than max_flight_steps mesh steps, or the
+                              ///< solve more than max_solve_work (interval too long, speed or
+                              ///< spin too high for flight_tolerance)
 };
 
 inline const char* to_string(ImpactStatus s) {
@@ -71,6 +74,7 @@ inline const char* to_string(ImpactStatus s) {
     case ImpactStatus::kThrowFailed: return "throw failed: stage 2 did not converge";
     case ImpactStatus::kOrientationFailed: return "orientation failed: the orientation rule's solve failed";
     case ImpactStatus::kInvalidOptions: return "invalid options";
+    case ImpactStatus::kWorkLimit: return "work limit: a flight or the solve needs more Dormand-Prince steps than allowed";
   }
   return "unknown ImpactStatus";
 }
@@ -94,6 +98,21 @@ struct ImpactOptions {
   double flight_tolerance = 1e-10;
   double flight_max_step = 0.025;
 
+  /// The bound on the work of one solve, counted in Dormand-Prince steps (no wall clock):
+  /// a flight whose mesh has more than max_flight_steps steps is never started, and one
+  /// solve does at most max_solve_work units of work, a plain step counting 1, a step
+  /// with velocity sensitivities 3 (it costs ~2.6x), an orientation least-squares
+  /// iteration 3 and counting a mesh's steps 1/6 per step (batting/impact_solver.h,
+  /// detail::WorkBudget). Past either the solve stops with kWorkLimit, or with
+  /// kNotConverged when the spin loop's last accurate pass is a usable plan. One unit is
+  /// ~0.14 us on the reference machine. 400 steps cover the tested envelope with room
+  /// (0.8 s backward at 7 m/s and 70 rad/s: 220); a 5 s flight needs ~6,000. The 1,000
+  /// random cases per rule of tests/test_batting.cpp take at most ~2,800 units (default
+  /// rule), ~4,000 (kNormalVelocity), ~4,500 (kMinimumSpeed). Worst case with the
+  /// defaults: docs/bad_input.md (bench_impact's `RESULT impact_worst`).
+  int max_flight_steps = 400;
+  int max_solve_work = 5000;
+
   /// Intervals must lie in (min_interval, max_interval] (s).
   double min_interval = 1e-3;
   double max_interval = 5.0;
@@ -111,9 +130,11 @@ struct ImpactOptions {
 
   /// The post-impact spin enters stage 2's flight; stage 2 and the orientation rule are
   /// iterated until the spin changes by less than spin_tolerance (rad/s).
-  /// The loop contracts linearly (by ~0.3 per pass with 50 rad/s of spin); without
-  /// incoming spin and with the default rule the spin is zero and one pass suffices.
-  int max_spin_iterations = 60;
+  /// The loop contracts linearly (by ~0.3 per pass with 50 rad/s of spin) and Broyden's
+  /// steps speed it up (<= 8 passes over the 1,000 random cases of tests/test_batting.cpp
+  /// with spin up to 70 rad/s); without incoming spin and with the default rule the spin
+  /// is zero and one pass suffices.
+  int max_spin_iterations = 25;
   double spin_tolerance = 1e-10;
 
   /// Stages 1 and 2 have exact solutions (zero residual). A stage counts as converged
@@ -126,12 +147,15 @@ struct ImpactOptions {
   /// spin residual is ~150 rad/s per rad of angle: a tighter step tolerance).
   /// Stage steps: the solves converge quadratically, so when the Gauss-Newton step is
   /// 1e-11 relative the point is already ~1e-13 from the solution.
-  nls::LmOptions lm = default_lm(1e-11);
-  nls::LmOptions orientation_lm = default_lm(1e-15);
+  nls::LmOptions lm = default_lm(1e-11, 20);
+  nls::LmOptions orientation_lm = default_lm(1e-15, 50);
 
-  static nls::LmOptions default_lm(double step_tolerance) {
+  /// Iteration caps: the stages converge in 2-4 iterations over the tested envelope (the
+  /// work budget above bounds them anyway), the orientation rules in up to ~40 (the
+  /// normal-velocity rule's hardest first passes).
+  static nls::LmOptions default_lm(double step_tolerance, int max_iterations = 20) {
     nls::LmOptions o;
-    o.max_iterations = 50;
+    o.max_iterations = max_iterations;
     o.step_tolerance = step_tolerance;
     o.function_tolerance = 1e-20;
     o.gradient_tolerance = 1e-20;
@@ -160,6 +184,10 @@ struct ImpactOptions {
     if (!fin(stage_tolerance) || stage_tolerance <= 0 || !fin(stage_failure) || stage_failure < stage_tolerance)
       return "ImpactOptions.stage_tolerance/stage_failure: expected 0 < stage_tolerance <= stage_failure";
     if (max_spin_iterations < 1 || max_spin_iterations > 1000) return "ImpactOptions.max_spin_iterations: expected [1, 1000]";
+    if (max_flight_steps < 1 || max_flight_steps > 100000)  // ball::FlightSteps::kMaxSteps
+      return "ImpactOptions.max_flight_steps: expected [1, 100000] steps";
+    if (max_solve_work < max_flight_steps || max_solve_work > 100000000)
+      return "ImpactOptions.max_solve_work: expected [max_flight_steps, 1e8] step units";
     if (!fin(spin_tolerance) || spin_tolerance <= 0) return "ImpactOptions.spin_tolerance: expected a finite value > 0 (rad/s)";
     return nullptr;
   }
@@ -194,6 +222,7 @@ struct ImpactPlan {
   double orientation_residual = 0.0;  ///< residual of the orientation rule's conditions
   int stage1_iterations = 0, stage2_iterations = 0, orientation_iterations = 0;
   int spin_iterations = 0;            ///< stage-2 / orientation passes for the spin
+  int flight_work = 0;                ///< flight work done, in step units (<= max_solve_work)
   nls::LmStatus stage1_status = nls::LmStatus::kInvalidInput;
   nls::LmStatus stage2_status = nls::LmStatus::kInvalidInput;
   double solve_time_us = 0.0;

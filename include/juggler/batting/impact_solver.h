@@ -30,6 +30,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/LU>
 #include <nlopt.h>
@@ -101,6 +102,42 @@ bool stage_flights(const Model& model, const ball::BallState& x0, const ball::Fl
          ball::usable(ball::integrate_dopri5_fixed_dv(model, x0, coarse, x_coarse, &P, &V));
 }
 
+/// The flight work of one solve (ImpactOptions::max_solve_work), in units of one plain
+/// Dormand-Prince step; a step that also carries the velocity sensitivities costs
+/// kSensitivityStepCost (measured 2.5-2.6x). A stage residual takes its flights' work from
+/// the budget before flying, and does not fly (reports failure) when it would overrun it.
+inline constexpr int kSensitivityStepCost = 3;
+/// The rest of a solve in the same units (measured, tests/test_batting.cpp's envelope): an
+/// iteration of an orientation rule's least squares (Jets) ~2.5, counting a mesh's steps
+/// before a stage ~1/7 per step.
+inline constexpr int kOrientationIterationCost = 3;
+inline constexpr int kMeshStepsPerCountUnit = 6;
+struct WorkBudget {
+  int used = 0;
+  int limit = std::numeric_limits<int>::max();
+  bool exceeded = false;
+  void reset(int max_steps) {
+    used = 0;
+    limit = max_steps;
+    exceeded = false;
+  }
+  bool take(int steps) {
+    if (steps > limit - used) {
+      exceeded = true;
+      return false;
+    }
+    used += steps;
+    return true;
+  }
+};
+
+/// The steps of a mesh, counted by the mesh itself (at most mesh.max_steps + 1 turns of
+/// its step rule, ~20 ns each), or -1 when it has more than mesh.max_steps.
+inline int mesh_steps(const ball::FlightSteps& mesh) {
+  int n = 0;
+  return mesh.for_each([&n](double) { ++n; }) ? n : -1;
+}
+
 /// The last evaluation of a stage residual: point, residuals and Jacobian. A solve
 /// resets it (valid = false) whenever the residual's data change.
 template <int N>
@@ -140,6 +177,10 @@ struct PredictionResidual {
   const Model* model = nullptr;
   ball::BallState measured;
   ball::FlightSteps mesh, coarse;  ///< of the backward flight (duration -dt)
+  /// The solve's flight budget and the work of one evaluation (see WorkBudget); no
+  /// budget: unlimited.
+  WorkBudget* budget = nullptr;
+  int work = 0;
   // Every evaluation computes the Jacobian too (a coarse sensitivity flight, see
   // stage_flights) and caches it: the solver asks for the Jacobian at the trial point
   // it has just accepted, which is then free. Near the solution nearly every trial is
@@ -150,13 +191,15 @@ struct PredictionResidual {
       const ball::BallState x0(Vec3(x[0], x[1], x[2]), Vec3(x[3], x[4], x[5]), measured.w);
       ball::BallState x1;
       Mat3 P, V;
-      cache.ok = stage_flights(*model, x0, mesh, coarse, x1, P, V);
       cache.store(x);
-      cache.r << x1.p - measured.p, x1.v - measured.v;
-      cache.J.setZero();
-      cache.J.template topLeftCorner<3, 3>().setIdentity();
-      cache.J.template topRightCorner<3, 3>() = P;
-      cache.J.template bottomRightCorner<3, 3>() = V;
+      cache.ok = (!budget || budget->take(work)) && stage_flights(*model, x0, mesh, coarse, x1, P, V);
+      if (cache.ok) {
+        cache.r << x1.p - measured.p, x1.v - measured.v;
+        cache.J.setZero();
+        cache.J.template topLeftCorner<3, 3>().setIdentity();
+        cache.J.template topRightCorner<3, 3>() = P;
+        cache.J.template bottomRightCorner<3, 3>() = V;
+      }
     }
     return cache.copy(r, J);
   }
@@ -170,16 +213,27 @@ struct ThrowResidual {
   const Model* model = nullptr;
   Vec3 p_imp = Vec3::Zero(), w_plus = Vec3::Zero(), target = Vec3::Zero();
   ball::FlightSteps mesh, coarse;  ///< of the forward flight
+  WorkBudget* budget = nullptr;    ///< see PredictionResidual
+  int work = 0, coarse_work = 0;   ///< of an evaluation, and of one on the coarse mesh alone
+  /// Residual and Jacobian from the coarse mesh's flight alone (the spin loop's early
+  /// passes, see ImpactSolver::throw_and_orient).
+  bool coarse_only = false;
   mutable FlightCache<3> cache;  // see PredictionResidual
   bool operator()(const double* x, double* r, double* J) const {
     if (!cache.lookup(x)) {
       const ball::BallState x0(p_imp, Vec3(x[0], x[1], x[2]), w_plus);
       ball::BallState x1;
       Mat3 P, V;
-      cache.ok = stage_flights(*model, x0, mesh, coarse, x1, P, V);
       cache.store(x);
-      cache.r = x1.p - target;
-      cache.J = P;
+      if (coarse_only)
+        cache.ok = (!budget || budget->take(coarse_work)) &&
+                   ball::usable(ball::integrate_dopri5_fixed_dv(*model, x0, coarse, x1, &P, &V));
+      else
+        cache.ok = (!budget || budget->take(work)) && stage_flights(*model, x0, mesh, coarse, x1, P, V);
+      if (cache.ok) {
+        cache.r = x1.p - target;
+        cache.J = P;
+      }
     }
     return cache.copy(r, J);
   }
@@ -307,12 +361,25 @@ class ImpactSolver {
   }
 
   /// Stage 1 alone: the coming impact (p_imp, v-, w-) from the measurement.
+  /// Starts the solve's flight budget (run() calls it first); plan.flight_work says the
+  /// work done.
   ImpactStatus predict(const ball::BallState& measured, double dt_in, ImpactPlan& plan) {
+    budget_.reset(options_.max_solve_work);
+    const ImpactStatus status = predict_stage(measured, dt_in, plan);
+    plan.flight_work = budget_.used;
+    return status;
+  }
+
+ private:
+  ImpactStatus predict_stage(const ball::BallState& measured, double dt_in, ImpactPlan& plan) {
     if (!measured.is_finite()) return ImpactStatus::kInvalidMeasurement;
     if (!interval_ok(dt_in)) return ImpactStatus::kInvalidInterval;
     ball::BallState forward;
     if (options_.prediction == PredictionMethod::kForward) {
-      if (!ball::usable(ball::integrate_dopri5_fixed_dv(model_, measured, mesh_for(measured.v, measured.w, dt_in), forward)))
+      const ball::FlightSteps mesh = mesh_for(measured.v, measured.w, dt_in);
+      const int steps = detail::mesh_steps(mesh);
+      if (steps < 0 || !budget_.take(steps + steps / detail::kMeshStepsPerCountUnit + 1)) return ImpactStatus::kWorkLimit;
+      if (!ball::usable(ball::integrate_dopri5_fixed_dv(model_, measured, mesh, forward)))
         return ImpactStatus::kPredictionFailed;
       plan.p_imp = forward.p;
       plan.v_minus = forward.v;
@@ -327,30 +394,49 @@ class ImpactSolver {
     // The backward flight's mesh, graded from the guessed impact state.
     f.mesh = mesh_for(guess.v, measured.w, -dt_in);
     f.coarse = coarse_mesh_for(guess.v, measured.w, -dt_in);
+    if (!fund(f)) return ImpactStatus::kWorkLimit;
     Vec6T<double> x;
     x << guess.p, guess.v;
     const nls::LmSummary s = stage1_.solve(f, x);
     plan.stage1_status = s.status;
     plan.stage1_iterations = s.iterations;
-    if (!nls::usable(s.status) || !x.allFinite()) return ImpactStatus::kPredictionFailed;
+    if (!nls::usable(s.status) || !x.allFinite())
+      return budget_.exceeded ? ImpactStatus::kWorkLimit : ImpactStatus::kPredictionFailed;
     plan.stage1_residual = std::sqrt(2.0 * s.final_cost);
     plan.p_imp = x.head<3>();
     plan.v_minus = x.tail<3>();
     plan.w_minus = measured.w;
-    return stage_outcome(s, plan.stage1_residual, ImpactStatus::kPredictionFailed);
+    return stage_outcome(s, plan.stage1_residual,
+                         budget_.exceeded ? ImpactStatus::kWorkLimit : ImpactStatus::kPredictionFailed);
   }
 
- private:
+  /// Gives a stage residual the solve's budget and its work per evaluation; false when
+  /// a mesh has more than max_flight_steps steps (the residual then never flies).
+  template <typename F>
+  bool fund(F& f) {
+    const int fine = detail::mesh_steps(f.mesh), coarse = detail::mesh_steps(f.coarse);
+    f.budget = &budget_;
+    f.work = fine + detail::kSensitivityStepCost * coarse;
+    if constexpr (std::is_same_v<F, detail::ThrowResidual<Model>>) f.coarse_work = detail::kSensitivityStepCost * coarse;
+    const int counted = (fine < 0 ? options_.max_flight_steps : fine) + (coarse < 0 ? options_.max_flight_steps : coarse);
+    return budget_.take(counted / detail::kMeshStepsPerCountUnit + 1) && fine >= 0 && coarse >= 0;
+  }
+
   bool interval_ok(double dt) const {
     return std::isfinite(dt) && dt > options_.min_interval && dt <= options_.max_interval;
   }
 
   /// The meshes of a least-squares flight of dt (either sign) from v with spin w.
+  /// Each with at most max_flight_steps steps (a longer flight fails before it starts).
   ball::FlightSteps mesh_for(const Vec3& v, const Vec3& w, double dt) const {
-    return flight_mesh(model_, v, w, dt, options_.flight_tolerance, options_.flight_max_step);
+    ball::FlightSteps m = flight_mesh(model_, v, w, dt, options_.flight_tolerance, options_.flight_max_step);
+    m.max_steps = options_.max_flight_steps;
+    return m;
   }
   ball::FlightSteps coarse_mesh_for(const Vec3& v, const Vec3& w, double dt) const {
-    return coarse_flight_mesh(model_, v, w, dt, options_.flight_tolerance, options_.flight_max_step);
+    ball::FlightSteps m = coarse_flight_mesh(model_, v, w, dt, options_.flight_tolerance, options_.flight_max_step);
+    m.max_steps = options_.max_flight_steps;
+    return m;
   }
 
   /// A stage's outcome from its solver summary and its residual (see stage_tolerance).
@@ -417,9 +503,14 @@ class ImpactSolver {
     if (!measured.is_finite()) return ImpactStatus::kInvalidMeasurement;
     if (!interval_ok(dt_in) || !interval_ok(dt_out)) return ImpactStatus::kInvalidInterval;
     if (!target.allFinite()) return ImpactStatus::kInvalidTarget;
+    ImpactStatus status = predict(measured, dt_in, plan);  // starts the flight budget
+    if (usable(status)) status = throw_and_orient(target, dt_out, status, plan);
+    plan.flight_work = budget_.used;
+    return status;
+  }
 
-    ImpactStatus status = predict(measured, dt_in, plan);
-    if (!usable(status)) return status;
+  /// Stage 2 and the orientation rule, after stage 1.
+  ImpactStatus throw_and_orient(const Vec3& target, double dt_out, ImpactStatus status, ImpactPlan& plan) {
 
     // Stage 2 and the orientation rule, iterated on the post-impact spin.
     detail::ThrowResidual<Model> f;
@@ -434,38 +525,63 @@ class ImpactSolver {
     bool stage2_converged = true, spin_converged = false;
     Mat3 B = -Mat3::Identity();
     Vec3 w_prev = Vec3::Zero(), F_prev = Vec3::Zero();
+    // The early passes, while the spin still moves by more than kAccuratePassSpin, fly
+    // stage 2 on the Jacobian's coarse mesh alone (~3x less work; its fixed point lies
+    // within ~1e-4 rad/s of the accurate one); the passes that converge fly on the
+    // accurate mesh, so the plan is that of the accurate flight. Skipped where one pass
+    // is enough (zero spin and the mirror law: the spin stays exactly zero).
+    constexpr double kAccuratePassSpin = 1e-3;  // rad/s
+    bool coarse_pass = !(mirror_law_ && options_.orientation == OrientationRule::kSpinTarget &&
+                         w_plus.squaredNorm() == 0.0 && plan.w_minus.squaredNorm() == 0.0 &&
+                         options_.spin_target_x == 0.0 && options_.spin_target_y == 0.0);
+    bool update_broyden = true;
     for (int it = 0; it < options_.max_spin_iterations; ++it) {
       plan.spin_iterations = it + 1;
+      if (it + 1 == options_.max_spin_iterations) coarse_pass = false;  // the last pass is accurate
       f.w_plus = w_plus;
       f.mesh = mesh_for(v_plus, w_plus, dt_out);
       f.coarse = coarse_mesh_for(v_plus, w_plus, dt_out);
       f.cache.valid = false;
+      f.coarse_only = coarse_pass;
+      if (!fund(f)) return ImpactStatus::kWorkLimit;
       const nls::LmSummary s = stage2_.solve(f, v_plus);
       plan.stage2_status = s.status;
       plan.stage2_iterations += s.iterations;
-      if (!nls::usable(s.status) || !v_plus.allFinite()) return ImpactStatus::kThrowFailed;
+      const ImpactStatus failure = budget_.exceeded ? ImpactStatus::kWorkLimit : ImpactStatus::kThrowFailed;
+      if (!nls::usable(s.status) || !v_plus.allFinite()) return failure;
       plan.stage2_residual = std::sqrt(2.0 * s.final_cost);
-      const ImpactStatus stage = stage_outcome(s, plan.stage2_residual, ImpactStatus::kThrowFailed);
+      const ImpactStatus stage = stage_outcome(s, plan.stage2_residual, failure);
       if (!usable(stage)) return stage;
       stage2_converged = stage == ImpactStatus::kOk;
       if (v_plus.norm() > options_.max_throw_speed) return ImpactStatus::kUnphysicalThrow;
       plan.v_plus = v_plus;
+      const int orientation_before = plan.orientation_iterations;
       const ImpactStatus os = orient(plan);
+      const bool funded = budget_.take(detail::kOrientationIterationCost * (plan.orientation_iterations - orientation_before));
       if (!usable(os)) return os;
       if (os != ImpactStatus::kOk) status = os;
       // Fixed point w = G(w) of "stage 2 flies with w, the rule predicts G(w)", solved by
       // Broyden's method on F(w) = G(w) - w from B = -I (the first step is the plain
       // fixed-point step; later ones are superlinear where plain iteration crawls).
       const Vec3 F = plan.w_plus - w_plus;
-      if (F.norm() <= options_.spin_tolerance) {
+      if (!coarse_pass && F.norm() <= options_.spin_tolerance) {
         spin_converged = true;
         break;
       }
-      if (it > 0) {
+      // Out of work: an accurate pass is a plan whose spin has not converged (degraded,
+      // as at the pass cap); a coarse one is no plan.
+      if (!funded) {
+        if (coarse_pass) return ImpactStatus::kWorkLimit;
+        break;
+      }
+      if (it > 0 && update_broyden) {
         const Vec3 s_step = w_plus - w_prev, y = F - F_prev;
         const double ss = s_step.squaredNorm();
         if (ss > 0.0) B += (y - B * s_step) * s_step.transpose() / ss;
       }
+      // Across the switch to accurate passes F jumps by the meshes' difference: no update.
+      update_broyden = !(coarse_pass && F.norm() <= kAccuratePassSpin);
+      if (!update_broyden) coarse_pass = false;
       Vec3 step = -F;  // fixed-point step
       const Eigen::FullPivLU<Mat3> lu(B);
       if (it > 0 && lu.isInvertible()) {
@@ -497,6 +613,12 @@ class ImpactSolver {
     const Vec3 mirror_n = dv.normalized();
     double theta, phi;
     normal_to_angles(mirror_n, theta, phi);
+    // The residuals read the rebound models through data_: point it at this object's own
+    // copies here, not only in the constructor, so that a copied or moved solver (the
+    // juggling loop holds its solver by value) never reads a destroyed one.
+    data_.rebound = &rebound_;
+    data_.rebound2 = &rebound2_;
+    data_.rebound3 = &rebound3_;
     data_.v_minus = plan.v_minus;
     data_.v_plus = plan.v_plus;
     data_.w_minus = plan.w_minus;
@@ -683,6 +805,7 @@ class ImpactSolver {
   bool mirror_law_ = false;
   bool symmetric_ = false;
   Data data_;
+  detail::WorkBudget budget_;
   nls::LevenbergMarquardt<detail::PredictionResidual<Model>> stage1_;
   nls::LevenbergMarquardt<detail::ThrowResidual<Model>> stage2_;
   nls::LevenbergMarquardt<detail::SpinResidual<Data>> spin_lm_;
