@@ -1,32 +1,37 @@
 // One ball-state estimator update (estimation::BallEstimator::update: a new camera frame
-// into a window of 40 frames, warm-started LM fit, covariance) beside Ceres solving the
-// very same fit in the same run:
-//  - the same residuals and Jacobian: Ceres evaluates our WindowResidual (same flight
-//    model, same fixed Dormand-Prince steps, same sensitivities), one residual block per
-//    frame (3 residuals) with the same robust loss, plus the spin-prior block, all blocks
-//    served from one flight integration per parameter point (memoised), so both solvers
-//    integrate the flight equally often per evaluation;
-//  - the same start (our previous estimate propagated to the new frame), the same
-//    parameter units (the previous fit's standard errors) and the same relative step
-//    tolerance; Ceres' LEVENBERG_MARQUARDT with DENSE_QR, one thread;
-//  - timed including the Problem's construction (a window changes every frame); the
-//    solve alone is printed beside.
-// Inputs: a case-study-like flight (0.6 s, spin 37 rad/s), 200 Hz, sigma 1 mm, windows
-// of 40 frames (max_frames = 40: from the 40th frame on, every update slides the window);
-// 60 updates, each timed as the minimum of 15 repetitions on a copy of the estimator
-// (removes preemption, keeps the input's own cost); median and worst over the updates.
-// Ends with
-//   RESULT estimator update_us=<median> ratio_ceres=<ours / ceres, medians>
+// into a window of 40 frames, warm-started LM fit with the Huber loss, covariance) beside
+// Ceres solving the very same fit in the same run (the same problem: frames, robust loss
+// on each frame's 3-D block and on the spin-prior block, start = our previous estimate
+// propagated to the new frame, parameters in the previous fit's standard errors;
+// LEVENBERG_MARQUARDT with DENSE_QR, one thread, default tolerances), in two ways:
+//  (a) the way Ceres is used: automatic differentiation (ceres::Jet<double, 9>) through
+//      the same flight model on the same fixed Dormand-Prince steps
+//      (ball::integrate_dopri5_mesh, one step per frame interval). One residual block per
+//      frame, as a per-frame loss needs; all blocks served by one flight per parameter
+//      point (memoised), so the flight is not integrated once per block. This is
+//      ratio_ceres.
+//  (b) solver only: Ceres evaluating our very WindowResidual (same flights, same
+//      analytic sensitivities), memoised the same way, so the difference is the solvers.
+// Timed including the Problem's construction (a window changes every frame); the solve
+// alone is printed beside. Inputs: a case-study-like flight (0.6 s, spin 37 rad/s),
+// 200 Hz, sigma 1 mm; max_frames = 40, so from the 40th frame on every update slides
+// the window; 60 updates, each timed as the minimum of 15 repetitions on a copy of the
+// estimator (removes preemption, keeps the input's own cost); medians over the updates,
+// and our worst. Both answers are compared with the converged fit (Ceres at tight
+// tolerances), in standard errors. Ends with
+//   RESULT estimator update_us=<median> ratio_ceres=<ours / ceres autodiff, medians>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
 #include <juggler/ball/dopri5.h>
+#include <juggler/ball/velocity_sensitivity.h>
 #include <juggler/estimation/ball_estimator.h>
 
 #if JUGGLER_HAVE_CERES
@@ -39,7 +44,6 @@ using estimation::BallEstimator;
 
 constexpr double kSigma = 1e-3;
 constexpr int kWindow = 40;
-constexpr bool kTrivialLossForNow = true;  // TEMP until the LM's robust loss lands
 
 struct Data {
   std::vector<double> t;
@@ -94,19 +98,67 @@ double median(std::vector<double> v) {
 }
 
 #if JUGGLER_HAVE_CERES
-// One flight integration per parameter point serves every residual block.
+// One flight per parameter point serves every residual block: Window::eval computes
+// all residuals (and the Jacobian when asked) and caches them for the point.
 struct SharedWindow {
-  const estimation::WindowResidual* f = nullptr;
+  const estimation::WindowProblem* problem = nullptr;
+  bool autodiff = false;
   int m = 0;
   mutable double x[9] = {};
   mutable bool valid = false, has_jacobian = false;
-  mutable std::vector<double> r, J;
+  mutable std::vector<double> r, J;  // J column-major m x 9
+
   bool eval(const double* theta, bool want_jacobian) const {
     if (valid && std::equal(theta, theta + 9, x) && (has_jacobian || !want_jacobian)) return true;
     std::copy(theta, theta + 9, x);
-    valid = (*f)(theta, r.data(), want_jacobian ? J.data() : nullptr);
+    if (!autodiff) valid = estimation::WindowResidual(problem)(theta, r.data(), want_jacobian ? J.data() : nullptr);
+    else valid = want_jacobian ? run<ceres::Jet<double, 9>>(theta) : run<double>(theta);
     has_jacobian = valid && want_jacobian;
     return valid;
+  }
+
+  // The residuals of window_residual.h through ball::integrate_dopri5_mesh on scalar T.
+  template <typename T>
+  bool run(const double* theta) const {
+    const estimation::WindowProblem& pb = *problem;
+    Eigen::Matrix<T, 9, 1> xs;
+    for (int j = 0; j < 9; ++j) {
+      T th(theta[j]);
+      if constexpr (!std::is_same_v<T, double>) th.v[j] = 1.0;
+      xs[j] = T(pb.anchor[j]) + T(pb.scale[j]) * th;
+    }
+    Vec3T<T> p = xs.template segment<3>(0), v = xs.template segment<3>(3);
+    const Vec3T<T> w = xs.template segment<3>(6);
+    const int n = pb.count;
+    double t = pb.frames[n - 1].t;
+    auto store = [&](int row, const Vec3T<T>& e) {
+      for (int i = 0; i < 3; ++i) {
+        if constexpr (std::is_same_v<T, double>) {
+          r[static_cast<std::size_t>(row + i)] = e[i];
+        } else {
+          r[static_cast<std::size_t>(row + i)] = e[i].a;
+          for (int j = 0; j < 9; ++j) J[static_cast<std::size_t>(row + i + j * m)] = e[i].v[j];
+        }
+      }
+    };
+    for (int k = n - 1; k >= 0; --k) {
+      const estimation::WindowFrame& f = pb.frames[k];
+      const double dt = f.t - t;
+      if (dt != 0.0) {
+        const int steps = std::max(1, static_cast<int>(std::ceil(std::abs(dt) / pb.max_step - 1e-9)));
+        Vec3T<T> p1, v1;
+        if (!ball::integrate_dopri5_mesh<T>(*pb.model, p, v, w, ball::FlightSteps::equal(dt, steps), p1, v1))
+          return false;
+        p = p1;
+        v = v1;
+        t = f.t;
+      }
+      store(3 * k, f.whitening.cast<T>() * (p - f.world_p.cast<T>()));
+    }
+    store(3 * n, pb.prior_whitening.cast<T>() * (w - pb.prior_mean.cast<T>()));
+    for (double ri : r)
+      if (!std::isfinite(ri)) return false;
+    return true;
   }
 };
 struct Block final : ceres::SizedCostFunction<3, 9> {
@@ -131,7 +183,8 @@ ceres::Solver::Options ceres_options(const estimation::EstimatorOptions& o) {
   c.linear_solver_type = ceres::DENSE_QR;
   c.logging_type = ceres::SILENT;
   c.minimizer_progress_to_stdout = false;
-  c.parameter_tolerance = o.step_tolerance;  // the same relative step tolerance as ours
+  // Ceres' defaults otherwise (function_tolerance 1e-6, gradient 1e-10, parameter 1e-8);
+  // both answers are compared with the converged fit below.
   c.max_num_iterations = o.max_iterations;
   c.num_threads = 1;
   return c;
@@ -143,7 +196,7 @@ struct CeresFit {
   std::vector<estimation::WindowFrame> frames;
   estimation::WindowResidual f;
   SharedWindow shared;
-  CeresFit(const BallEstimator& e, const Data& d, int k, const ball::FlightModel<>& model) {
+  CeresFit(const BallEstimator& e, const Data& d, int k, const ball::FlightModel<>& model, bool autodiff) {
     const int first = k - kWindow + 1;
     for (int i = first; i <= k; ++i) {
       estimation::WindowFrame w;
@@ -163,13 +216,13 @@ struct CeresFit {
     problem.prior_mean = d.prior.mean;
     problem.prior_whitening = Mat3::Identity() / 10.0;
     f = estimation::WindowResidual(&problem);
-    shared.f = &f;
+    shared.problem = &problem;
+    shared.autodiff = autodiff;
     shared.m = f.NumResiduals();
     shared.r.resize(static_cast<std::size_t>(shared.m));
     shared.J.resize(static_cast<std::size_t>(shared.m) * 9);
   }
   ceres::LossFunction* loss(const estimation::EstimatorOptions& o) const {
-    if (kTrivialLossForNow) return nullptr;
     switch (o.loss) {
       case estimation::RobustLossKind::kHuber: return new ceres::HuberLoss(o.loss_scale);
       case estimation::RobustLossKind::kCauchy: return new ceres::CauchyLoss(o.loss_scale);
@@ -231,8 +284,11 @@ int main(int argc, char** argv) {
   const Data& d = data();
   const estimation::EstimatorOptions o = options();
   const ball::FlightModel<> model = o.model;
-  std::vector<double> ours, ceres_full, ceres_solve, diff_sd, diff_ceres_sd;
-  int iterations = 0, ceres_iterations = 0, updates = 0;
+  std::vector<double> ours, diff_sd;
+  int iterations = 0, updates = 0;
+  // [0]: autodiff, [1]: our functor
+  std::vector<double> ceres_full[2], ceres_solve[2], diff_ceres_sd[2];
+  int ceres_iterations[2] = {0, 0};
   for (int k = kWindow; k < kWindow + 60; ++k) {
     const BallEstimator& before = primed().e[static_cast<std::size_t>(k)];
     const double t = d.t[static_cast<std::size_t>(k)];
@@ -251,68 +307,73 @@ int main(int argc, char** argv) {
     ++updates;
 #if JUGGLER_HAVE_CERES
     static const ceres::Solver::Options copt = ceres_options(o);
-    CeresFit fit(before, d, k, model);
-    double theta[9];
-    ceres::Solver::Summary summary;
-    ceres_full.push_back(min_time_us(
-        [&] {
-          std::fill(theta, theta + 9, 0.0);
-          ceres::Problem problem;
-          fit.build(problem, theta, o);
-          ceres::Solve(copt, &problem, &summary);
-        },
-        15));
-    ceres_iterations += static_cast<int>(summary.iterations.size()) - 1;
-    double solve_best = 1e300;
-    for (int rep = 0; rep < 15; ++rep) {
-      std::fill(theta, theta + 9, 0.0);
-      ceres::Problem problem;
-      fit.build(problem, theta, o);
-      const auto t0 = std::chrono::steady_clock::now();
-      ceres::Solve(copt, &problem, &summary);
-      solve_best = std::min(solve_best, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-    }
-    ceres_solve.push_back(solve_best);
-    // both solutions against the converged fit (Ceres at tight tolerances), in the
-    // standard errors of ours
+    static const ceres::Solver::Options tight = [&] {
+      ceres::Solver::Options c = ceres_options(o);
+      c.function_tolerance = 1e-16;
+      c.gradient_tolerance = 1e-16;
+      c.parameter_tolerance = 1e-14;
+      c.max_num_iterations = 100;
+      return c;
+    }();
+    // the converged fit (tight tolerances, our functor), in the standard errors of ours
+    CeresFit ref_fit(before, d, k, model, false);
     double ref[9] = {0};
     {
-      static const ceres::Solver::Options tight = [&] {
-        ceres::Solver::Options c = ceres_options(o);
-        c.function_tolerance = 1e-16;
-        c.gradient_tolerance = 1e-16;
-        c.parameter_tolerance = 1e-14;
-        c.max_num_iterations = 100;
-        return c;
-      }();
       ceres::Problem problem;
-      fit.build(problem, ref, o);
+      ref_fit.build(problem, ref, o);
       ceres::Solver::Summary s2;
       ceres::Solve(tight, &problem, &s2);
     }
-    const ball::BallVector xr = fit.problem.anchor + fit.problem.scale.cwiseProduct(Eigen::Map<const ball::BallVector>(ref));
-    const ball::BallVector xc = fit.problem.anchor + fit.problem.scale.cwiseProduct(Eigen::Map<const ball::BallVector>(theta));
-    const ball::BallVector xo = e.estimate().state.vector();
+    const ball::BallVector xr =
+        ref_fit.problem.anchor + ref_fit.problem.scale.cwiseProduct(Eigen::Map<const ball::BallVector>(ref));
     const ball::BallVector sd = e.estimate().covariance.diagonal().cwiseSqrt();
-    diff_sd.push_back((xo - xr).cwiseQuotient(sd).cwiseAbs().maxCoeff());
-    diff_ceres_sd.push_back((xc - xr).cwiseQuotient(sd).cwiseAbs().maxCoeff());
+    diff_sd.push_back((e.estimate().state.vector() - xr).cwiseQuotient(sd).cwiseAbs().maxCoeff());
+    for (int variant = 0; variant < 2; ++variant) {
+      CeresFit fit(before, d, k, model, variant == 0);
+      double theta[9];
+      ceres::Solver::Summary summary;
+      ceres_full[variant].push_back(min_time_us(
+          [&] {
+            std::fill(theta, theta + 9, 0.0);
+            ceres::Problem problem;
+            fit.build(problem, theta, o);
+            ceres::Solve(copt, &problem, &summary);
+          },
+          15));
+      ceres_iterations[variant] += static_cast<int>(summary.iterations.size()) - 1;
+      double solve_best = 1e300;
+      for (int rep = 0; rep < 15; ++rep) {
+        std::fill(theta, theta + 9, 0.0);
+        ceres::Problem problem;
+        fit.build(problem, theta, o);
+        const auto t0 = std::chrono::steady_clock::now();
+        ceres::Solve(copt, &problem, &summary);
+        solve_best =
+            std::min(solve_best, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      }
+      ceres_solve[variant].push_back(solve_best);
+      const ball::BallVector xc = fit.problem.anchor + fit.problem.scale.cwiseProduct(Eigen::Map<const ball::BallVector>(theta));
+      diff_ceres_sd[variant].push_back((xc - xr).cwiseQuotient(sd).cwiseAbs().maxCoeff());
+    }
 #endif
   }
   const double ours_us = median(ours), worst = *std::max_element(ours.begin(), ours.end());
   std::printf("estimator update, %d-frame window: median %.2f us, worst %.2f us over %d updates (%.2f LM iterations "
-              "on average); 200 Hz budget 5000 us\n",
-              kWindow, ours_us, worst, updates, static_cast<double>(iterations) / updates);
+              "on average); 200 Hz budget 5000 us; distance to the converged fit %.2e standard errors at most\n",
+              kWindow, ours_us, worst, updates, static_cast<double>(iterations) / updates,
+              *std::max_element(diff_sd.begin(), diff_sd.end()));
   double ratio = 0.0;
 #if JUGGLER_HAVE_CERES
-  const double ceres_us = median(ceres_full), ceres_solve_us = median(ceres_solve);
-  ratio = ours_us / ceres_us;
-  std::printf("ceres on the same fit: median %.2f us with the problem's construction, %.2f us solve only "
-              "(%.2f iterations on average); ratio %.3f, %.3f\n",
-              ceres_us, ceres_solve_us, static_cast<double>(ceres_iterations) / updates, ratio,
-              ours_us / ceres_solve_us);
-  std::printf("distance to the converged fit (largest over the updates and the 9 parameters, in standard errors): "
-              "ours %.2e, ceres %.2e\n",
-              *std::max_element(diff_sd.begin(), diff_sd.end()), *std::max_element(diff_ceres_sd.begin(), diff_ceres_sd.end()));
+  const char* names[2] = {"ceres, autodiff through the same flight", "ceres on our functor (solver only)"};
+  for (int variant = 0; variant < 2; ++variant) {
+    const double full = median(ceres_full[variant]), solve = median(ceres_solve[variant]);
+    if (variant == 0) ratio = ours_us / full;
+    std::printf("%s: median %.2f us with the problem's construction, %.2f us solve only (%.2f iterations on "
+                "average), distance to the converged fit %.2e at most; ratio %.3f (%.3f to the solve alone)\n",
+                names[variant], full, solve, static_cast<double>(ceres_iterations[variant]) / updates,
+                *std::max_element(diff_ceres_sd[variant].begin(), diff_ceres_sd[variant].end()), ours_us / full,
+                ours_us / solve);
+  }
 #endif
   // the largest window: 128 frames
   {

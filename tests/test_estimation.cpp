@@ -22,6 +22,7 @@
 
 #include <juggler/ball/dopri5.h>
 #include <juggler/estimation/ball_estimator.h>
+#include <juggler/nls/levenberg_marquardt.h>
 
 #include "alloc_counter.h"
 
@@ -299,7 +300,7 @@ TEST(EstimatorStatistics, MeanNeesWithinTenPercentAndRobustToOutliers) {
     run_flight(dirty, fo, prior, &breaks_dirty);
     ASSERT_EQ(dirty.state_at(f.T, x), EstimatorStatus::kOk);
     err2_dirty += (x.p - fo.end.p).squaredNorm();
-    flagged += dirty.estimate().outliers;
+    flagged += static_cast<int>(dirty.counters().gated);
     outliers_total += static_cast<int>(std::count(fo.outlier.begin(), fo.outlier.end(), true));
   }
   double lo, hi;
@@ -317,7 +318,7 @@ TEST(EstimatorStatistics, MeanNeesWithinTenPercentAndRobustToOutliers) {
   std::printf("spin directions estimated: %.2f of 3 on average; %ld suspect frames (gate p = 1e-3) in %d clean frames\n",
               static_cast<double>(spin_dirs) / N, suspects, frames);
   std::printf("position error at impact (RMS): %.3f mm without outliers, %.3f mm with 5%% outliers at 5 cm "
-              "(ratio %.3f, required <= 1.5); %d of %d outliers beyond the loss scale at the end\n",
+              "(ratio %.3f, required <= 1.5); %d frames gated for %d outliers\n",
               1e3 * rms_clean, 1e3 * rms_dirty, rms_dirty / rms_clean, flagged, outliers_total);
   EXPECT_GE(nees, 0.9 * d);
   EXPECT_LE(nees, 1.1 * d);
@@ -523,6 +524,56 @@ TEST(Estimator, CopiesAreIndependent) {
   EXPECT_EQ(c.update(f.t[40], f.z[40], camera_cov()), EstimatorStatus::kOk);
 }
 
+TEST(Estimator, CovarianceIsTheLmsGaussNewtonCovariance) {
+  // The estimator's covariance divided by its variance factor is (J~^T J~)^-1 at the
+  // solution, J~ corrected for the Huber loss: what nls::LevenbergMarquardt::covariance
+  // gives for the same problem (from its own QR factor).
+  std::mt19937_64 rng(12);
+  const Flight f = make_flight(rng, 0);
+  const estimation::SpinPrior prior{f.x0.w + Vec3(5, -5, 2), Mat3::Identity() * 100.0};
+  BallEstimator e;
+  e.set_spin_prior(prior);
+  std::vector<estimation::WindowFrame> frames;
+  for (std::size_t k = 0; k < 60; ++k) {
+    Vec3 z = f.z[k];
+    if (k % 15 == 7) z = f.truth[k].p + Vec3(3.6e-3, 0, 0);  // beyond the loss scale, inside the gate
+    ASSERT_EQ(e.update(f.t[k], z, camera_cov()), k < 2 ? EstimatorStatus::kCollecting : EstimatorStatus::kOk) << k;
+    estimation::WindowFrame w;
+    w.t = f.t[k];
+    w.world_p = z;
+    w.whitening = Mat3::Identity() / kSigma;
+    frames.push_back(w);
+  }
+  const estimation::BallEstimate& est = e.estimate();
+  EXPECT_GE(est.outliers, 2);  // some blocks are down-weighted
+  estimation::WindowProblem pb;
+  pb.model = &model();
+  pb.frames = frames.data();
+  pb.count = 60;
+  pb.anchor = est.state.vector();
+  pb.scale << Vec3::Constant(1e-3), Vec3::Constant(1e-2), Vec3::Constant(1.0);
+  pb.prior_mean = prior.mean;
+  pb.prior_whitening = Mat3::Identity() / 10.0;
+  nls::LmOptions lo;
+  lo.jacobian = nls::JacobianMode::kAnalytic;
+  lo.loss.kind = nls::LossKind::kHuber;
+  lo.loss.scale = 3.0;
+  lo.loss_block_size = 3;
+  nls::LevenbergMarquardt<estimation::WindowResidual> lm(lo);
+  Eigen::Matrix<double, 9, 1> theta = Eigen::Matrix<double, 9, 1>::Zero();
+  ASSERT_TRUE(nls::usable(lm.solve(estimation::WindowResidual(&pb), theta).status));
+  nls::CovarianceOptions co;
+  co.scale_by_residual_variance = false;
+  Mat9 P;
+  ASSERT_EQ(lm.covariance(P, co).status, nls::CovarianceStatus::kOk);
+  const Mat9 Plm = pb.scale.asDiagonal() * P * pb.scale.asDiagonal();
+  const Mat9 Pest = est.covariance / est.variance_factor;
+  EXPECT_LT((Pest - Plm).norm() / Plm.norm(), 1e-3);
+  // and the estimate is that solve's optimum, to the update tolerance (0.05 standard errors)
+  const ball::BallVector x = pb.anchor + pb.scale.cwiseProduct(theta);
+  EXPECT_LT((x - est.state.vector()).cwiseQuotient(est.covariance.diagonal().cwiseSqrt()).cwiseAbs().maxCoeff(), 0.05);
+}
+
 // ---- bad input --------------------------------------------------------------------------
 
 namespace {
@@ -610,8 +661,8 @@ TEST(Estimator, OptionsValidationNamesTheField) {
       {"EstimatorOptions.scale_prior_dof", [](EstimatorOptions& o) { o.scale_prior_dof = -1.0; }},
       {"EstimatorOptions.spin_estimated_ratio", [](EstimatorOptions& o) { o.spin_estimated_ratio = 1.0; }},
       {"EstimatorOptions.max_iterations", [](EstimatorOptions& o) { o.max_iterations = 0; }},
+      {"EstimatorOptions.update_tolerance", [](EstimatorOptions& o) { o.update_tolerance = 0.0; }},
       {"EstimatorOptions.step_tolerance", [](EstimatorOptions& o) { o.step_tolerance = 0.5; }},
-      {"EstimatorOptions.cold_step_tolerance", [](EstimatorOptions& o) { o.cold_step_tolerance = 0.0; }},
       {"EstimatorOptions.max_prediction", [](EstimatorOptions& o) { o.max_prediction = 11.0; }},
       {"EstimatorOptions.model", [](EstimatorOptions& o) { o.model.coefficients.drag = -1.0; }},
   };

@@ -92,9 +92,11 @@ bool constant_acceleration_fit(const WindowFrame* frames, int count, double t_re
   return true;
 }
 
-// The window residual that keeps its last two Jacobian evaluations: the LM's solution is
-// always a point where it evaluated the Jacobian (analytic mode evaluates it at every
-// trial point), so the covariance there needs no extra flight.
+// The window residual that keeps a copy of its last two Jacobian evaluations: the LM's
+// solution is always a point where it evaluated the Jacobian (analytic mode evaluates it
+// at every trial point), so the covariance there needs no extra flight. (The LM's own
+// covariance() gives the same matrix from its QR factor through a 9 x 9 Jacobi SVD,
+// which costs about a third of an update here: tests/test_estimation.cpp compares them.)
 struct JacobianSlot {
   Vec9 theta = Vec9::Constant(kNaN);
   Eigen::Matrix<double, Eigen::Dynamic, 9, Eigen::ColMajor, WindowResidual::MAX_RESIDUALS, 9> J;
@@ -123,15 +125,34 @@ struct CachedResidual {
   }
 };
 
-nls::LmOptions lm_options(const EstimatorOptions& o, bool warm) {
+// The loss's rho'(s) at a block's squared norm s: the weight of the block in the
+// Gauss-Newton normal matrix (both losses are concave, so the LM's Triggs correction is
+// this reweighting: nls/robust_loss.h).
+double loss_weight(RobustLossKind kind, double c2, double s2) {
+  if (kind == RobustLossKind::kHuber) return s2 <= c2 ? 1.0 : std::sqrt(c2 / s2);
+  if (kind == RobustLossKind::kCauchy) return 1.0 / (1.0 + s2 / c2);
+  return 1.0;
+}
+
+// The three LM set-ups of fit(): an update's single iteration, the iterations after it
+// (in the previous fit's standard errors: a relative step of 1e-2 of the correction), and
+// a window's first fit (step_tolerance in the units 1 mm, 1 cm/s, 1 rad/s).
+enum class LmUse { kOneStep, kMore, kFirstFit };
+nls::LmOptions lm_options(const EstimatorOptions& o, LmUse use) {
   nls::LmOptions l;
-  l.max_iterations = o.max_iterations;
+  l.max_iterations = use == LmUse::kOneStep ? 1 : o.max_iterations;
   l.jacobian = nls::JacobianMode::kAnalytic;
   l.geodesic_acceleration = false;  // a nearly linear problem from a warm start
   l.initial_damping = 1e-8;         // the first step is (nearly) Gauss-Newton
-  l.step_tolerance = warm ? o.step_tolerance : o.cold_step_tolerance;
+  l.step_tolerance = use == LmUse::kFirstFit ? o.step_tolerance : 1e-2;
   l.function_tolerance = 1e-10;
   l.gradient_tolerance = 1e-10;
+  // the robust loss on each frame's 3-D block (and on the spin prior's block: see docs/estimation.md)
+  l.loss.kind = o.loss == RobustLossKind::kHuber    ? nls::LossKind::kHuber
+                : o.loss == RobustLossKind::kCauchy ? nls::LossKind::kCauchy
+                                                     : nls::LossKind::kTrivial;
+  l.loss.scale = o.loss_scale;
+  l.loss_block_size = 3;
   return l;
 }
 }  // namespace
@@ -166,10 +187,10 @@ void EstimatorOptions::validate() const {
             "spin_estimated_ratio", spin_estimated_ratio, "a ratio in (0, 1)");
   v.require(max_iterations >= 1 && max_iterations <= 1000, "max_iterations", max_iterations,
             "an integer in [1, 1000]");
+  v.require(std::isfinite(update_tolerance) && update_tolerance > 0.0 && update_tolerance <= 1.0,
+            "update_tolerance", update_tolerance, "a distance in (0, 1] standard errors");
   v.require(std::isfinite(step_tolerance) && step_tolerance > 0.0 && step_tolerance <= 0.1, "step_tolerance",
             step_tolerance, "a tolerance in (0, 0.1]");
-  v.require(std::isfinite(cold_step_tolerance) && cold_step_tolerance > 0.0 && cold_step_tolerance <= 0.1,
-            "cold_step_tolerance", cold_step_tolerance, "a tolerance in (0, 0.1]");
   v.require(std::isfinite(max_prediction) && max_prediction > 0.0 && max_prediction <= 10.0, "max_prediction",
             max_prediction, "a horizon in (0, 10] s");
 }
@@ -205,11 +226,14 @@ struct BallEstimator::Impl {
   EstimatorCounters counters;
 
   WindowProblem problem;
-  Lm lm_cold, lm_warm;  // a window's first fit, and the warm-started updates
   JacobianSlot slots[2];
   int next_slot = 0;
+  Eigen::Matrix<double, Eigen::Dynamic, 9, Eigen::ColMajor, WindowResidual::MAX_RESIDUALS, 9> jw;  // weighted J
+  Lm lm_one, lm_more, lm_first;  // see lm_options()
 
-  explicit Impl(const EstimatorOptions& options) : o(options), lm_cold(lm_options(options, false)), lm_warm(lm_options(options, true)) {
+  explicit Impl(const EstimatorOptions& options) : o(options), lm_one(lm_options(options, LmUse::kOneStep)),
+        lm_more(lm_options(options, LmUse::kMore)),
+        lm_first(lm_options(options, LmUse::kFirstFit)) {
     for (int k = 3; k <= kMaxPendingFrames; ++k) break_threshold[k] = chi2_upper_quantile(3 * k - 6, o.break_probability);
     first_fit_threshold = chi2_upper_quantile(3 * o.min_frames - 6, o.break_probability);
     if (o.loss != RobustLossKind::kTrivial) {
@@ -222,6 +246,7 @@ struct BallEstimator::Impl {
       sl.J.resize(WindowResidual::MAX_RESIDUALS, 9);
       sl.r.resize(WindowResidual::MAX_RESIDUALS);
     }
+    jw.resize(WindowResidual::MAX_RESIDUALS, 9);
     reset();
   }
 
@@ -297,7 +322,24 @@ struct BallEstimator::Impl {
       slots[0].theta.setConstant(kNaN);
       slots[1].theta.setConstant(kNaN);
       const CachedResidual fn{&problem, slots, &next_slot};
-      const nls::LmSummary s = (use_warm ? lm_warm : lm_cold).solve(fn, theta);
+      // An update (warm start about one standard error from the new optimum): one
+      // iteration, accepted when the Gauss-Newton step left there, |J d| (the distance
+      // to the linear model's minimum in the metric of the fit: standard errors), is
+      // below update_tolerance; else iterations to convergence from there.
+      nls::LmSummary s;
+      if (use_warm) {
+        s = lm_one.solve(fn, theta);
+        const double left = std::sqrt(std::max(0.0, 2.0 * s.relative_reduction * s.final_cost));
+        if (s.status == nls::LmStatus::kMaxIterations && !(left <= o.update_tolerance)) {
+          const int first = s.iterations;
+          s = lm_more.solve(fn, theta);
+          s.iterations += first;
+        } else if (s.status == nls::LmStatus::kMaxIterations) {
+          s.status = nls::LmStatus::kConvergedFunction;
+        }
+      } else {
+        s = lm_first.solve(fn, theta);
+      }
       if (!nls::usable(s.status)) continue;
       if (!finish(theta, s)) continue;
       return s.status == nls::LmStatus::kMaxIterations ? EstimatorStatus::kNotConverged : EstimatorStatus::kOk;
@@ -319,13 +361,14 @@ struct BallEstimator::Impl {
       if (!WindowResidual(&problem)(theta.data(), sl->r.data(), sl->J.data())) return false;
       sl->theta = theta;
     }
-    Mat9 N = Mat9::Zero();
+    // (J~^T J~)^-1, J~ the Jacobian with each block weighted by sqrt(rho') (the LM's
+    // corrected Jacobian), unscaled: the variance factor below is ours.
     double chi2 = 0.0, chi2_in = 0.0, chi2_all = 0.0;
     int outliers = 0;
     const double c2 = o.loss_scale * o.loss_scale;
+    jw.resize(m, 9);
     for (int k = 0; k <= n; ++k) {  // frame blocks, then the prior block
       const double s2 = sl->r.segment<3>(3 * k).squaredNorm();
-      double weight = 1.0;
       const bool inlier = o.loss == RobustLossKind::kTrivial || s2 <= c2;
       if (k < n) {
         chi2 += s2;
@@ -333,10 +376,10 @@ struct BallEstimator::Impl {
       }
       if (inlier) chi2_in += s2;
       chi2_all += s2;
-      if (!inlier) weight = o.loss == RobustLossKind::kHuber ? std::sqrt(c2 / s2) : 1.0 / (1.0 + s2 / c2);
-      const Eigen::Matrix<double, 3, 9> Jk = sl->J.block<3, 9>(3 * k, 0);
-      N.noalias() += weight * Jk.transpose().lazyProduct(Jk);
+      jw.middleRows<3>(3 * k) = std::sqrt(loss_weight(o.loss, c2, s2)) * sl->J.middleRows<3>(3 * k);
     }
+    Mat9 N;
+    N.noalias() = jw.transpose() * jw;
     const Eigen::LLT<Mat9> llt(N);
     if (llt.info() != Eigen::Success) return false;
     Mat9 P = llt.solve(Mat9::Identity());

@@ -126,12 +126,13 @@ struct EstimatorOptions {
   double scale_prior_dof = 10.0;      ///< in [0, 1e6]: weight (degrees of freedom) of the value 1 in the variance factor
   double spin_estimated_ratio = 0.5;  ///< in (0, 1): a spin direction is estimated when posterior sd < ratio * prior sd
   int max_iterations = 20;            ///< in [1, 1000]: LM iterations per update
-  /// In (0, 0.1]: the LM's relative step criterion of an update, in the previous fit's
-  /// standard errors (the update stops when the next step would move each parameter by
-  /// less than step_tolerance (|correction| + step_tolerance) standard errors).
-  double step_tolerance = 2e-2;
-  /// In (0, 0.1]: the same for the first fit of a window, in units of 1 mm, 1 cm/s, 1 rad/s.
-  double cold_step_tolerance = 1e-6;
+  /// In (0, 1]: an update (warm-started) stops after one LM iteration when the
+  /// Gauss-Newton step left, |J d| (the distance to the linearised optimum in the fit's
+  /// own metric: standard errors), is below this; else it iterates to convergence.
+  double update_tolerance = 0.05;
+  /// In (0, 0.1]: the LM's relative step criterion of a window's first fit (parameters in
+  /// units of 1 mm, 1 cm/s, 1 rad/s).
+  double step_tolerance = 1e-6;
   double max_prediction = 2.0;        ///< s, in (0, 10]: |t - t_estimate| of a query
 
   /// Throws std::invalid_argument "EstimatorOptions.<field> = <value>: expected ...".
