@@ -95,6 +95,9 @@ juggler_add_module(robot DIRS robot DEPS juggler_core juggler_kdl PRIVATE_DEPS u
 juggler_add_module(estimation DIRS estimation DEPS juggler_core)
 juggler_add_module(juggling DIRS juggling DEPS juggler_batting juggler_core)
 juggler_add_module(sim DIRS sim DEPS juggler_juggling juggler_robot juggler_estimation PRIVATE_DEPS yaml-cpp)
+# Build trees find the shipped scenarios and robot in the source tree (sim::data_file);
+# installed programs find them under share/juggler.
+target_compile_definitions(juggler_sim PRIVATE JUGGLER_SOURCE_EXAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/examples")
 
 add_library(juggler_all INTERFACE)
 add_library(juggler::juggler ALIAS juggler_all)

@@ -1,9 +1,21 @@
-# Thin example programs over the library: examples/<name>.cpp.
+# Thin example programs over the library: examples/<name>.cpp, with what they share in
+# examples/support/ (flags, tables, gnuplot figures: not part of the library).
+add_library(juggler_example_support STATIC support/support.cpp)
+target_link_libraries(juggler_example_support PUBLIC juggler::sim)
+target_include_directories(juggler_example_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(juggler_example_support PRIVATE ${JUGGLER_WARNING_FLAGS})
+
 file(GLOB JUGGLER_EXAMPLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src ${JUGGLER_EXAMPLE_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE juggler::juggler)
+  target_link_libraries(${name} PRIVATE juggler::juggler juggler_example_support)
   target_compile_options(${name} PRIVATE ${JUGGLER_WARNING_FLAGS})
-  target_compile_definitions(${name} PRIVATE JUGGLER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endforeach()
+
+# Installed: the scenario runner and the case studies, with the robot and the scenarios
+# whose robot the project ships (share/juggler/), found without the source tree.
+install(TARGETS run_scenario case_studies RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES robot/semi_humanoid.urdf DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/robot)
+file(GLOB JUGGLER_SHIPPED_SCENARIOS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/case*.yaml)
+install(FILES ${JUGGLER_SHIPPED_SCENARIOS} DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/scenarios)

@@ -2,30 +2,30 @@
 // e.g. examples/scenarios/case1.yaml, without recompiling.
 //   run_scenario FILE.yaml [--kinematic] [--linear] [--noise] [--out DIR] [--urdf FILE] [--no-figures]
 // The scenario's own output folder is used unless --out is given.
-// Ends with: RESULT <name> impacts=<k> mean_error_mm=<x> max_error_mm=<y> drops=<d>
-#include <juggler/sim/run.h>
-#include <juggler/sim/scenario.h>
-
+// Ends with: RESULT <name> impacts=<k> mean_error_mm=<x> max_error_mm=<y> drops=<d> status=<s> ...
+// Exit status: 0 completed within the envelope, 1 completed outside it or failed
+// (dropped, planning failed ...), 2 bad arguments or setup error.
 #include <cstdio>
 #include <exception>
 #include <string>
 
+#include <juggler/sim/scenario.h>
+
+#include "support/support.h"
+
 int main(int argc, char** argv) {
   using namespace juggler;
-  sim::ExampleArgs args;
-  args.out.clear();
+  examples::Args args;
   if (!args.parse(argc, argv, "FILE.yaml ") || args.positional.empty()) {
     if (args.positional.empty()) std::fprintf(stderr, "run_scenario: a scenario file is required\n");
     return 2;
   }
   try {
     sim::Scenario s = sim::load_scenario(args.positional);
-    const std::string own_output = s.output_dir;
-    args.apply(s, sim::shipped_urdf(JUGGLER_SOURCE_DIR));
-    if (args.out.empty()) s.output_dir = own_output;
-    const sim::SimResult r = sim::run_and_report(s, stdout, args.figures);
+    args.apply(s, /*use_default_out=*/false);
+    const sim::SimResult r = examples::run_and_report(s, stdout, args.figures);
     std::printf("%s\n", sim::result_line(s.name, r).c_str());
-    return r.completed() ? 0 : 1;
+    return sim::is_ok(r.status) ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "run_scenario: %s\n", e.what());
     return 2;

@@ -12,16 +12,20 @@ set(JUGGLER_TEST_TARGETS
   test_flight=juggler::core test_nls=juggler::core test_nls_plain=juggler::core test_nist=juggler::core
   test_planning=juggler::core test_batting=juggler::batting test_urdf=juggler::robot test_clik=juggler::robot
   test_estimation=juggler::estimation test_camera=juggler::sim test_juggling=juggler::juggling
-  test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim)
+  test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim
+  test_examples=juggler_example_support)
 foreach(src ${JUGGLER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
   set(target juggler::juggler)
   foreach(pair ${JUGGLER_TEST_TARGETS})
     if(pair MATCHES "^${name}=(.*)$")
       set(target ${CMAKE_MATCH_1})
     endif()
   endforeach()
+  if(NOT TARGET ${target})  # e.g. the examples' support library with examples off
+    continue()
+  endif()
+  add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE ${target} GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${JUGGLER_WARNING_FLAGS})
   target_compile_definitions(${name} PRIVATE

@@ -1,13 +1,16 @@
-// The juggling loop's schedule, the closed-loop simulator's mechanics (contact by
-// geometry, reset map with the actual paddle velocity, camera noise, drops, bad input) and
-// the YAML scenario loader (issue 7). The case-study bounds are in test_case_studies.cpp.
+// The closed-loop simulator's mechanics: contact by geometry, the reset map with the
+// actual paddle velocity, the sensor's noise and latency, drops, bad input, the
+// recorders, honest outcomes, and a user's own flight model and rubber through the whole
+// loop (as the planner's model, templated, and as the world's, through its interface).
+// The case-study bounds are in test_case_studies.cpp, the YAML loader in test_scenario.cpp.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include <juggler/sim/case_studies.h>
+#include <juggler/juggling/juggler.h>
+#include <juggler/sim/recorder.h>
 #include <juggler/sim/scenario.h>
 #include <juggler/sim/simulator.h>
 
@@ -15,82 +18,28 @@ using namespace juggler;
 using ::testing::HasSubstr;
 
 namespace {
-const std::string kSource = JUGGLER_SOURCE_DIR;
+const std::string kScenarios = std::string(JUGGLER_SOURCE_DIR) + "/examples/scenarios/";
 
-sim::Scenario kinematic(int n, juggling::TimingMode t = juggling::TimingMode::kConsistent) {
-  sim::Scenario s = sim::case_study(n, t);
-  s.options.mode = sim::PaddleMode::kKinematic;
+sim::Scenario kinematic(const char* file = "case1.yaml") {
+  sim::Scenario s = sim::load_scenario(kScenarios + file);
+  s.mode = sim::PaddleMode::kKinematic;
   return s;
 }
 }  // namespace
 
-TEST(Schedule, Case3TimingModes) {
-  juggling::Schedule s = sim::case_study(3, juggling::TimingMode::kPaper).config.schedule;
-  ASSERT_EQ(s.impacts(), 8);
-  EXPECT_NEAR(s.impact_time(8), 0.3 + 0.6 + 0.55 + 0.5 + 0.45 + 0.4 + 0.35 + 0.3, 1e-12);
-  EXPECT_DOUBLE_EQ(s.dt_in(1), 0.3);
-  EXPECT_DOUBLE_EQ(s.dt_out(1), 0.6);   // first impact: the interval that follows
-  EXPECT_DOUBLE_EQ(s.dt_out(2), 0.6);   // paper: the interval of the same iteration
-  EXPECT_DOUBLE_EQ(s.dt_out(3), 0.55);
-  EXPECT_DOUBLE_EQ(s.next_interval(3), 0.5);
-  s.timing = juggling::TimingMode::kConsistent;
-  EXPECT_DOUBLE_EQ(s.dt_out(2), 0.55);
-  EXPECT_DOUBLE_EQ(s.dt_out(3), 0.5);
-  EXPECT_DOUBLE_EQ(s.dt_out(8), 0.3);   // the last impact reuses the interval before it
-}
-
-TEST(Schedule, ValidationNamesTheField) {
-  juggling::Schedule s = sim::case_study(1).config.schedule;
-  s.intervals[3] = std::numeric_limits<double>::quiet_NaN();
-  try {
-    s.validate();
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_THAT(e.what(), HasSubstr("Schedule.intervals[3]"));
-  }
-  juggling::Schedule e;
-  e.intervals = {0.3};
-  e.rule = juggling::TargetRule::kExplicit;
-  EXPECT_THROW(e.validate(), std::invalid_argument);
-}
-
-TEST(Juggler, FirstPlanAndBadCameraInput) {
-  const sim::Scenario s = sim::case_study(1);
-  juggling::Juggler j(s.config);
-  ASSERT_TRUE(juggling::usable(j.start(0.0, s.initial)));
-  ASSERT_EQ(j.planned_impacts(), 1);
-  const auto& r = j.impacts()[0];
-  EXPECT_EQ(r.paddle, juggling::kLeft);              // impact 1 of case 1 is near the left rest pose
-  EXPECT_NEAR(r.planned_time, 0.3, 1e-15);
-  EXPECT_EQ(r.expected_position, r.plan.p_imp);       // SPEC 7: p_expected_1 = stage-1 prediction
-  // The reference reaches the planned impact state at the planned time.
-  planning::MotionSample m;
-  j.reference(juggling::kLeft, 0.3, m);
-  EXPECT_LT((m.position - r.plan.world_p_paddle).norm(), 1e-12);
-  EXPECT_LT((m.linear_velocity - r.plan.world_v_paddle).norm(), 1e-9);
-  // Out-of-order camera index, NaN state, a camera state after the next impact's time.
-  ball::BallState after(r.plan.p_imp, r.plan.v_plus);
-  EXPECT_EQ(j.on_camera(2, 0.3, 0.3, after, 0.301), juggling::JugglerStatus::kInvalidInput);
-  ball::BallState nan = after;
-  nan.v.x() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(j.on_camera(1, 0.3, 0.3, nan, 0.301), juggling::JugglerStatus::kInvalidInput);
-  EXPECT_EQ(j.on_camera(1, 0.3, 0.3, after, 0.9), juggling::JugglerStatus::kTooLate);
-  EXPECT_TRUE(juggling::usable(j.on_camera(1, 0.3, 0.3, after, 0.301)));
-  EXPECT_EQ(j.impacts()[1].paddle, juggling::kRight);
-  EXPECT_EQ(j.impacts()[1].target, after.p);          // case 1: aimed at the previous impact point
-}
-
 TEST(Simulator, KinematicContactIsThePlannedOne) {
   // Kinematic paddles: the geometric contact happens at the planned time and point, and
   // the reset map with the paddle's actual surface velocity gives the planned v+.
-  const sim::Scenario s = kinematic(1);
-  sim::Simulator simulator(s.config, s.options);
-  const sim::SimResult r = simulator.run(s.initial);
+  const sim::Scenario s = kinematic();
+  sim::MemoryRecorder rec;
+  sim::Simulator simulator = sim::make_simulator(s);
+  const sim::SimResult r = simulator.run(s.initial, &rec);
   ASSERT_EQ(r.status, sim::SimStatus::kOk) << r.message;
+  ASSERT_EQ(r.impact_count, 10);
   ASSERT_EQ(r.impacts.size(), 10u);
-  juggling::Juggler j(s.config);
+  juggling::Juggler j = juggling::make_default_juggler(s.loop);
   j.start(0.0, s.initial);
-  const auto& plan = j.impacts()[0].plan;
+  const auto& plan = j.record(1)->plan;
   const auto& i1 = r.impacts[0];
   EXPECT_NEAR(i1.time, 0.3, 1e-10);
   EXPECT_LT((i1.point - plan.p_imp).norm(), 1e-10);
@@ -103,14 +52,20 @@ TEST(Simulator, KinematicContactIsThePlannedOne) {
     EXPECT_NEAR(i.time, i.planned_time, 1e-9);
   }
   EXPECT_EQ(r.ignored_crossings, 0);
-  EXPECT_GT(r.ball.size(), 900u);                     // 4.8 s logged every 5 ms
+  EXPECT_EQ(r.counts.total(), 0);
+  EXPECT_GT(rec.rows().size(), 900u);                 // 4.8 s logged every 5 ms
+  EXPECT_EQ(rec.impacts().size(), 10u);
+  EXPECT_EQ(sim::result_line("case1", r).rfind("RESULT case1 impacts=10 mean_error_mm=0.0000 max_error_mm=0.0000 "
+                                               "drops=0 status=ok tracking_steps=0 limited_steps=0 timing_impacts=0 "
+                                               "wrong_paddle=0 target_impacts=0 degraded_plans=0",
+                                               0),
+            0u);
 }
 
 TEST(Simulator, FloorAboveTheImpactIsADrop) {
-  sim::Scenario s = kinematic(1);
-  s.options.floor_height = 0.0;  // impact 1 is at z = -0.015: the ball reaches the floor first
-  sim::Simulator simulator(s.config, s.options);
-  const sim::SimResult r = simulator.run(s.initial);
+  sim::Scenario s = kinematic();
+  s.world.floor_height = 0.0;  // impact 1 is at z = -0.015: the ball reaches the floor first
+  const sim::SimResult r = sim::run(s);
   EXPECT_EQ(r.status, sim::SimStatus::kDropped);
   EXPECT_EQ(r.drop, sim::DropReason::kFloor);
   EXPECT_EQ(r.drops, 1);
@@ -119,32 +74,31 @@ TEST(Simulator, FloorAboveTheImpactIsADrop) {
   EXPECT_LT(r.sim_time, 0.3);
 }
 
-TEST(Simulator, AWildCameraMakesTheBallMiss) {
-  // A camera whose velocity is off by ~1 m/s: the plan intercepts a flight that does not
+TEST(Simulator, AWildSensorMakesTheBallMiss) {
+  // A sensor whose velocity is off by ~1 m/s: the plan intercepts a flight that does not
   // happen, so the paddle is not where the ball comes down.
-  sim::Scenario s = kinematic(1);
-  s.options.camera.velocity_sigma = 1.0;
-  s.options.camera.seed = 3;
-  sim::Simulator simulator(s.config, s.options);
-  const sim::SimResult r = simulator.run(s.initial);
+  sim::Scenario s = kinematic();
+  s.sensor.velocity_sigma = 1.0;
+  s.sensor.seed = 3;
+  const sim::SimResult r = sim::run(s);
   EXPECT_FALSE(r.completed());
   EXPECT_EQ(r.drops + (r.status == sim::SimStatus::kPlanningFailed ? 1 : 0), 1) << r.message;
-  EXPECT_LT(r.impacts.size(), 10u);
+  EXPECT_LT(r.impact_count, 10);
   EXPECT_FALSE(r.message.empty());
 }
 
-TEST(Simulator, SeededCameraNoiseIsReproducible) {
-  sim::Scenario s = kinematic(1);
-  s.options.camera.position_sigma = 1e-3;
-  s.options.camera.velocity_sigma = 0.02;
-  sim::Simulator a(s.config, s.options);
+TEST(Simulator, SeededSensorNoiseIsReproducible) {
+  sim::Scenario s = kinematic();
+  s.sensor.position_sigma = 1e-3;
+  s.sensor.velocity_sigma = 0.02;
+  s.options.envelope.target_error = 0.1;
+  sim::Simulator a = sim::make_simulator(s);
   const sim::SimResult r1 = a.run(s.initial), r2 = a.run(s.initial);
   ASSERT_TRUE(r1.completed()) << r1.message;
   ASSERT_EQ(r1.impacts.size(), r2.impacts.size());
   for (std::size_t i = 0; i < r1.impacts.size(); ++i) EXPECT_EQ(r1.impacts[i].point, r2.impacts[i].point);
-  s.options.camera.seed = 2;
-  sim::Simulator b(s.config, s.options);
-  const sim::SimResult r3 = b.run(s.initial);
+  s.sensor.seed = 2;
+  const sim::SimResult r3 = sim::run(s);
   ASSERT_GE(r3.impacts.size(), 2u);
   EXPECT_NE(r1.impacts[1].point, r3.impacts[1].point);
   // Noise makes errors, but far below a drop: millimetres to centimetres.
@@ -152,28 +106,27 @@ TEST(Simulator, SeededCameraNoiseIsReproducible) {
   EXPECT_LT(r1.max_error, 0.1);
 }
 
-TEST(Simulator, CameraLatencyStillJuggles) {
-  sim::Scenario s = kinematic(1);
-  s.options.camera.latency = 0.02;
-  sim::Simulator simulator(s.config, s.options);
-  const sim::SimResult r = simulator.run(s.initial);
+TEST(Simulator, SensorLatencyStillJuggles) {
+  sim::Scenario s = kinematic();
+  s.sensor.latency = 0.02;
+  const sim::SimResult r = sim::run(s);
   ASSERT_EQ(r.status, sim::SimStatus::kOk) << r.message;
-  EXPECT_EQ(r.impacts.size(), 10u);
+  EXPECT_EQ(r.impact_count, 10);
   EXPECT_LT(r.mean_error, 1e-6);  // the state is time-stamped: a stale state loses nothing
 }
 
 TEST(Simulator, BadInputIsReported) {
-  sim::Scenario s = kinematic(1);
-  sim::Simulator simulator(s.config, s.options);
+  sim::Scenario s = kinematic();
+  sim::Simulator simulator = sim::make_simulator(s);
   ball::BallState bad = s.initial;
   bad.p.z() = std::numeric_limits<double>::infinity();
   const sim::SimResult r = simulator.run(bad);
   EXPECT_EQ(r.status, sim::SimStatus::kInvalidInput);
   EXPECT_THAT(r.message, HasSubstr("not finite"));
 
-  auto expect_message = [&](sim::SimOptions o, const char* field) {
+  auto expect_message = [&](const auto& make, const char* field) {
     try {
-      sim::Simulator x(s.config, o);
+      make();
       ADD_FAILURE() << "expected std::invalid_argument for " << field;
     } catch (const std::invalid_argument& e) {
       EXPECT_THAT(e.what(), HasSubstr(field));
@@ -181,70 +134,114 @@ TEST(Simulator, BadInputIsReported) {
   };
   sim::SimOptions o = s.options;
   o.dt = 0.5;
-  expect_message(o, "SimOptions.dt");
-  o = s.options;
-  o.camera.position_sigma = -1;
-  expect_message(o, "CameraOptions.position_sigma");
-  o = s.options;
-  o.paddle_radius = std::numeric_limits<double>::quiet_NaN();
-  expect_message(o, "SimOptions.paddle_radius");
-  o = s.options;
-  o.mode = sim::PaddleMode::kRobot;
-  o.urdf_path.clear();
-  expect_message(o, "SimOptions.urdf_path");
-  EXPECT_THROW(sim::case_study(4), std::invalid_argument);
-  EXPECT_STREQ(sim::to_string(sim::SimStatus::kDropped), "dropped: the ball reached the floor or missed both paddles");
+  expect_message([&] { sim::Simulator x(sim::make_world(s), sim::make_loop(s), sim::make_paddles(s), sim::make_sensor(s), o); },
+                 "SimOptions.dt = 0.5");
+  sim::StateSensorOptions so;
+  so.position_sigma = -1;
+  expect_message([&] { sim::StateSensor x(so); }, "StateSensorOptions.position_sigma = -1");
+  sim::World w = sim::make_world(s);
+  w.paddle_radius[1] = std::numeric_limits<double>::quiet_NaN();
+  expect_message([&] { sim::Simulator x(w, sim::make_loop(s), sim::make_paddles(s), sim::make_sensor(s), s.options); },
+                 "World.paddle_radius[left]");
+  w = sim::make_world(s);
+  w.flight = nullptr;
+  expect_message([&] { sim::Simulator x(w, sim::make_loop(s), sim::make_paddles(s), sim::make_sensor(s), s.options); },
+                 "World.flight");
+  expect_message([&] { sim::Simulator x(sim::make_world(s), nullptr, sim::make_paddles(s), sim::make_sensor(s), s.options); },
+                 "no juggling loop");
+  EXPECT_STREQ(sim::to_string(sim::SimStatus::kDropped), "dropped");
 }
 
-TEST(Scenario, ShippedFilesMatchTheCaseStudies) {
-  const char* files[] = {"case1.yaml", "case2.yaml", "case3_paper.yaml", "case3_consistent.yaml", "case1_noise.yaml"};
-  const sim::Scenario ref[] = {sim::case_study(1), sim::case_study(2), sim::case_study(3, juggling::TimingMode::kPaper),
-                               sim::case_study(3, juggling::TimingMode::kConsistent), sim::case_study(1)};
-  for (int i = 0; i < 5; ++i) {
-    const sim::Scenario s = sim::load_scenario(kSource + "/examples/scenarios/" + files[i]);
-    const sim::Scenario& c = ref[i];
-    EXPECT_EQ(s.initial.p, c.initial.p) << files[i];
-    EXPECT_EQ(s.initial.v, c.initial.v) << files[i];
-    EXPECT_EQ(s.config.schedule.intervals, c.config.schedule.intervals) << files[i];
-    EXPECT_EQ(s.config.schedule.rule, c.config.schedule.rule) << files[i];
-    EXPECT_EQ(s.config.schedule.timing, c.config.schedule.timing) << files[i];
-    ASSERT_EQ(s.config.schedule.targets.size(), c.config.schedule.targets.size()) << files[i];
-    for (std::size_t k = 0; k < s.config.schedule.targets.size(); ++k)
-      EXPECT_EQ(s.config.schedule.targets[k], c.config.schedule.targets[k]);
-    EXPECT_EQ(s.options.mode, sim::PaddleMode::kRobot);
-    EXPECT_EQ(s.options.urdf_path, sim::shipped_urdf(kSource)) << files[i];
-    if (i < 4) {
-      EXPECT_EQ(s.name, c.name);
-    }
+TEST(Recorder, MemoryIsBoundedAndEvenlyThinned) {
+  sim::MemoryRecorder rec(100);
+  rec.begin({});
+  sim::TraceRow row;
+  for (int i = 0; i < 1000; ++i) {
+    row.t = i;
+    rec.row(row);
   }
-  const sim::Scenario n = sim::load_scenario(kSource + "/examples/scenarios/case1_noise.yaml");
-  EXPECT_DOUBLE_EQ(n.options.camera.position_sigma, 1e-3);
-  EXPECT_DOUBLE_EQ(n.options.camera.velocity_sigma, 0.02);
+  EXPECT_LE(rec.rows().size(), 100u);
+  EXPECT_GE(rec.rows().size(), 50u);
+  const long stride = rec.stride();
+  EXPECT_EQ(stride, 16);  // 1000 rows into 100: the stride doubled until 1000 / stride <= 100
+  for (std::size_t k = 0; k < rec.rows().size(); ++k) EXPECT_EQ(rec.rows()[k].t, static_cast<double>(k * stride));
 }
 
-TEST(Scenario, ErrorsNameTheKey) {
-  auto expect_error = [](const std::string& yaml, const char* part) {
-    try {
-      sim::parse_scenario(yaml, ".", "test.yaml");
-      ADD_FAILURE() << "expected an error mentioning " << part;
-    } catch (const std::exception& e) {
-      EXPECT_THAT(e.what(), HasSubstr(part));
-      EXPECT_THAT(e.what(), HasSubstr("test.yaml"));
-    }
-  };
-  const std::string ok = "ball: {position: [0.25, 0, 0.4], velocity: [1.65, -0.2, 0.05]}\n"
-                         "schedule: {intervals: [0.3, 0.5]}\npaddles: kinematic\n";
-  EXPECT_NO_THROW(sim::parse_scenario(ok, ".", "test.yaml"));
-  expect_error(ok + "colour: red\n", "colour: unknown key");
-  expect_error("ball: {position: [0.25, 0], velocity: [1, 0, 0]}\nschedule: {intervals: [0.3]}\n", "ball.position");
-  expect_error("ball: {position: [0, 0, 0], velocity: [1, 0, 0]}\nschedule: {intervals: [0.3], timing: fast}\n",
-               "schedule.timing");
-  expect_error("ball: {position: [0, 0, 0], velocity: [1, 0, 0]}\nschedule: {intervals: [0.3, x]}\n",
-               "schedule.intervals");
-  expect_error("ball: {position: [0, 0, 0], velocity: [1, 0, 0]}\nschedule: {intervals: [0.3, -1]}\npaddles: kinematic\n",
-               "Schedule.intervals[1]");
-  expect_error(ok + "camera: {latency: 5}\n", "CameraOptions.latency");
-  expect_error("ball: {position: [0, 0, 0], velocity: [1, 0, 0]}\nschedule: {intervals: [0.3]}\n", "robot");
-  expect_error("{{{", "not valid YAML");
-  EXPECT_THROW(sim::load_scenario("/nonexistent/x.yaml"), std::runtime_error);
+TEST(Recorder, CsvNamesStayInTheirFolder) {
+  const std::string dir = std::string(JUGGLER_BINARY_DIR) + "/test_sim_csv";
+  EXPECT_THROW(sim::CsvRecorder(dir, "../../x"), std::invalid_argument);
+  EXPECT_THROW(sim::CsvRecorder(dir, ".hidden"), std::invalid_argument);
+  EXPECT_THROW(sim::CsvRecorder(dir, "a/b"), std::invalid_argument);
+  EXPECT_THROW(sim::CsvRecorder(dir, ""), std::invalid_argument);
+  EXPECT_NO_THROW(sim::CsvRecorder(dir, "case1-noise_2.v1"));
+}
+
+namespace {
+// A user's ball: drag that grows with speed, k_d(v) = k0 (1 + |v| / 10) (generic over the
+// scalar, so flights and Jacobians run on Jets).
+struct SpeedDrag {
+  double k0;
+  template <typename V, typename W>
+  auto operator()(const V& v, const W&) const {
+    using std::sqrt;
+    return k0 * (1.0 + sqrt(v.squaredNorm() + 1e-12) / 10.0);
+  }
+};
+struct NoLift {
+  template <typename V, typename W>
+  auto operator()(const V&, const W&) const {
+    return typename V::Scalar(0.0);
+  }
+};
+// A user's rubber: a frictionless paddle with restitution e (a mirror), as its own type
+// with the interface the impact solver and the world ask for.
+template <typename S>
+struct MirrorT {
+  double e = 0.8;
+  ball::PostImpactT<S> apply(const Mat3T<S>& R, const Vec3T<S>& v_c, const Vec3T<S>& v_minus,
+                             const Vec3T<S>& w_minus) const {
+    const Vec3T<S> n = R.col(2);
+    const Vec3T<S> u = v_minus - v_c;
+    ball::PostImpactT<S> out;
+    out.v = v_minus - (S(1.0 + e) * n.dot(u)) * n;
+    out.w = w_minus;
+    return out;
+  }
+  /// The paddle velocity (along n; minimum norm) that sends v- to v+ (least squares).
+  Vec3T<S> paddle_velocity(const Mat3T<S>& R, const Vec3T<S>& v_minus, const Vec3T<S>& v_plus,
+                           const Vec3T<S>&) const {
+    const Vec3T<S> n = R.col(2);
+    // v+ . n = v- . n - (1 + e)(v- . n - s): s = (v+ . n - v- . n) / (1 + e) + v- . n
+    const S s = (v_plus.dot(n) - v_minus.dot(n)) / S(1.0 + e) + v_minus.dot(n);
+    return s * n;
+  }
+  template <typename T>
+  MirrorT<T> cast() const {
+    return MirrorT<T>{e};
+  }
+};
+using Mirror = MirrorT<double>;
+}  // namespace
+
+TEST(Simulator, AUsersBallAndRubberGoThroughTheWholeLoop) {
+  const ball::BallParams b;
+  const auto model = ball::make_flight_model(SpeedDrag{b.kd()}, NoLift{});
+  const Mirror rubber{0.75};
+  sim::Scenario s = kinematic();
+  // The planner plans with the user's types (templated)...
+  batting::ImpactSolver<std::decay_t<decltype(model)>, Mirror> solver(model, rubber, b);
+  auto loop = std::make_unique<juggling::BasicJuggler<decltype(solver)>>(s.loop, solver);
+  // ...and the world flies and bounces the ball with the same types (through its interface).
+  sim::World world = sim::make_world(s);
+  world.flight = sim::make_true_flight(model);
+  world.rebound = sim::make_true_rebound(rubber);
+  sim::Simulator simulator(world, std::move(loop), sim::make_paddles(s), sim::make_sensor(s), s.options);
+  const sim::SimResult r = simulator.run(s.initial);
+  ASSERT_EQ(r.status, sim::SimStatus::kOk) << r.message;
+  EXPECT_EQ(r.impact_count, 10);
+  EXPECT_LT(r.max_error, 1e-8);  // matched models, kinematic paddles: only the numerics
+  // The same world with the default ball and rubber in the planner: a model mismatch.
+  sim::Simulator mismatched(world, sim::make_loop(s), sim::make_paddles(s), sim::make_sensor(s), s.options);
+  const sim::SimResult m = mismatched.run(s.initial);
+  EXPECT_GT(m.impact_count > 0 ? m.errors.front() : 1.0, 1e-3) << m.message;  // the first throw already misses
 }

@@ -3,6 +3,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -14,15 +15,29 @@ namespace {
 
 struct Ctx {
   std::string origin;
+  std::string base_dir;
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
     throw std::runtime_error(origin + ": " + key + ": " + what);
   }
+  std::string path(const std::string& p) const {
+    std::filesystem::path q(p);
+    if (q.is_relative()) q = std::filesystem::path(base_dir) / q;
+    return q.lexically_normal().string();
+  }
 };
 
+std::string key_text(const Ctx& c, const YAML::Node& k, const std::string& where) {
+  try {
+    return k.as<std::string>();
+  } catch (const YAML::Exception&) {
+    c.fail(where.empty() ? "(top level)" : where, "a key is not a plain name");
+  }
+}
+
 void check_keys(const Ctx& c, const YAML::Node& n, const std::string& where, std::initializer_list<const char*> allowed) {
-  if (!n.IsMap()) c.fail(where.empty() ? "(top level)" : where, "expected a mapping");
+  if (!n.IsMap()) c.fail(where.empty() ? "(top level)" : where, "expected a mapping (key: value)");
   for (const auto& kv : n) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = key_text(c, kv.first, where);
     bool ok = false;
     for (const char* a : allowed) ok = ok || k == a;
     if (!ok) {
@@ -34,10 +49,20 @@ void check_keys(const Ctx& c, const YAML::Node& n, const std::string& where, std
 }
 
 double get_double(const Ctx& c, const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar()) c.fail(key, "expected a number");
   try {
     return n.as<double>();
   } catch (const YAML::Exception&) {
-    c.fail(key, "expected a number");
+    c.fail(key, "expected a number, got '" + n.Scalar() + "'");
+  }
+}
+
+int get_int(const Ctx& c, const YAML::Node& n, const std::string& key, const char* expected) {
+  if (!n.IsScalar()) c.fail(key, expected);
+  try {
+    return n.as<int>();
+  } catch (const YAML::Exception&) {
+    c.fail(key, std::string(expected) + ", got '" + n.Scalar() + "'");
   }
 }
 
@@ -48,7 +73,15 @@ Vec3 get_vec3(const Ctx& c, const YAML::Node& n, const std::string& key) {
   return v;
 }
 
+Mat3 get_mat3(const Ctx& c, const YAML::Node& n, const std::string& key) {
+  if (!n.IsSequence() || n.size() != 3) c.fail(key, "expected 3 rows of 3 numbers [[..], [..], [..]]");
+  Mat3 m;
+  for (std::size_t i = 0; i < 3; ++i) m.row(static_cast<int>(i)) = get_vec3(c, n[i], key).transpose();
+  return m;
+}
+
 std::string get_string(const Ctx& c, const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar()) c.fail(key, "expected a string");
   try {
     return n.as<std::string>();
   } catch (const YAML::Exception&) {
@@ -57,10 +90,11 @@ std::string get_string(const Ctx& c, const YAML::Node& n, const std::string& key
 }
 
 bool get_bool(const Ctx& c, const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar()) c.fail(key, "expected true or false");
   try {
     return n.as<bool>();
   } catch (const YAML::Exception&) {
-    c.fail(key, "expected true or false");
+    c.fail(key, "expected true or false, got '" + n.Scalar() + "'");
   }
 }
 
@@ -70,18 +104,177 @@ Mat3 rpy_rotation(const Vec3& rpy) {
       .toRotationMatrix();
 }
 
-}  // namespace
-
-Scenario parse_scenario(const std::string& yaml_text, const std::string& base_dir, const std::string& origin) {
-  const Ctx c{origin};
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(origin + ": not valid YAML: " + e.what());
+/// {position: [..], rpy: [..]} (both optional) as a rigid transform.
+Eigen::Isometry3d get_pose(const Ctx& c, const YAML::Node& n, const std::string& key,
+                           std::initializer_list<const char*> extra = {}) {
+  std::vector<const char*> allowed{"position", "rpy"};
+  allowed.insert(allowed.end(), extra.begin(), extra.end());
+  if (!n.IsMap()) c.fail(key, "expected a mapping with position and rpy");
+  for (const auto& kv : n) {
+    const std::string k = key_text(c, kv.first, key);
+    bool ok = false;
+    for (const char* a : allowed) ok = ok || k == a;
+    if (!ok) c.fail(key + "." + k, "unknown key");
   }
-  check_keys(c, root, "", {"name", "ball", "schedule", "rest", "paddles", "interpolation", "robot", "camera",
-                           "simulator", "output"});
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  if (n["position"]) T.translation() = get_vec3(c, n["position"], key + ".position");
+  if (n["rpy"]) T.linear() = rpy_rotation(get_vec3(c, n["rpy"], key + ".rpy"));
+  return T;
+}
+
+void parse_ball(const Ctx& c, const YAML::Node& n, const std::string& key, ball::BallParams& b, bool scales) {
+  if (scales)
+    check_keys(c, n, key, {"mass", "radius", "air_density", "drag_coefficient", "magnus_coefficient", "inertia_ratio",
+                           "drag_scale", "lift_scale"});
+  else
+    check_keys(c, n, key, {"mass", "radius", "air_density", "drag_coefficient", "magnus_coefficient", "inertia_ratio"});
+  auto opt = [&](const char* k, double& v) {
+    if (n[k]) v = get_double(c, n[k], key + "." + k);
+  };
+  opt("mass", b.mass);
+  opt("radius", b.radius);
+  opt("air_density", b.air_density);
+  opt("drag_coefficient", b.drag_coefficient);
+  opt("magnus_coefficient", b.magnus_coefficient);
+  opt("inertia_ratio", b.inertia_ratio);
+  if (scales) {
+    if (n["drag_scale"]) b.drag_coefficient *= get_double(c, n["drag_scale"], key + ".drag_scale");
+    if (n["lift_scale"]) b.magnus_coefficient *= get_double(c, n["lift_scale"], key + ".lift_scale");
+  }
+}
+
+void parse_rebound(const Ctx& c, const YAML::Node& n, const std::string& key, ReboundSpec& r) {
+  check_keys(c, n, key, {"k_p", "restitution", "Avv", "Avw", "Awv", "Aww"});
+  if (n["k_p"]) r.k_p = get_double(c, n["k_p"], key + ".k_p");
+  if (n["restitution"]) r.restitution = get_double(c, n["restitution"], key + ".restitution");
+  const bool any = n["Avv"] || n["Avw"] || n["Awv"] || n["Aww"];
+  if (any) {
+    if (!(n["Avv"] && n["Avw"] && n["Awv"] && n["Aww"])) c.fail(key, "matrices need all four of Avv, Avw, Awv, Aww");
+    if (n["k_p"] || n["restitution"]) c.fail(key, "give either k_p/restitution or the four matrices, not both");
+    r.matrices = true;
+    r.Avv = get_mat3(c, n["Avv"], key + ".Avv");
+    r.Avw = get_mat3(c, n["Avw"], key + ".Avw");
+    r.Awv = get_mat3(c, n["Awv"], key + ".Awv");
+    r.Aww = get_mat3(c, n["Aww"], key + ".Aww");
+  }
+}
+
+template <typename E>
+E get_enum(const Ctx& c, const YAML::Node& n, const std::string& key, std::initializer_list<std::pair<const char*, E>> values) {
+  const std::string v = get_string(c, n, key);
+  std::string list;
+  for (const auto& p : values) {
+    if (v == p.first) return p.second;
+    list += std::string(list.empty() ? "" : ", ") + p.first;
+  }
+  c.fail(key, "'" + v + "': expected one of " + list);
+}
+
+void parse_robot(const Ctx& c, const YAML::Node& n, Scenario& s) {
+  check_keys(c, n, "robot", {"urdf", "parts", "position", "rpy", "paddles", "gaze", "locked_joints", "initial_guess",
+                             "paddle_radius", "clik", "interpolation", "reference_lead", "gaze_on_ball",
+                             "gaze_rest_offset"});
+  robot::JugglingRobotDescription& d = s.robot;
+  d.parts.clear();
+  if (n["urdf"] && n["parts"]) c.fail("robot", "give either urdf or parts, not both");
+  if (n["urdf"]) {
+    robot::RobotPart part;
+    part.urdf_path = c.path(get_string(c, n["urdf"], "robot.urdf"));
+    YAML::Node pose(YAML::NodeType::Map);
+    if (n["position"]) pose["position"] = n["position"];
+    if (n["rpy"]) pose["rpy"] = n["rpy"];
+    part.world_T_root = get_pose(c, pose, "robot");
+    d.parts.push_back(part);
+  } else if (n["parts"]) {
+    if (n["position"] || n["rpy"]) c.fail("robot", "with parts, each part has its own position and rpy");
+    if (!n["parts"].IsSequence() || n["parts"].size() == 0) c.fail("robot.parts", "expected a list of {urdf, prefix, position, rpy}");
+    for (std::size_t i = 0; i < n["parts"].size(); ++i) {
+      const YAML::Node p = n["parts"][i];
+      const std::string key = "robot.parts[" + std::to_string(i) + "]";
+      check_keys(c, p, key, {"urdf", "prefix", "position", "rpy"});
+      if (!p["urdf"]) c.fail(key, "missing urdf");
+      robot::RobotPart part;
+      part.urdf_path = c.path(get_string(c, p["urdf"], key + ".urdf"));
+      if (p["prefix"]) part.prefix = get_string(c, p["prefix"], key + ".prefix");
+      YAML::Node pose(YAML::NodeType::Map);
+      if (p["position"]) pose["position"] = p["position"];
+      if (p["rpy"]) pose["rpy"] = p["rpy"];
+      part.world_T_root = get_pose(c, pose, key);
+      d.parts.push_back(part);
+    }
+  } else {
+    c.fail("robot", "missing urdf (or parts): the robot file, relative to the scenario file");
+  }
+  if (!n["paddles"]) c.fail("robot.paddles", "missing: the two paddle frames (right, left)");
+  check_keys(c, n["paddles"], "robot.paddles", {"right", "left"});
+  const char* names[2] = {"right", "left"};
+  for (int k = 0; k < 2; ++k) {
+    const YAML::Node p = n["paddles"][names[k]];
+    const std::string key = std::string("robot.paddles.") + names[k];
+    if (!p) c.fail(key, "missing");
+    check_keys(c, p, key, {"frame", "link", "position", "rpy"});
+    if (!p["frame"]) c.fail(key, "missing frame (the paddle's frame name)");
+    robot::PaddleMount& m = d.paddles[static_cast<std::size_t>(k)];
+    m.frame = get_string(c, p["frame"], key + ".frame");
+    if (p["link"]) {
+      m.link = get_string(c, p["link"], key + ".link");
+      YAML::Node pose(YAML::NodeType::Map);
+      if (p["position"]) pose["position"] = p["position"];
+      if (p["rpy"]) pose["rpy"] = p["rpy"];
+      m.link_T_paddle = get_pose(c, pose, key);
+    } else if (p["position"] || p["rpy"]) {
+      c.fail(key, "position/rpy attach a new frame to a link: give the link too");
+    }
+  }
+  if (const YAML::Node g = n["gaze"]) {
+    check_keys(c, g, "robot.gaze", {"frame", "axis"});
+    if (!g["frame"]) c.fail("robot.gaze", "missing frame");
+    d.gaze_frame = get_string(c, g["frame"], "robot.gaze.frame");
+    if (g["axis"]) d.gaze_axis = get_vec3(c, g["axis"], "robot.gaze.axis");
+  }
+  if (const YAML::Node l = n["locked_joints"]) {
+    if (!l.IsSequence()) c.fail("robot.locked_joints", "expected a list of joint names");
+    for (std::size_t i = 0; i < l.size(); ++i) d.locked_joints.push_back(get_string(c, l[i], "robot.locked_joints"));
+  }
+  if (const YAML::Node g = n["initial_guess"]) {
+    if (!g.IsMap()) c.fail("robot.initial_guess", "expected a mapping joint: value");
+    for (const auto& kv : g) {
+      const std::string j = key_text(c, kv.first, "robot.initial_guess");
+      d.initial_guess.emplace_back(j, get_double(c, kv.second, "robot.initial_guess." + j));
+    }
+  }
+  if (n["paddle_radius"]) d.paddle_radius = get_double(c, n["paddle_radius"], "robot.paddle_radius");
+  if (n["gaze_rest_offset"]) d.gaze_rest_offset = get_vec3(c, n["gaze_rest_offset"], "robot.gaze_rest_offset");
+  if (const YAML::Node k = n["clik"]) {
+    check_keys(c, k, "robot.clik", {"gain_position", "gain_orientation", "velocity_limit_fraction", "null_space_gain",
+                                    "damping", "singular_threshold", "respect_velocity_limits", "limit_buffer",
+                                    "gaze_gain"});
+    robot::ClikOptions& o = d.clik;
+    auto opt = [&](const char* key, double& v) {
+      if (k[key]) v = get_double(c, k[key], std::string("robot.clik.") + key);
+    };
+    opt("gain_position", o.gain_position);
+    opt("gain_orientation", o.gain_orientation);
+    opt("velocity_limit_fraction", o.velocity_limit_fraction);
+    opt("null_space_gain", o.null_space_gain);
+    opt("damping", o.damping);
+    opt("singular_threshold", o.singular_threshold);
+    opt("limit_buffer", o.limit_buffer);
+    opt("gaze_gain", o.gaze_gain);
+    if (k["respect_velocity_limits"])
+      o.respect_velocity_limits = get_bool(c, k["respect_velocity_limits"], "robot.clik.respect_velocity_limits");
+  }
+  if (n["interpolation"])
+    s.robot_paddles.interpolation = get_enum<JointInterpolation>(
+        c, n["interpolation"], "robot.interpolation",
+        {{"cubic", JointInterpolation::kCubic}, {"linear", JointInterpolation::kLinear}});
+  if (n["reference_lead"]) s.robot_paddles.reference_lead = get_double(c, n["reference_lead"], "robot.reference_lead");
+  if (n["gaze_on_ball"]) s.robot_paddles.gaze = get_bool(c, n["gaze_on_ball"], "robot.gaze_on_ball");
+}
+
+Scenario parse(const Ctx& c, const YAML::Node& root) {
+  check_keys(c, root, "", {"name", "ball", "schedule", "rest", "planner", "world", "paddles", "robot", "sensor",
+                           "simulator", "envelope", "output"});
   Scenario s;
   if (root["name"]) s.name = get_string(c, root["name"], "name");
 
@@ -95,29 +288,30 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& base_di
 
   const YAML::Node sch = root["schedule"];
   if (!sch) c.fail("schedule", "missing (expected intervals)");
-  check_keys(c, sch, "schedule", {"intervals", "rule", "first_target", "targets", "timing"});
-  juggling::Schedule& S = s.config.schedule;
-  if (!sch["intervals"] || !sch["intervals"].IsSequence())
+  check_keys(c, sch, "schedule", {"intervals", "repeat", "rule", "first_target", "targets", "timing"});
+  juggling::Schedule& S = s.loop.schedule;
+  if (!sch["intervals"] || !sch["intervals"].IsSequence() || sch["intervals"].size() == 0)
     c.fail("schedule.intervals", "expected a list of intervals in seconds");
   S.intervals.clear();
   for (const auto& x : sch["intervals"]) S.intervals.push_back(get_double(c, x, "schedule.intervals"));
-  if (sch["rule"]) {
-    const std::string r = get_string(c, sch["rule"], "schedule.rule");
-    if (r == "previous_impact") S.rule = juggling::TargetRule::kPreviousImpact;
-    else if (r == "explicit") S.rule = juggling::TargetRule::kExplicit;
-    else c.fail("schedule.rule", "'" + r + "': expected previous_impact or explicit");
+  if (sch["repeat"]) {
+    const int n = get_int(c, sch["repeat"], "schedule.repeat", "expected an impact count >= 1");
+    if (n < 1 || n > 10000000) c.fail("schedule.repeat", "expected an impact count in [1, 1e7]");
+    while (static_cast<int>(S.intervals.size()) < n) S.intervals.push_back(S.intervals.back());
   }
+  if (sch["rule"])
+    S.rule = get_enum<juggling::TargetRule>(
+        c, sch["rule"], "schedule.rule",
+        {{"previous_impact", juggling::TargetRule::kPreviousImpact}, {"explicit", juggling::TargetRule::kExplicit}});
   if (sch["first_target"]) S.first_target = get_vec3(c, sch["first_target"], "schedule.first_target");
   if (sch["targets"]) {
     if (!sch["targets"].IsSequence()) c.fail("schedule.targets", "expected a list of [x, y, z]");
     for (const auto& x : sch["targets"]) S.targets.push_back(get_vec3(c, x, "schedule.targets"));
   }
-  if (sch["timing"]) {
-    const std::string t = get_string(c, sch["timing"], "schedule.timing");
-    if (t == "consistent") S.timing = juggling::TimingMode::kConsistent;
-    else if (t == "paper") S.timing = juggling::TimingMode::kPaper;
-    else c.fail("schedule.timing", "'" + t + "': expected consistent or paper");
-  }
+  if (sch["timing"])
+    S.timing = get_enum<juggling::TimingMode>(
+        c, sch["timing"], "schedule.timing",
+        {{"consistent", juggling::TimingMode::kConsistent}, {"paper", juggling::TimingMode::kPaper}});
 
   if (const YAML::Node rest = root["rest"]) {
     check_keys(c, rest, "rest", {"right", "left"});
@@ -125,80 +319,158 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& base_di
     for (int k = 0; k < 2; ++k) {
       const YAML::Node p = rest[names[k]];
       if (!p) continue;
-      const std::string key = std::string("rest.") + names[k];
-      check_keys(c, p, key, {"position", "rpy"});
-      auto& st = s.config.rest[static_cast<std::size_t>(k)];
-      if (p["position"]) st.position = get_vec3(c, p["position"], key + ".position");
-      if (p["rpy"]) st.rotation = rpy_rotation(get_vec3(c, p["rpy"], key + ".rpy"));
+      const Eigen::Isometry3d T = get_pose(c, p, std::string("rest.") + names[k]);
+      auto& st = s.loop.rest[static_cast<std::size_t>(k)];
+      if (p["position"]) st.position = T.translation();
+      if (p["rpy"]) st.rotation = T.linear();
     }
   }
 
-  if (root["paddles"]) {
-    const std::string m = get_string(c, root["paddles"], "paddles");
-    if (m == "robot") s.options.mode = PaddleMode::kRobot;
-    else if (m == "kinematic") s.options.mode = PaddleMode::kKinematic;
-    else c.fail("paddles", "'" + m + "': expected robot or kinematic");
+  if (const YAML::Node pl = root["planner"]) {
+    check_keys(c, pl, "planner", {"ball", "rebound", "impact", "commit_time"});
+    if (pl["ball"]) parse_ball(c, pl["ball"], "planner.ball", s.planner.ball, false);
+    if (pl["rebound"]) parse_rebound(c, pl["rebound"], "planner.rebound", s.planner.rebound);
+    if (const YAML::Node im = pl["impact"]) {
+      check_keys(c, im, "planner.impact", {"prediction", "orientation", "placement", "initial_guess"});
+      batting::ImpactOptions& o = s.planner.impact;
+      if (im["prediction"])
+        o.prediction = get_enum<batting::PredictionMethod>(
+            c, im["prediction"], "planner.impact.prediction",
+            {{"least_squares", batting::PredictionMethod::kLeastSquares}, {"forward", batting::PredictionMethod::kForward}});
+      if (im["orientation"])
+        o.orientation = get_enum<batting::OrientationRule>(
+            c, im["orientation"], "planner.impact.orientation",
+            {{"spin_target", batting::OrientationRule::kSpinTarget},
+             {"normal_velocity", batting::OrientationRule::kNormalVelocity},
+             {"minimum_speed", batting::OrientationRule::kMinimumSpeed}});
+      if (im["placement"])
+        o.placement = get_enum<batting::PaddlePlacement>(
+            c, im["placement"], "planner.impact.placement",
+            {{"surface", batting::PaddlePlacement::kSurfaceContact}, {"ball_centre", batting::PaddlePlacement::kBallCentre}});
+      if (im["initial_guess"])
+        o.initial_guess = get_enum<batting::InitialGuess>(
+            c, im["initial_guess"], "planner.impact.initial_guess",
+            {{"linear_drag", batting::InitialGuess::kLinearDrag}, {"drag_free", batting::InitialGuess::kDragFree}});
+    }
+    if (pl["commit_time"]) s.loop.commit_time = get_double(c, pl["commit_time"], "planner.commit_time");
   }
-  if (root["interpolation"]) {
-    const std::string m = get_string(c, root["interpolation"], "interpolation");
-    if (m == "cubic") s.options.interpolation = JointInterpolation::kCubic;
-    else if (m == "linear") s.options.interpolation = JointInterpolation::kLinear;
-    else c.fail("interpolation", "'" + m + "': expected cubic or linear");
+
+  if (root["paddles"])
+    s.mode = get_enum<PaddleMode>(c, root["paddles"], "paddles",
+                                  {{"robot", PaddleMode::kRobot}, {"kinematic", PaddleMode::kKinematic}});
+  if (root["robot"]) parse_robot(c, root["robot"], s);
+  else if (s.mode == PaddleMode::kRobot)
+    c.fail("robot", "paddles: robot needs a robot (urdf, paddles; paths relative to the scenario file)");
+
+  // The world: the planner's numbers unless said otherwise.
+  WorldSpec& w = s.world;
+  w.ball = s.planner.ball;
+  w.rebound = {s.planner.rebound, s.planner.rebound};
+  const double r_nominal = s.mode == PaddleMode::kRobot ? s.robot.paddle_radius : 0.15;
+  w.paddle_radius = {r_nominal, r_nominal};
+  if (const YAML::Node wn = root["world"]) {
+    check_keys(c, wn, "world", {"ball", "rebound", "paddle_radius", "paddle_offset", "paddle_delay", "floor_height"});
+    if (wn["ball"]) parse_ball(c, wn["ball"], "world.ball", w.ball, true);
+    if (const YAML::Node r = wn["rebound"]) {
+      if (r.IsMap() && (r["right"] || r["left"])) {
+        check_keys(c, r, "world.rebound", {"right", "left"});
+        if (r["right"]) parse_rebound(c, r["right"], "world.rebound.right", w.rebound[0]);
+        if (r["left"]) parse_rebound(c, r["left"], "world.rebound.left", w.rebound[1]);
+      } else {
+        parse_rebound(c, r, "world.rebound", w.rebound[0]);
+        w.rebound[1] = w.rebound[0];
+      }
+    }
+    if (const YAML::Node pr = wn["paddle_radius"]) {
+      if (pr.IsSequence()) {
+        if (pr.size() != 2) c.fail("world.paddle_radius", "expected a radius or [right, left]");
+        w.paddle_radius = {get_double(c, pr[0], "world.paddle_radius"), get_double(c, pr[1], "world.paddle_radius")};
+      } else {
+        const double r = get_double(c, pr, "world.paddle_radius");
+        w.paddle_radius = {r, r};
+      }
+    }
+    if (const YAML::Node po = wn["paddle_offset"]) {
+      check_keys(c, po, "world.paddle_offset", {"right", "left"});
+      if (po["right"]) w.paddle_offset[0] = get_pose(c, po["right"], "world.paddle_offset.right");
+      if (po["left"]) w.paddle_offset[1] = get_pose(c, po["left"], "world.paddle_offset.left");
+    }
+    if (wn["paddle_delay"]) w.paddle_delay = get_double(c, wn["paddle_delay"], "world.paddle_delay");
+    if (wn["floor_height"]) w.floor_height = get_double(c, wn["floor_height"], "world.floor_height");
   }
-  if (root["robot"]) {
-    std::filesystem::path p(get_string(c, root["robot"], "robot"));
-    if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
-    s.options.urdf_path = p.lexically_normal().string();
-  }
-  if (const YAML::Node cam = root["camera"]) {
-    check_keys(c, cam, "camera", {"position_sigma", "velocity_sigma", "latency", "seed"});
-    if (cam["position_sigma"]) s.options.camera.position_sigma = get_double(c, cam["position_sigma"], "camera.position_sigma");
-    if (cam["velocity_sigma"]) s.options.camera.velocity_sigma = get_double(c, cam["velocity_sigma"], "camera.velocity_sigma");
-    if (cam["latency"]) s.options.camera.latency = get_double(c, cam["latency"], "camera.latency");
-    if (cam["seed"]) {
+
+  if (const YAML::Node sen = root["sensor"]) {
+    check_keys(c, sen, "sensor", {"position_sigma", "velocity_sigma", "latency", "seed"});
+    if (sen["position_sigma"]) s.sensor.position_sigma = get_double(c, sen["position_sigma"], "sensor.position_sigma");
+    if (sen["velocity_sigma"]) s.sensor.velocity_sigma = get_double(c, sen["velocity_sigma"], "sensor.velocity_sigma");
+    if (sen["latency"]) s.sensor.latency = get_double(c, sen["latency"], "sensor.latency");
+    if (sen["seed"]) {
+      if (!sen["seed"].IsScalar() || sen["seed"].Scalar().rfind('-', 0) == 0)
+        c.fail("sensor.seed", "expected a non-negative integer");
       try {
-        s.options.camera.seed = cam["seed"].as<std::uint64_t>();
+        s.sensor.seed = sen["seed"].as<std::uint64_t>();
       } catch (const YAML::Exception&) {
-        c.fail("camera.seed", "expected a non-negative integer");
+        c.fail("sensor.seed", "expected a non-negative integer, got '" + sen["seed"].Scalar() + "'");
       }
     }
   }
   if (const YAML::Node sim = root["simulator"]) {
-    check_keys(c, sim, "simulator", {"dt", "floor_height", "miss_window", "gaze", "log_every", "reference_lead"});
+    check_keys(c, sim, "simulator", {"dt", "miss_window", "time_margin", "log_every", "keep_impacts", "max_impacts"});
     if (sim["dt"]) s.options.dt = get_double(c, sim["dt"], "simulator.dt");
-    if (sim["floor_height"]) s.options.floor_height = get_double(c, sim["floor_height"], "simulator.floor_height");
     if (sim["miss_window"]) s.options.miss_window = get_double(c, sim["miss_window"], "simulator.miss_window");
-    if (sim["reference_lead"]) s.options.reference_lead = get_double(c, sim["reference_lead"], "simulator.reference_lead");
-    if (sim["gaze"]) s.options.gaze = get_bool(c, sim["gaze"], "simulator.gaze");
-    if (sim["log_every"]) {
-      try {
-        s.options.log_every = sim["log_every"].as<int>();
-      } catch (const YAML::Exception&) {
-        c.fail("simulator.log_every", "expected an integer >= 0");
-      }
-    }
+    if (sim["time_margin"]) s.options.time_margin = get_double(c, sim["time_margin"], "simulator.time_margin");
+    if (sim["log_every"]) s.options.log_every = get_int(c, sim["log_every"], "simulator.log_every", "expected an integer >= 0");
+    if (sim["keep_impacts"])
+      s.options.keep_impacts = get_int(c, sim["keep_impacts"], "simulator.keep_impacts", "expected an integer >= 0");
+    if (sim["max_impacts"])
+      s.options.max_impacts = get_int(c, sim["max_impacts"], "simulator.max_impacts", "expected an integer >= 0");
+  }
+  if (const YAML::Node e = root["envelope"]) {
+    check_keys(c, e, "envelope", {"tracking_error", "timing_error", "target_error"});
+    if (e["tracking_error"]) s.options.envelope.tracking_error = get_double(c, e["tracking_error"], "envelope.tracking_error");
+    if (e["timing_error"]) s.options.envelope.timing_error = get_double(c, e["timing_error"], "envelope.timing_error");
+    if (e["target_error"]) s.options.envelope.target_error = get_double(c, e["target_error"], "envelope.target_error");
   }
   if (root["output"]) s.output_dir = get_string(c, root["output"], "output");
 
   // Validation names the bad field; prefix it with the file.
   try {
-    s.config.validate();
-    s.options.validate();
+    s.validate();
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(origin + ": " + e.what());
+    throw std::invalid_argument(c.origin + ": " + e.what());
   }
-  if (s.options.mode == PaddleMode::kRobot && s.options.urdf_path.empty())
-    c.fail("robot", "paddles: robot needs a robot file (path relative to the scenario file)");
   return s;
 }
 
+}  // namespace
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& base_dir, const std::string& origin) {
+  const Ctx c{origin, base_dir};
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(origin + ": not valid YAML: " + e.what());
+  }
+  try {
+    return parse(c, root);
+  } catch (const YAML::Exception& e) {  // a conversion the helpers above did not anticipate
+    throw std::runtime_error(origin + ": " + e.what());
+  }
+}
+
 Scenario load_scenario(const std::string& path) {
-  std::ifstream f(path);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw std::runtime_error(path + ": is a folder, not a scenario file");
+  std::ifstream f(path, std::ios::binary);
   if (!f) throw std::runtime_error(path + ": cannot open the scenario file");
   std::stringstream ss;
   ss << f.rdbuf();
+  const std::string text = ss.str();
+  if (text.size() > 16 * 1024 * 1024) throw std::runtime_error(path + ": larger than 16 MB, not a scenario file");
+  if (text.find('\0') != std::string::npos) throw std::runtime_error(path + ": binary data, not a YAML scenario");
   const std::filesystem::path base = std::filesystem::path(path).parent_path();
-  return parse_scenario(ss.str(), base.empty() ? "." : base.string(), path);
+  return parse_scenario(text, base.empty() ? "." : base.string(), path);
 }
 
 }  // namespace juggler::sim

@@ -19,6 +19,21 @@ file(REMOVE_RECURSE ${JUGGLER_WORK_DIR})
 set(prefix ${JUGGLER_WORK_DIR}/prefix)
 run(${CMAKE_COMMAND} --install ${JUGGLER_BINARY_DIR} --prefix ${prefix})
 
+# The installed programs find the installed scenarios and robot (share/juggler) without
+# the source tree: run the case studies from the prefix, in a folder of their own.
+set(rundir ${JUGGLER_WORK_DIR}/installed-run)
+file(MAKE_DIRECTORY ${rundir})
+execute_process(COMMAND ${prefix}/bin/case_studies --kinematic --no-figures --out ${rundir}/out
+                WORKING_DIRECTORY ${rundir} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(FIND "${out}" "scenarios from ${prefix}/share/juggler/scenarios" found)
+if(NOT rc EQUAL 0 OR found EQUAL -1)
+  message(FATAL_ERROR "packaging: the installed case_studies failed (${rc}) or did not use ${prefix}/share/juggler:\n${out}\n${err}")
+endif()
+string(FIND "${out}" "RESULT case1 impacts=10 " found)
+if(found EQUAL -1)
+  message(FATAL_ERROR "packaging: the installed case_studies did not juggle case 1:\n${out}")
+endif()
+
 foreach(mode install buildtree)
   set(bdir ${JUGGLER_WORK_DIR}/consumer-${mode})
   if(mode STREQUAL "install")

@@ -1,0 +1,54 @@
+#pragma once
+// What the example programs share (not part of the library): command-line flags, the
+// per-impact table, the gnuplot figures drawn from a run's CSV files, run-and-report.
+//
+//   examples::Args args;                          // --kinematic --linear --noise --out DIR --urdf FILE --no-figures
+//   if (!args.parse(argc, argv)) return 2;
+//   sim::Scenario s = sim::load_scenario(sim::data_file("scenarios/case1.yaml"));
+//   args.apply(s);
+//   const sim::SimResult r = examples::run_and_report(s, stdout, args.figures);
+#include <cstdio>
+#include <string>
+
+#include <juggler/sim/recorder.h>
+#include <juggler/sim/result.h>
+#include <juggler/sim/scenario.h>
+
+namespace juggler::examples {
+
+struct Args {
+  bool kinematic = false, linear = false, figures = true, noise = false;
+  std::string out = "juggler_output", urdf, positional;
+  bool out_given = false;
+  /// Parses the shared flags; prints a usage line and returns false on an unknown one.
+  bool parse(int argc, char** argv, const char* extra_usage = "");
+  /// Applies the flags to a scenario; the output folder becomes out/<name> when --out is
+  /// given or `use_default_out` is set.
+  void apply(sim::Scenario& s, bool use_default_out = true) const;
+};
+
+/// One line per impact: planned and actual times and points, the error, the paddle
+/// speeds and (for a hit that came early, paper timing) by how much; then the summary.
+void print_impacts(std::FILE* out, const std::string& name, const sim::SimResult& r);
+
+/// The PNG figures (paths, errors per impact, joints) drawn by gnuplot from the CSV files
+/// of run `name` in `dir`. False (with the reason in `why`) when gnuplot is missing or fails.
+bool write_figures(const std::string& dir, const std::string& name, bool joints, std::string* why = nullptr);
+
+struct ReportOptions {
+  bool figures = true;      ///< draw the gnuplot figures
+  bool replay = true;       ///< write the browser replay (docs/replay.md) when the viewer is found
+  std::string viewer_dir;   ///< "" = sim::default_viewer_dir()
+  bool require_replay = false;  ///< a replay that cannot be written is an error (throws)
+};
+
+/// Runs the scenario, prints the table, streams the CSV files to s.output_dir (if set),
+/// draws the figures and writes the replay beside them. Setup errors throw.
+sim::SimResult run_and_report(const sim::Scenario& s, std::FILE* out, const ReportOptions& options);
+inline sim::SimResult run_and_report(const sim::Scenario& s, std::FILE* out = stdout, bool figures = true) {
+  ReportOptions o;
+  o.figures = figures;
+  return run_and_report(s, out, o);
+}
+
+}  // namespace juggler::examples

@@ -1,0 +1,116 @@
+#pragma once
+// What a simulator or a robot driver sees of the juggling loop (docs/architecture.md):
+// the loop is told the ball's state (what a sensor reports) and is asked for the two
+// paddle references. Any loop (juggling::BasicJuggler with the user's collaborators, or
+// the user's own) implements this interface; the simulator holds a Loop.
+//
+//   loop.start(0.0, initial);                               // plans impact 1
+//   loop.reference(kRight, t, sample);                      // at 1 kHz, no allocation
+//   loop.replan(t_state, estimate, t_now);                  // a better estimate during the flight
+//   loop.on_impact_state(1, t1, t_state, state, t_now);     // after impact 1: plans impact 2
+#include <array>
+#include <cmath>
+#include <string>
+#include <type_traits>
+
+#include <juggler/ball/state.h>
+#include <juggler/batting/impact_plan.h>
+#include <juggler/core/status.h>
+#include <juggler/core/types.h>
+#include <juggler/juggling/schedule.h>
+#include <juggler/planning/min_accel_segment.h>
+
+namespace juggler::juggling {
+
+inline constexpr int kRight = 0;
+inline constexpr int kLeft = 1;
+inline const char* paddle_name(int k) { return k == kRight ? "right" : k == kLeft ? "left" : "none"; }
+
+enum class JugglerStatus : int {
+  kOk = 0,
+  kDegraded = 1,            ///< the impact plan or a segment is usable but degraded
+  kFinished = 2,            ///< the state after the last impact: nothing more to plan
+  kCommitted = 3,           ///< replan: the coming impact is committed (past its commit time); nothing changed
+  kInvalidInput = -1,       ///< NaN state or time, impact index out of order
+  kImpactFailed = -2,       ///< the impact solver refused (see the record's plan.status)
+  kPlanningFailed = -3,     ///< a paddle segment could not be planned
+  kTooLate = -4,            ///< the state arrived after the next impact's time
+};
+inline constexpr StatusName<JugglerStatus> kJugglerStatusNames[] = {
+    {JugglerStatus::kOk, "ok"},
+    {JugglerStatus::kDegraded, "degraded: impact plan or segment usable but not converged"},
+    {JugglerStatus::kFinished, "finished: last impact reached"},
+    {JugglerStatus::kCommitted, "committed: the coming impact is past its commit time, plan kept"},
+    {JugglerStatus::kInvalidInput, "invalid input: non-finite state or time, or impact out of order"},
+    {JugglerStatus::kImpactFailed, "impact solve failed"},
+    {JugglerStatus::kPlanningFailed, "paddle segment planning failed"},
+    {JugglerStatus::kTooLate, "ball state too late: the next impact's time has already passed"},
+};
+inline const char* to_string(JugglerStatus s) { return status_name(kJugglerStatusNames, s); }
+}  // namespace juggler::juggling
+
+template <>
+struct juggler::is_status_enum<juggler::juggling::JugglerStatus> : std::true_type {};
+
+namespace juggler::juggling {
+using juggler::is_degraded;
+using juggler::is_ok;
+using juggler::usable;
+
+/// What the loop decided for one impact (1-based index).
+struct ImpactRecord {
+  int index = 0;
+  int paddle = kRight;
+  double planned_time = 0.0;     ///< the impact time the plan aims at
+  double plan_time = 0.0;        ///< when the (last) plan was made
+  double state_time = 0.0;       ///< time of the ball state it was planned from
+  Vec3 target = Vec3::Zero();    ///< p_des of this impact's throw
+  bool has_target = false;       ///< false: the schedule has no target (fallback used)
+  double dt_out = 0.0;           ///< interval stage 2 planned with
+  Vec3 expected_position = Vec3::Zero();  ///< docs/model.md section 7: stage-1 prediction (j = 1) or p_des of j-1
+  int replans = 0;               ///< re-solves during the flight after the first plan
+  batting::ImpactPlan plan;
+};
+
+/// The two paddles' rest poses (docs/model.md section 4): right (0, 0, -0.1), left
+/// (0.7, 0, -0.1), R0 = I.
+std::array<planning::MotionState, 2> default_rest();
+
+struct JugglerConfig {
+  Schedule schedule;
+  std::array<planning::MotionState, 2> rest = default_rest();
+  /// replan(): the coming impact is committed (no more re-plans) this long before it (s).
+  double commit_time = 0.05;
+  /// A state that arrives less than this before the next impact is too late (s).
+  double min_lead_time = 1e-3;
+  /// Records kept (the most recent ones; >= 2): a run of any length has bounded memory.
+  int history = 64;
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+class Loop {
+ public:
+  virtual ~Loop() = default;
+  virtual const JugglerConfig& config() const = 0;
+  /// The initial ball state (at t_state); plans impact 1. Paddles start at rest.
+  virtual JugglerStatus start(double t_state, const ball::BallState& measured) = 0;
+  /// The ball state after impact j (1-based) at t_state (the impact instant or later),
+  /// delivered at t_now >= t_state; t_impact is when impact j really happened. Plans
+  /// impact j + 1 and re-plans both paddles from t_now.
+  virtual JugglerStatus on_impact_state(int j, double t_impact, double t_state, const ball::BallState& measured,
+                                        double t_now) = 0;
+  /// A new estimate of the current flight (at t_state, delivered at t_now): re-solves the
+  /// coming impact and re-plans the hitting paddle from its current pose and twist.
+  /// kCommitted (nothing changed) within commit_time of the impact.
+  virtual JugglerStatus replan(double t_state, const ball::BallState& estimate, double t_now) = 0;
+  /// Reference of paddle k at time t: pose, twist, acceleration. No allocation.
+  virtual planning::PlanStatus reference(int k, double t, planning::MotionSample& out) const = 0;
+  /// The record of impact j, or nullptr when it is not planned (or no longer kept).
+  virtual const ImpactRecord* record(int j) const = 0;
+  /// 1-based index of the impact planned last (0 before start).
+  virtual int planned_impacts() const = 0;
+  int total_impacts() const { return config().schedule.impacts(); }
+};
+
+}  // namespace juggler::juggling

@@ -1,0 +1,148 @@
+#pragma once
+// The outcome of a simulated run: its status, what happened at every impact (planned
+// beside actual), the envelope the run was held to and how often it left it.
+//
+// Honest outcomes: a run that completes every impact but leaves its envelope has the
+// status kOutOfEnvelope (> 0: completed, degraded), and the RESULT line carries the
+// status and every count. The envelope (docs/architecture.md, README "Run status"):
+//   - tracking:    a CLIK step whose paddle position error exceeds tracking_error (m);
+//   - limited:     a CLIK step slowed by joint velocity limits;
+//   - timing:      an impact earlier or later than planned by more than timing_error (s);
+//   - wrong paddle: an impact taken by the other paddle than planned;
+//   - target:      an impact whose error (docs/model.md section 7) exceeds target_error (m);
+//   - degraded plans: impact plans or segments that were usable but not converged.
+#include <array>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <juggler/core/status.h>
+#include <juggler/core/types.h>
+
+namespace juggler::sim {
+
+enum class PaddleMode : int { kKinematic = 0, kRobot = 1 };
+inline const char* to_string(PaddleMode m) { return m == PaddleMode::kRobot ? "robot" : "kinematic"; }
+
+enum class SimStatus : int {
+  kOk = 0,
+  kOutOfEnvelope = 1,     ///< completed, but outside the envelope (see SimResult::envelope)
+  kDropped = -1,          ///< the ball reached the floor or missed both paddles (see drop)
+  kPlanningFailed = -2,   ///< the loop could not plan an impact or a paddle segment
+  kRobotFailed = -3,      ///< a CLIK step failed
+  kFlightFailed = -4,     ///< the flight integration failed
+  kInvalidInput = -5,     ///< non-finite initial state
+};
+inline constexpr StatusName<SimStatus> kSimStatusNames[] = {
+    {SimStatus::kOk, "ok"},
+    {SimStatus::kOutOfEnvelope, "out_of_envelope"},
+    {SimStatus::kDropped, "dropped"},
+    {SimStatus::kPlanningFailed, "planning_failed"},
+    {SimStatus::kRobotFailed, "robot_failed"},
+    {SimStatus::kFlightFailed, "flight_failed"},
+    {SimStatus::kInvalidInput, "invalid_input"},
+};
+/// A one-word name (the RESULT line's status=...); SimResult::message says more.
+inline const char* to_string(SimStatus s) { return status_name(kSimStatusNames, s); }
+}  // namespace juggler::sim
+
+template <>
+struct juggler::is_status_enum<juggler::sim::SimStatus> : std::true_type {};
+
+namespace juggler::sim {
+using juggler::is_degraded;
+using juggler::is_ok;
+using juggler::usable;
+
+enum class DropReason : int { kNone = 0, kFloor = 1, kMissed = 2 };
+inline const char* to_string(DropReason d) {
+  return d == DropReason::kFloor ? "floor" : d == DropReason::kMissed ? "missed" : "none";
+}
+
+/// The bounds a run is held to (see the file comment). Defaults: 1 mm, 5 ms, 10 mm.
+struct Envelope {
+  double tracking_error = 1e-3;  ///< m, > 0
+  double timing_error = 5e-3;    ///< s, > 0
+  double target_error = 1e-2;    ///< m, > 0
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+/// How often a run left its envelope.
+struct EnvelopeCounts {
+  long tracking_steps = 0;   ///< CLIK steps above the tracking bound
+  long limited_steps = 0;    ///< CLIK steps slowed by joint velocity limits
+  int timing_impacts = 0;    ///< impacts off their planned time by more than the bound
+  int wrong_paddle = 0;      ///< impacts taken by the other paddle
+  int target_impacts = 0;    ///< impacts with an error above the bound
+  int degraded_plans = 0;    ///< usable but degraded plans
+  long total() const {
+    return tracking_steps + limited_steps + timing_impacts + wrong_paddle + target_impacts + degraded_plans;
+  }
+};
+
+/// What happened at one impact (1-based index), planned beside actual.
+struct ImpactOutcome {
+  int index = 0;
+  int planned_paddle = 0;        ///< juggling::kRight / kLeft
+  int paddle = 0;                ///< the paddle that really hit
+  double planned_time = 0.0;     ///< s
+  double time = 0.0;             ///< s, the contact instant
+  Vec3 planned_point = Vec3::Zero();  ///< planned ball centre at the impact (stage 1)
+  Vec3 point = Vec3::Zero();          ///< actual ball centre at the contact
+  Vec3 expected = Vec3::Zero();       ///< docs/model.md section 7: p_expected_j
+  Vec3 target = Vec3::Zero();         ///< p_des of this impact's throw
+  double error = 0.0;            ///< |point - expected| (m), docs/model.md section 7
+  double plan_error = 0.0;       ///< |point - planned_point| (m)
+  double planned_paddle_speed = 0.0;  ///< |planned paddle velocity| (m/s)
+  double paddle_speed = 0.0;          ///< |actual surface velocity at the contact point| (m/s)
+  double paddle_position_error = 0.0;    ///< |actual - planned surface centre| at the contact (m)
+  double paddle_orientation_error = 0.0; ///< angle between actual and planned normal (rad)
+  double paddle_velocity_error = 0.0;    ///< |actual - planned paddle velocity| (m/s)
+  double contact_offset = 0.0;   ///< distance of the contact point from the disk centre (m)
+  double dt_out = 0.0;           ///< interval stage 2 planned this throw with (s)
+  double next_interval = 0.0;    ///< interval of the flight that really follows (s)
+  int replans = 0;               ///< re-plans of this impact during its flight
+  Vec3 v_minus = Vec3::Zero(), v_plus = Vec3::Zero();
+  /// Previous throw's aim: how early this impact came, in time (dt_out of impact j-1
+  /// minus the real interval; > 0 in the paper's case-3 timing) and in space (the
+  /// distance the ball still had to fly to its p_des, = error for j > 1).
+  double early_by_time = 0.0;
+  double early_by_distance = 0.0;
+};
+
+struct SimResult {
+  SimStatus status = SimStatus::kInvalidInput;
+  PaddleMode mode = PaddleMode::kRobot;  ///< how the paddles moved
+  DropReason drop = DropReason::kNone;
+  std::string message;          ///< what ended the run, in words
+  int scheduled_impacts = 0;
+  int impact_count = 0;         ///< impacts that happened
+  int drops = 0;                ///< 0 or 1 (a drop ends the run)
+  /// The outcomes of the last impacts (all of them unless SimOptions::keep_impacts
+  /// limits the count), oldest first; errors has every impact's error.
+  std::vector<ImpactOutcome> impacts;
+  std::vector<double> errors;   ///< m, per impact
+  double mean_error = 0.0;      ///< m, over impacts
+  double max_error = 0.0;       ///< m
+  double sim_time = 0.0;        ///< s simulated
+  double wall_time = 0.0;       ///< s of wall clock
+  long ticks = 0;
+  int ignored_crossings = 0;    ///< plane crossings outside a disk (the ball passed beside)
+  Envelope envelope;            ///< the bounds of the run
+  EnvelopeCounts counts;        ///< how often it left them
+  // Robot runs: the CLIK statistics.
+  std::array<long, 5> clik_status_counts{};  ///< ok, velocity limited, joint limit slowed, near singular, secondary limited
+  double max_tracking_error = 0.0;  ///< m
+  double min_velocity_scale = 1.0;
+  int replans = 0;              ///< re-plans during flights, in all
+
+  bool completed() const { return usable(status); }
+};
+
+/// "RESULT <name> impacts=<k> mean_error_mm=<x> max_error_mm=<y> drops=<d> status=<s>
+///  tracking_steps=.. limited_steps=.. timing_impacts=.. wrong_paddle=.. target_impacts=..
+///  degraded_plans=.. max_tracking_mm=..".
+std::string result_line(const std::string& name, const SimResult& r);
+
+}  // namespace juggler::sim

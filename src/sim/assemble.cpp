@@ -1,0 +1,130 @@
+// Scenario checks and the assembly of a simulator from a scenario (see
+// include/juggler/sim/scenario.h).
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+#include "juggler/batting/impact_solver.h"
+#include "juggler/core/validate.h"
+#include "juggler/juggling/juggler.h"
+#include "juggler/sim/scenario.h"
+
+namespace juggler::sim {
+
+ball::ReboundModel ReboundSpec::model(const ball::BallParams& ball) const {
+  if (matrices) return ball::ReboundModel::from_matrices(Avv, Avw, Awv, Aww);
+  return ball::elastic_racket(k_p, restitution, ball);
+}
+
+void Scenario::validate() const {
+  const Validator v("Scenario");
+  v.require(is_plain_name(name), "name", "'" + name + "'",
+            "a plain name: letters, digits, '_', '-', '.', not starting with '.' (it names the output files)");
+  if (!initial.is_finite()) v.fail("ball", "the initial position, velocity and spin must be finite");
+  loop.validate();
+  planner.ball.validate();
+  planner.impact.validate();
+  planner.segment.validate();
+  world.ball.validate();
+  for (const auto& r : {planner.rebound, world.rebound[0], world.rebound[1]}) {
+    if (!r.matrices) {
+      v.range("rebound.k_p", r.k_p, 0.0, 1.0, "a tangential impulse gain in [0, 1] kg");
+      v.range("rebound.restitution", r.restitution, 0.0, 1.0, "a restitution in [0, 1]");
+    }
+  }
+  try {
+    (void)planner.rebound.model(planner.ball);
+    for (const auto& r : world.rebound) (void)r.model(world.ball);
+  } catch (const std::invalid_argument& e) {
+    v.fail("rebound", e.what());
+  }
+  if (mode == PaddleMode::kRobot) {
+    robot.validate();
+    robot_paddles.validate();
+  }
+  sensor.validate();
+  options.validate();
+  // The world: its geometry, and that the ball starts above the floor.
+  (void)make_world(*this);
+  if (!(world.floor_height + world.ball.radius < initial.p.z())) {
+    const std::string expected = "a floor below the initial ball (its centre is at z = " +
+                                 std::to_string(initial.p.z()) + " m, radius " + std::to_string(world.ball.radius) +
+                                 " m)";
+    Validator("Scenario.world").fail("floor_height", world.floor_height, expected.c_str());
+  }
+}
+
+World make_world(const Scenario& s) {
+  World w;
+  w.flight = make_true_flight(s.world.ball);
+  w.rebound = make_true_rebound(s.world.rebound[0].model(s.world.ball), s.world.rebound[1].model(s.world.ball));
+  w.ball_radius = s.world.ball.radius;
+  w.paddle_radius = s.world.paddle_radius;
+  w.paddle_offset = s.world.paddle_offset;
+  w.paddle_delay = s.world.paddle_delay;
+  w.floor_height = s.world.floor_height;
+  w.validate();
+  return w;
+}
+
+std::unique_ptr<juggling::Loop> make_loop(const Scenario& s) {
+  const PlannerModel& p = s.planner;
+  batting::ImpactSolver<> solver(ball::make_flight_model(p.ball), p.rebound.model(p.ball), p.ball, p.impact);
+  juggling::MinAccelPlanner planner;
+  planner.options = p.segment;
+  return std::make_unique<juggling::Juggler>(s.loop, std::move(solver), planner);
+}
+
+std::shared_ptr<const robot::JugglingRobot> make_robot(const Scenario& s) {
+  std::array<robot::PoseTarget, 2> rest;
+  for (int k = 0; k < 2; ++k) {
+    rest[static_cast<std::size_t>(k)].world_p = s.loop.rest[static_cast<std::size_t>(k)].position;
+    rest[static_cast<std::size_t>(k)].world_q = Quat(s.loop.rest[static_cast<std::size_t>(k)].rotation).normalized();
+  }
+  try {
+    return std::make_shared<const robot::JugglingRobot>(s.robot, rest);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("scenario '" + s.name + "', robot: " + e.what());
+  }
+}
+
+std::unique_ptr<PaddleSource> make_paddles(const Scenario& s, std::shared_ptr<const robot::JugglingRobot> robot) {
+  if (s.mode == PaddleMode::kKinematic) return std::make_unique<KinematicPaddles>();
+  if (!robot) robot = make_robot(s);
+  return std::make_unique<RobotPaddles>(std::move(robot), s.robot_paddles);
+}
+
+std::unique_ptr<BallSensor> make_sensor(const Scenario& s) { return std::make_unique<StateSensor>(s.sensor); }
+
+Simulator make_simulator(const Scenario& s) {
+  s.validate();
+  return Simulator(make_world(s), make_loop(s), make_paddles(s), make_sensor(s), s.options);
+}
+
+SimResult run(const Scenario& s, Recorder* recorder) {
+  Simulator simulator = make_simulator(s);
+  return simulator.run(s.initial, recorder, s.name);
+}
+
+std::string data_file(const std::string& relative) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> places;
+  if (const char* env = std::getenv("JUGGLER_DATA_DIR")) places.emplace_back(env);
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) places.push_back(exe.parent_path().parent_path() / "share" / "juggler");
+#ifdef JUGGLER_SOURCE_EXAMPLES_DIR
+  places.emplace_back(JUGGLER_SOURCE_EXAMPLES_DIR);
+#endif
+  std::string searched;
+  for (const auto& p : places) {
+    const fs::path f = p / relative;
+    if (fs::is_regular_file(f, ec)) return f.lexically_normal().string();
+    searched += (searched.empty() ? "" : ", ") + p.string();
+  }
+  throw std::runtime_error("juggler data file '" + relative + "' not found (searched " + searched +
+                           "; set JUGGLER_DATA_DIR to the folder that holds scenarios/ and robot/)");
+}
+
+}  // namespace juggler::sim

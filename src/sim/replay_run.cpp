@@ -1,0 +1,45 @@
+// The replay data of a simulated run (see include/juggler/sim/scenario.h).
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "juggler/sim/replay.h"
+#include "juggler/sim/scenario.h"
+
+namespace juggler::sim {
+
+ReplayData make_replay_data(const Scenario& s, const MemoryRecorder& rec) {
+  ReplayData d;
+  d.name = s.name;
+  d.ball_radius = s.world.ball.radius;
+  d.paddle_radius = std::max(s.world.paddle_radius[0], s.world.paddle_radius[1]);
+  const bool robot = s.mode == PaddleMode::kRobot && s.robot.parts.size() == 1 && !rec.info().joint_names.empty();
+  if (robot) {
+    const robot::RobotPart& part = s.robot.parts[0];
+    if (part.urdf_path.empty()) {
+      d.urdf_xml = part.urdf_xml;
+    } else {
+      std::ifstream f(part.urdf_path);
+      std::stringstream text;
+      text << f.rdbuf();
+      d.urdf_xml = text.str();
+      d.urdf_dir = std::filesystem::path(part.urdf_path).parent_path().string();
+    }
+    d.world_T_root = part.world_T_root;
+    for (const std::string& n : rec.info().joint_names)  // the URDF's own names
+      d.joint_names.push_back(n.rfind(part.prefix, 0) == 0 ? n.substr(part.prefix.size()) : n);
+  }
+  for (const TraceRow& r : rec.rows()) {
+    if (!d.t.empty() && !(r.t > d.t.back())) continue;  // a row recorded twice at one time
+    d.t.push_back(r.t);
+    d.ball.push_back(r.ball_p);
+    d.paddle_p.push_back(r.paddle_p);
+    d.paddle_n.push_back(r.paddle_n);
+    if (robot) d.q.push_back(r.q);
+  }
+  for (const ImpactOutcome& m : rec.impacts())
+    d.impacts.push_back({m.index, m.time, m.paddle, m.point, m.planned_point, m.target, m.error});
+  return d;
+}
+
+}  // namespace juggler::sim

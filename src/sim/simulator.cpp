@@ -1,0 +1,434 @@
+// The closed-loop simulator (see include/juggler/sim/simulator.h).
+#include "juggler/sim/simulator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "juggler/core/validate.h"
+
+namespace juggler::sim {
+
+ball::Dopri5Options SimOptions::tight_flight() {
+  ball::Dopri5Options o;
+  o.rtol = 1e-12;
+  o.atol = 1e-12;
+  o.event_tolerance = 1e-13;
+  return o;
+}
+
+void SimOptions::validate() const {
+  const Validator v("SimOptions");
+  v.range("dt", dt, 1e-4, 1e-2, "a tick in [1e-4, 1e-2] s");
+  v.require(std::isfinite(miss_window) && miss_window > 0 && miss_window <= 1, "miss_window", miss_window,
+            "a value in (0, 1] s");
+  v.positive("time_margin", time_margin, "a finite value > 0 s");
+  v.require(max_impacts >= 0, "max_impacts", max_impacts, "an integer >= 0 (0: the schedule's count)");
+  v.require(keep_impacts >= 0, "keep_impacts", keep_impacts, "an integer >= 0 (0: all)");
+  v.require(log_every >= 0, "log_every", log_every, "an integer >= 0");
+  envelope.validate();
+  if (const char* m = flight.check()) v.fail("flight", m);
+}
+
+void Envelope::validate() const {
+  const Validator v("Envelope");
+  v.positive("tracking_error", tracking_error, "a bound > 0 m");
+  v.positive("timing_error", timing_error, "a bound > 0 s");
+  v.positive("target_error", target_error, "a bound > 0 m");
+}
+
+std::string result_line(const std::string& name, const SimResult& r) {
+  char buf[512];
+  const EnvelopeCounts& c = r.counts;
+  std::snprintf(buf, sizeof buf,
+                "RESULT %s impacts=%d mean_error_mm=%.4f max_error_mm=%.4f drops=%d status=%s tracking_steps=%ld "
+                "limited_steps=%ld timing_impacts=%d wrong_paddle=%d target_impacts=%d degraded_plans=%d "
+                "max_tracking_mm=%.4f",
+                name.c_str(), r.impact_count, 1e3 * r.mean_error, 1e3 * r.max_error, r.drops, to_string(r.status),
+                c.tracking_steps, c.limited_steps, c.timing_impacts, c.wrong_paddle, c.target_impacts,
+                c.degraded_plans, 1e3 * r.max_tracking_error);
+  return buf;
+}
+
+namespace {
+/// The loop as the paddles see it: its references `delay` seconds late (World::paddle_delay).
+class DelayedLoop final : public juggling::Loop {
+ public:
+  const juggling::Loop* inner = nullptr;
+  double delay = 0.0;
+  const juggling::JugglerConfig& config() const override { return inner->config(); }
+  juggling::JugglerStatus start(double, const ball::BallState&) override { return juggling::JugglerStatus::kInvalidInput; }
+  juggling::JugglerStatus on_impact_state(int, double, double, const ball::BallState&, double) override {
+    return juggling::JugglerStatus::kInvalidInput;
+  }
+  juggling::JugglerStatus replan(double, const ball::BallState&, double) override {
+    return juggling::JugglerStatus::kInvalidInput;
+  }
+  planning::PlanStatus reference(int k, double t, planning::MotionSample& out) const override {
+    return inner->reference(k, t - delay, out);
+  }
+  const juggling::ImpactRecord* record(int j) const override { return inner->record(j); }
+  int planned_impacts() const override { return inner->planned_impacts(); }
+};
+}  // namespace
+
+struct Simulator::Impl {
+  World world;
+  DelayedLoop commanded;  // what the paddles follow
+  std::unique_ptr<juggling::Loop> loop;
+  std::unique_ptr<PaddleSource> paddles;
+  std::unique_ptr<BallSensor> sensor;
+  SimOptions options;
+
+  /// The true surface frame of paddle k at t (the commanded frame with the world's offset).
+  void surface(int k, double t, Vec3& p, Mat3& R) const {
+    paddles->pose(k, t, p, R);
+    const Eigen::Isometry3d& off = world.paddle_offset[static_cast<std::size_t>(k)];
+    p += R * off.translation();
+    R = R * off.linear();
+  }
+  /// Velocity of paddle k's surface at world point c, at t.
+  Vec3 surface_velocity(int k, double t, const Vec3& c, Vec3& v_origin) const {
+    Vec3 p, v, w;
+    Mat3 R;
+    paddles->pose(k, t, p, R);
+    paddles->twist(k, t, v, w);
+    v_origin = v;
+    return v + w.cross(c - p);
+  }
+
+  struct Geometry {
+    const Impl* self;
+    double floor_z, r_ball;
+  };
+  static Eigen::Vector3d event_values(const void* ctx, double t, const ball::BallState& x) {
+    const Geometry* g = static_cast<const Geometry*>(ctx);
+    Eigen::Vector3d out;
+    out[0] = x.p.z() - g->floor_z;
+    for (int k = 0; k < 2; ++k) {
+      Vec3 p;
+      Mat3 R;
+      g->self->surface(k, t, p, R);
+      out[1 + k] = R.col(2).dot(x.p - p) - g->r_ball;
+    }
+    return out;
+  }
+
+  void record_row(double t, const ball::BallState& b, Recorder* rec, TraceRow& row) const {
+    row.t = t;
+    row.ball_p = b.p;
+    row.ball_v = b.v;
+    planning::MotionSample s;
+    for (int k = 0; k < 2; ++k) {
+      Mat3 R;
+      surface(k, t, row.paddle_p[static_cast<std::size_t>(k)], R);
+      row.paddle_n[static_cast<std::size_t>(k)] = R.col(2);
+      loop->reference(k, t, s);
+      row.paddle_ref[static_cast<std::size_t>(k)] = s.position;
+    }
+    if (!paddles->joints(t, row.q)) row.q.resize(0);
+    rec->row(row);
+  }
+
+  void run_loop(const ball::BallState& initial, Recorder* rec, const std::string& name, SimResult& res);
+};
+
+Simulator::Simulator(World world, std::unique_ptr<juggling::Loop> loop, std::unique_ptr<PaddleSource> paddles,
+                     std::unique_ptr<BallSensor> sensor, const SimOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  world.validate();
+  options.validate();
+  if (!loop) throw std::invalid_argument("Simulator: no juggling loop given");
+  if (!paddles) throw std::invalid_argument("Simulator: no paddle source given");
+  if (!sensor) throw std::invalid_argument("Simulator: no ball sensor given");
+  impl_->world = std::move(world);
+  impl_->loop = std::move(loop);
+  impl_->paddles = std::move(paddles);
+  impl_->sensor = std::move(sensor);
+  impl_->options = options;
+}
+Simulator::~Simulator() = default;
+Simulator::Simulator(Simulator&&) noexcept = default;
+Simulator& Simulator::operator=(Simulator&&) noexcept = default;
+
+const World& Simulator::world() const { return impl_->world; }
+const SimOptions& Simulator::options() const { return impl_->options; }
+juggling::Loop& Simulator::loop() { return *impl_->loop; }
+const PaddleSource& Simulator::paddles() const { return *impl_->paddles; }
+BallSensor& Simulator::sensor() { return *impl_->sensor; }
+
+SimResult Simulator::run(const ball::BallState& initial, Recorder* recorder, const std::string& name) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  SimResult res;
+  res.scheduled_impacts = impl_->loop->total_impacts();
+  if (impl_->options.max_impacts > 0) res.scheduled_impacts = std::min(res.scheduled_impacts, impl_->options.max_impacts);
+  res.mode = std::string(impl_->paddles->name()) == "robot" ? PaddleMode::kRobot : PaddleMode::kKinematic;
+  res.envelope = impl_->options.envelope;
+  if (!initial.is_finite()) {
+    res.status = SimStatus::kInvalidInput;
+    res.message = "initial ball state is not finite";
+    return res;
+  }
+  try {
+    impl_->run_loop(initial, recorder, name, res);
+  } catch (const std::exception& e) {  // allocation failure in the traces, a recorder's I/O error
+    res.status = SimStatus::kPlanningFailed;
+    res.message = std::string("exception: ") + e.what();
+  }
+  if (!res.errors.empty()) {
+    double s = 0.0;
+    for (const double e : res.errors) {
+      s += e;
+      res.max_error = std::max(res.max_error, e);
+    }
+    res.mean_error = s / static_cast<double>(res.errors.size());
+  }
+  res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (recorder) {
+    try {
+      recorder->end(res);
+    } catch (const std::exception& e) {
+      if (res.completed()) res.status = SimStatus::kPlanningFailed;
+      res.message += std::string("; recorder: ") + e.what();
+    }
+  }
+  return res;
+}
+
+void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, const std::string& name,
+                               SimResult& res) {
+  juggling::Loop& L = *loop;
+  const juggling::Schedule& sch = L.config().schedule;
+  const int n = res.scheduled_impacts;
+  const double dt = options.dt;
+  const double r_ball = world.ball_radius;
+  const double t_last = sch.impact_time(n) + options.time_margin;
+  const long max_ticks = static_cast<long>(std::ceil(t_last / dt)) + 1;
+  if (options.keep_impacts == 0) res.impacts.reserve(static_cast<std::size_t>(n));
+  res.errors.reserve(static_cast<std::size_t>(n));
+
+  if (rec) {
+    RunInfo info;
+    info.name = name;
+    info.paddles = paddles->name();
+    info.joint_names = paddles->joint_names();
+    rec->begin(info);
+  }
+  TraceRow row;
+  PaddleStats stats;
+  std::string why;
+
+  auto fail = [&](SimStatus s, const std::string& msg) {
+    res.status = s;
+    res.message = msg;
+  };
+  auto finish_stats = [&]() {
+    res.clik_status_counts = stats.clik_status_counts;
+    res.max_tracking_error = stats.max_tracking_error;
+    res.min_velocity_scale = stats.min_velocity_scale;
+    res.counts.tracking_steps = stats.tracking_violations;
+    res.counts.limited_steps = stats.limited_steps;
+  };
+
+  juggling::JugglerStatus js = L.start(0.0, initial);
+  if (!juggling::usable(js)) {
+    const juggling::ImpactRecord* r1 = L.record(1);
+    fail(SimStatus::kPlanningFailed, std::string("impact 1: ") + juggling::to_string(js) +
+                                         (r1 ? std::string(" (") + batting::to_string(r1->plan.status) + ")" : ""));
+    return;
+  }
+  if (juggling::is_degraded(js)) ++res.counts.degraded_plans;
+  commanded.inner = &L;
+  commanded.delay = world.paddle_delay;
+  paddles->reset(commanded, 0.0);
+  sensor->reset(0.0, initial);
+
+  ball::BallState ball = initial;
+  int contacts = 0;
+  const Geometry geometry{this, world.floor_height + r_ball, r_ball};
+  const ContactEvents events{&geometry, &Impl::event_values};
+
+  for (long k = 0; k < max_ticks; ++k) {
+    const double t0 = static_cast<double>(k) * dt, t1 = static_cast<double>(k + 1) * dt;
+    res.ticks = k + 1;
+    // 1. The sensor sees the world; its reports due now go to the loop.
+    {
+      SensorView view;
+      view.t = t0;
+      view.ball = ball;
+      for (int p = 0; p < 2; ++p) {
+        Mat3 R;
+        PaddleDisk& d = view.paddles[static_cast<std::size_t>(p)];
+        surface(p, t0, d.world_p_centre, R);
+        d.world_n = R.col(2);
+        d.radius = world.paddle_radius[static_cast<std::size_t>(p)];
+      }
+      sensor->observe(view);
+    }
+    BallReport report;
+    while (sensor->poll(t0 + 1e-12, report)) {
+      if (report.kind == BallReport::Kind::kAfterImpact) {
+        if (report.impact != L.planned_impacts()) continue;  // stale: that impact is planned
+        js = L.on_impact_state(report.impact, report.t_impact, report.t_state, report.state, t0);
+        if (js == juggling::JugglerStatus::kFinished) continue;
+      } else {
+        if (report.impact != contacts) continue;  // an estimate of a flight that has ended
+        js = L.replan(report.t_state, report.state, t0);
+        if (js == juggling::JugglerStatus::kCommitted) continue;
+        if (juggling::usable(js)) ++res.replans;
+      }
+      if (!juggling::usable(js)) {
+        std::ostringstream os;
+        os << "ball state after impact " << report.impact << " (t = " << t0 << "): " << juggling::to_string(js);
+        const juggling::ImpactRecord* r = L.record(L.planned_impacts());
+        if (js == juggling::JugglerStatus::kImpactFailed && r) os << " (" << batting::to_string(r->plan.status) << ")";
+        finish_stats();
+        fail(SimStatus::kPlanningFailed, os.str());
+        return;
+      }
+      if (juggling::is_degraded(js) && js != juggling::JugglerStatus::kFinished) ++res.counts.degraded_plans;
+    }
+    // 2. The paddles over this tick.
+    if (paddles->advance(commanded, t0, dt, ball, options.envelope.tracking_error, stats, why) != PaddleStepStatus::kOk) {
+      finish_stats();
+      fail(SimStatus::kRobotFailed, "paddles at t = " + std::to_string(t0) + " s: " + why);
+      return;
+    }
+    if (rec && options.log_every > 0 && k % options.log_every == 0) record_row(t0, ball, rec, row);
+
+    // 3. The true flight over the tick, contact by contact.
+    double t = t0;
+    for (int guard = 0; guard < 16 && t1 - t > 1e-13; ++guard) {
+      const ball::FlightResult fr = world.flight->fly(ball, t, t1 - t, options.flight, events);
+      if (!ball::usable(fr.status)) {
+        finish_stats();
+        fail(SimStatus::kFlightFailed, std::string("flight: ") + ball::to_string(fr.status));
+        return;
+      }
+      ball = fr.state;
+      t = fr.t;
+      if (fr.status != ball::FlightStatus::event) break;
+      if (fr.event_index == 0) {
+        res.drop = DropReason::kFloor;
+        res.drops = 1;
+        std::ostringstream os;
+        os << "drop: the ball reached the floor (z = " << world.floor_height << " m) at t = " << t << " s after "
+           << contacts << " of " << n << " impacts";
+        finish_stats();
+        fail(SimStatus::kDropped, os.str());
+        res.sim_time = t;
+        return;
+      }
+      // A paddle plane: on the disk, moving into it?
+      const int pk = fr.event_index - 1;
+      Vec3 pp;
+      Mat3 R;
+      surface(pk, t, pp, R);
+      const Vec3 nrm = R.col(2);
+      const Vec3 c = ball.p - r_ball * nrm;  // contact point on the plane
+      const Vec3 rel = c - pp;
+      const double radial = (rel - nrm * nrm.dot(rel)).norm();
+      Vec3 v_o;
+      const Vec3 v_c = surface_velocity(pk, t, c, v_o);
+      if (radial > world.paddle_radius[static_cast<std::size_t>(pk)] || nrm.dot(ball.v - v_c) >= 0.0) {
+        ++res.ignored_crossings;
+        continue;
+      }
+      // The impact.
+      ++contacts;
+      const ball::PostImpact post = world.rebound->apply(pk, R, v_c, ball.v, ball.w);
+      ImpactOutcome o;
+      o.index = contacts;
+      o.paddle = pk;
+      o.time = t;
+      o.point = ball.p;
+      o.v_minus = ball.v;
+      o.v_plus = post.v;
+      o.paddle_speed = v_c.norm();
+      o.contact_offset = rel.norm();
+      o.next_interval = sch.next_interval(contacts);
+      if (const juggling::ImpactRecord* r = L.record(contacts)) {
+        o.planned_paddle = r->paddle;
+        o.planned_time = r->planned_time;
+        o.planned_point = r->plan.p_imp;
+        o.expected = r->expected_position;
+        o.target = r->target;
+        o.dt_out = r->dt_out;
+        o.replans = r->replans;
+        o.planned_paddle_speed = r->plan.world_v_paddle.norm();
+        o.paddle_position_error = (pp - r->plan.world_p_paddle).norm();
+        o.paddle_orientation_error = std::acos(std::clamp(nrm.dot(r->plan.normal), -1.0, 1.0));
+        o.paddle_velocity_error = (v_o - r->plan.world_v_paddle).norm();
+        o.error = (o.point - o.expected).norm();
+        o.plan_error = (o.point - o.planned_point).norm();
+      } else {
+        // No plan for this contact (the ball came back unplanned): it has no expectation.
+        o.planned_paddle = -1;
+        o.error = 0.0;
+      }
+      if (contacts > 1 && !res.impacts.empty()) {
+        const ImpactOutcome& prev = res.impacts.back();
+        o.early_by_time = prev.dt_out - (o.time - prev.time);
+        o.early_by_distance = o.error;
+      }
+      if (o.paddle != o.planned_paddle) ++res.counts.wrong_paddle;
+      if (std::abs(o.time - o.planned_time) > options.envelope.timing_error) ++res.counts.timing_impacts;
+      if (o.error > options.envelope.target_error) ++res.counts.target_impacts;
+      res.errors.push_back(o.error);
+      res.impact_count = contacts;
+      if (options.keep_impacts > 0 && static_cast<int>(res.impacts.size()) >= options.keep_impacts)
+        res.impacts.erase(res.impacts.begin());
+      res.impacts.push_back(o);
+      if (rec) rec->impact(o);
+      ball.v = post.v;
+      ball.w = post.w;
+      if (contacts >= n) {
+        res.sim_time = t;
+        finish_stats();
+        res.status = res.counts.total() > 0 ? SimStatus::kOutOfEnvelope : SimStatus::kOk;
+        std::ostringstream os;
+        os << "completed: " << contacts << " impacts, no drop";
+        if (res.counts.total() > 0) {
+          os << "; outside the envelope:";
+          const EnvelopeCounts& c = res.counts;
+          if (c.tracking_steps) os << " " << c.tracking_steps << " CLIK steps above " << 1e3 * res.envelope.tracking_error << " mm;";
+          if (c.limited_steps) os << " " << c.limited_steps << " velocity-limited CLIK steps;";
+          if (c.timing_impacts) os << " " << c.timing_impacts << " impacts off their time by > " << 1e3 * res.envelope.timing_error << " ms;";
+          if (c.wrong_paddle) os << " " << c.wrong_paddle << " impacts by the other paddle;";
+          if (c.target_impacts) os << " " << c.target_impacts << " impacts with an error > " << 1e3 * res.envelope.target_error << " mm;";
+          if (c.degraded_plans) os << " " << c.degraded_plans << " degraded plans;";
+        }
+        res.message = os.str();
+        if (rec && options.log_every > 0) record_row(t, ball, rec, row);
+        return;
+      }
+      sensor->on_impact(contacts, t, ball);
+    }
+    // 4. Missed: no contact long after the planned time of the coming impact.
+    if (contacts < L.planned_impacts()) {
+      const juggling::ImpactRecord* r = L.record(contacts + 1);
+      const double tp = r ? r->planned_time : t1;
+      if (t1 > tp + options.miss_window) {
+        res.drop = DropReason::kMissed;
+        res.drops = 1;
+        std::ostringstream os;
+        os << "drop: impact " << contacts + 1 << " planned at t = " << tp << " s ("
+           << juggling::paddle_name(r ? r->paddle : -1) << " paddle) did not happen within " << options.miss_window
+           << " s; ball at (" << ball.p.transpose() << ")";
+        finish_stats();
+        fail(SimStatus::kDropped, os.str());
+        res.sim_time = t1;
+        return;
+      }
+    }
+    res.sim_time = t1;
+  }
+  finish_stats();
+  res.drop = DropReason::kMissed;
+  res.drops = 1;
+  fail(SimStatus::kDropped, "drop: the run passed the last scheduled impact time without completing");
+}
+
+}  // namespace juggler::sim
