@@ -8,10 +8,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
+#include <juggler/ball/dopri5.h>
+#include <juggler/estimation/ball_estimator.h>
 #include <juggler/sim/camera.h>
 
 using namespace juggler;
@@ -402,4 +406,60 @@ TEST(Camera, BadOptionsNameTheField) {
     }
   }
   EXPECT_NO_THROW(sim::CameraOptions().validate());
+}
+
+TEST(Camera, FramesFeedTheEstimator) {
+  // The camera's frames (anisotropic noise on a rotated camera, 2 % drops in bursts, 1 %
+  // outliers, the ball hidden near the paddles) through the estimator: over 200 seeded
+  // flights the mean NEES of (p, v) at the last fitted frame stays in [0.9 d, 1.1 d] x
+  // (band of chi2(200 * 6) / 200: [5.53, 6.49]), with the frames' own world covariances.
+  const ball::FlightModel<> model = ball::make_flight_model(ball::BallParams());
+  sim::CameraOptions o;
+  o.noise_sigma = Vec3(0.8e-3, 0.8e-3, 2e-3);
+  o.world_T_camera = side_camera();
+  o.burst_probability = 0.005;
+  o.drop_probability = 0.01;
+  o.outlier_probability = 0.01;
+  sim::PaddleDisk disks[2];
+  disks[1].world_p_centre = Vec3(0.7, -0.05, 0.1);
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double nees = 0.0;
+  const int flights = 200;
+  int seen = 0, occluded = 0;
+  for (int i = 0; i < flights; ++i) {
+    o.seed = 100 + i;
+    sim::Camera cam(o);
+    const double T = 0.5 + 0.1 * u(rng);
+    Vec3 v0 = (disks[1].world_p_centre - disks[0].world_p_centre) / T;
+    v0.z() += 0.5 * kGravity * T;
+    v0.head<2>() *= 1.04;
+    const ball::BallState x0(Vec3(0, 0, 0.03), v0, Vec3(20 * u(rng), 20 * u(rng), 20 * u(rng)));
+    estimation::BallEstimator e;
+    e.set_spin_prior({x0.w, Mat3::Identity() * 100.0});
+    ball::Dopri5Options dopt;
+    dopt.rtol = dopt.atol = 1e-12;
+    double t = cam.next_exposure_time(0.0);
+    ball::BallState truth_last;
+    for (; t < T; t = cam.next_exposure_time(t + 0.5 * cam.period())) {
+      const ball::BallState x = t > 0.0 ? ball::integrate_dopri5(model, x0, 0.0, t, dopt).state : x0;
+      sim::CameraFrame f;
+      if (!cam.expose(t, x.p, disks, 2, nullptr, f)) continue;
+      const estimation::EstimatorStatus st = e.update(f.t_exposure, f.world_p, f.covariance);
+      ASSERT_TRUE(estimation::usable(st)) << estimation::to_string(st);
+      if (e.has_estimate() && e.estimate().t == f.t_exposure) truth_last = x;
+    }
+    seen += static_cast<int>(cam.counters().seen);
+    occluded += static_cast<int>(cam.counters().occluded);
+    ASSERT_TRUE(e.has_estimate());
+    ASSERT_EQ(e.estimate().windows, 1);
+    Vec6 err;
+    err << e.estimate().state.p - truth_last.p, e.estimate().state.v - truth_last.v;
+    nees += err.dot(e.estimate().covariance.topLeftCorner<6, 6>().ldlt().solve(err)) / flights;
+  }
+  std::printf("camera -> estimator: mean NEES %.3f over %d flights (%d frames seen, %d occluded)\n", nees, flights,
+              seen, occluded);
+  EXPECT_GT(occluded, 2 * flights);  // the ball near the paddles at both ends
+  EXPECT_GE(nees, 5.4);
+  EXPECT_LE(nees, 6.6);
 }

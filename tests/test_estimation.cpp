@@ -676,10 +676,18 @@ TEST(Estimator, OptionsValidationNamesTheField) {
       EXPECT_THAT(ex.what(), HasSubstr(c.field)) << ex.what();
     }
   }
+  // a bad prior at run time: a status, nothing changed
   BallEstimator e;
-  EXPECT_THROW(e.set_spin_prior({Vec3::Zero(), Mat3::Zero()}), std::invalid_argument);
-  EXPECT_THROW(e.set_next_spin_prior({Vec3::Constant(std::numeric_limits<double>::quiet_NaN()), Mat3::Identity()}),
-               std::invalid_argument);
+  EXPECT_EQ(e.set_spin_prior({Vec3::Zero(), Mat3::Zero()}), EstimatorStatus::kInvalidCovariance);
+  EXPECT_EQ(e.set_next_spin_prior({Vec3::Constant(std::numeric_limits<double>::quiet_NaN()), Mat3::Identity()}),
+            EstimatorStatus::kNonFiniteInput);
+  EXPECT_EQ(e.set_spin_prior({Vec3(1, 2, 3), Mat3::Identity()}), EstimatorStatus::kOk);
+  try {
+    estimation::SpinPrior{Vec3::Zero(), -Mat3::Identity()}.validate();
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& ex) {
+    EXPECT_THAT(ex.what(), HasSubstr("SpinPrior.covariance"));
+  }
 }
 
 // ---- real time ---------------------------------------------------------------------------
@@ -707,6 +715,8 @@ TEST(Estimator, UpdateAndQueryDoNotAllocate) {
     ++statuses[static_cast<int>(st) >= 0 ? static_cast<int>(st) : 7];
     e.state_at(s.t[k] + 0.2, x, &P);
     e.update(s.t[k], z, camera_cov());  // rejected: time not increasing
+    if (k == 40) e.set_next_spin_prior({s.b.x0.w, Mat3::Identity() * 100.0});
+    if (k == 41) e.set_spin_prior({s.a.x0.w, Mat3::Identity() * 100.0});
   }
   e.start_window();
   e.refit();

@@ -634,14 +634,26 @@ EstimatorStatus BallEstimator::state_at(double t, ball::BallState& x, Mat9* cova
 }
 const BallEstimate& BallEstimator::estimate() const { return impl_->est; }
 bool BallEstimator::has_estimate() const { return impl_->has_fit; }
-void BallEstimator::set_spin_prior(const SpinPrior& prior) {
-  prior.validate();
-  impl_->set_prior(prior);
+namespace {
+EstimatorStatus check_prior(const SpinPrior& prior) {
+  if (!prior.mean.allFinite() || !prior.covariance.allFinite()) return EstimatorStatus::kNonFiniteInput;
+  Mat3 w;
+  return spd_whitening(prior.covariance, w) ? EstimatorStatus::kOk : EstimatorStatus::kInvalidCovariance;
 }
-void BallEstimator::set_next_spin_prior(const SpinPrior& prior) {
-  prior.validate();
-  impl_->next_prior = prior;
-  impl_->next_prior_set = true;
+}  // namespace
+
+EstimatorStatus BallEstimator::set_spin_prior(const SpinPrior& prior) {
+  const EstimatorStatus st = check_prior(prior);
+  if (is_ok(st)) impl_->set_prior(prior);
+  return st;
+}
+EstimatorStatus BallEstimator::set_next_spin_prior(const SpinPrior& prior) {
+  const EstimatorStatus st = check_prior(prior);
+  if (is_ok(st)) {
+    impl_->next_prior = prior;
+    impl_->next_prior_set = true;
+  }
+  return st;
 }
 void BallEstimator::start_window() {
   Impl& m = *impl_;

@@ -108,7 +108,7 @@ enum class CovarianceScaling : int {
 struct SpinPrior {
   Vec3 mean = Vec3::Zero();
   Mat3 covariance = Mat3::Identity() * 900.0;  ///< (rad/s)^2, symmetric positive definite (default sigma 30 rad/s)
-  void validate(const char* owner = "SpinPrior") const;
+  void validate(const char* owner = "SpinPrior") const;  ///< throws std::invalid_argument naming the field
 };
 
 struct EstimatorOptions {
@@ -190,11 +190,11 @@ class BallEstimator {
   bool has_estimate() const;
 
   /// The spin prior of the current window (used from the next fit; refit() to apply now).
-  /// Throws std::invalid_argument for a bad prior (setup-time call).
-  void set_spin_prior(const SpinPrior& prior);
+  /// kNonFiniteInput / kInvalidCovariance for a bad prior (nothing changes); no throw.
+  EstimatorStatus set_spin_prior(const SpinPrior& prior);
   /// The spin prior of the window that the next break (or start_window()) starts; used
-  /// once, then default_spin_prior again. Throws std::invalid_argument for a bad prior.
-  void set_next_spin_prior(const SpinPrior& prior);
+  /// once, then default_spin_prior again. Statuses as set_spin_prior.
+  EstimatorStatus set_next_spin_prior(const SpinPrior& prior);
   /// Ends the current window (an impact known to the caller): the next frames start a
   /// new one, with the next spin prior.
   void start_window();
