@@ -505,6 +505,27 @@ TEST(Estimator, SlidingWindowKeepsTheNewestFrames) {
   EXPECT_LT(nees6(e.estimate(), f.truth[49]), 35.0);
 }
 
+TEST(Estimator, WindowSpanAndGapsAreBounded) {
+  // The window keeps the frames within max_prediction of the newest (so a fit integrates
+  // a bounded flight), and a frame longer than max_prediction after the newest starts a
+  // new window (the ball was lost).
+  std::mt19937_64 rng(9);
+  const Flight f = make_flight(rng, 0);
+  EstimatorOptions o;
+  o.max_prediction = 0.2;
+  BallEstimator e(o);
+  std::size_t k = 0;
+  for (; k < f.t.size(); ++k) ASSERT_TRUE(estimation::usable(e.update(f.t[k], f.z[k], camera_cov())));
+  EXPECT_LE(e.estimate().t - e.estimate().window_start, 0.2 + 1e-12);
+  EXPECT_GE(e.estimate().t - e.estimate().window_start, 0.2 - 0.005 - 1e-12);
+  EXPECT_EQ(e.window_frames(), e.estimate().frames);
+  EXPECT_EQ(e.estimate().windows, 1);
+  EXPECT_EQ(e.update(f.t.back() + 0.25, f.z.back(), camera_cov()), EstimatorStatus::kCollecting);
+  EXPECT_EQ(e.window_frames(), 1);
+  EXPECT_FALSE(e.has_estimate());
+  EXPECT_EQ(e.estimate().windows, 2);
+}
+
 TEST(Estimator, CopiesAreIndependent) {
   std::mt19937_64 rng(4);
   const Flight f = make_flight(rng, 0);

@@ -291,7 +291,11 @@ struct BallEstimator::Impl {
   // Fits the newest min(count, max_frames) frames. On failure nothing but the LM's
   // workspace has changed (the caller undoes its appends).
   EstimatorStatus fit(bool warm) {
-    const int nuse = std::min(count, o.max_frames);
+    // the newest max_frames frames within max_prediction of the newest (bounds the flight
+    // integrated per evaluation: at most max_prediction / max_step steps plus one per frame)
+    int nuse = std::min(count, o.max_frames);
+    const double t_newest = buf[start + count - 1].t;
+    while (nuse > 1 && t_newest - buf[start + count - nuse].t > o.max_prediction) --nuse;
     const WindowFrame* frames = buf + start + count - nuse;
     const double t_ref = frames[nuse - 1].t;
     problem.frames = frames;
@@ -420,9 +424,9 @@ struct BallEstimator::Impl {
     est.iterations = s.iterations;
     has_fit = true;
     // drop the frames beyond max_frames now that the fit holds
-    if (count > o.max_frames) {
-      start += count - o.max_frames;
-      count = o.max_frames;
+    if (count > n) {  // the frames the fit left out (beyond max_frames or max_prediction)
+      start += count - n;
+      count = n;
     }
     ++counters.fitted;
     return true;
@@ -432,7 +436,8 @@ struct BallEstimator::Impl {
   double innovation(double t, const Vec3& z, const Mat3& R) const {
     ball::BallState x;
     Mat9 phi;
-    if (!propagate(o.model, est.state, t - est.t, o.max_step, x, &phi)) return std::numeric_limits<double>::infinity();
+    if (!(std::abs(t - est.t) <= o.max_prediction) || !propagate(o.model, est.state, t - est.t, o.max_step, x, &phi))
+      return std::numeric_limits<double>::infinity();
     const Eigen::Matrix<double, 3, 9> H = phi.topRows<3>();
     const Mat3 S = H * est.covariance * H.transpose() + R;
     const Eigen::LLT<Mat3> llt(S);
@@ -473,6 +478,11 @@ struct BallEstimator::Impl {
     }
     f.t = t;
     f.world_p = z;
+    if (any_frame && t - newest_t > o.max_prediction && (count > 0 || n_pending > 0)) {
+      // longer than a flight without a frame: the ball was lost; a new window (and flight)
+      n_pending = 0;
+      begin_window(false);
+    }
 
     if (!has_fit) {  // collecting: every frame joins the window
       if (count == 0 && !window_from_break && est.windows == 0) est.windows = 1;
