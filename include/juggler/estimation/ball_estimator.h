@@ -12,8 +12,8 @@
 //   // before an impact, the spin the reset map predicts for the next flight:
 //   estimator.set_next_spin_prior({w_plus, Mat3::Identity() * 25.0});
 //
-// Method. The frames since the last impact (the window, up to max_frames: the newest
-// ones) are fitted by one flight of the flight model, with the library's
+// Method. The frames since the last impact (the window: the newest max_frames, within
+// max_prediction of the newest) are fitted by one flight of the flight model, with the library's
 // Levenberg-Marquardt (nls/levenberg_marquardt.h) on the problem of
 // estimation/window_residual.h: 9 parameters (p, v, w at the newest frame), 3 whitened
 // residuals per frame under a robust loss per frame (Huber by default: frames beyond
@@ -23,21 +23,26 @@
 // along the velocity, which has no Magnus effect) and the data take over where they can;
 // BallEstimate::spin_directions counts the directions the data determine (posterior
 // standard deviation below spin_estimated_ratio of the prior's). Each update warm-starts
-// from the previous fit, propagated to the new frame.
-// Covariance: the Gauss-Newton normal matrix (J^T J)^-1 at the solution, times the fit's
+// from the previous fit, propagated to the new frame: one LM iteration, more only when
+// the Gauss-Newton step left exceeds update_tolerance standard errors. The first fit of a
+// window must pass a chi-square test of one flight (else its oldest frame is dropped).
+// Covariance: the Gauss-Newton normal matrix (J~^T J~)^-1 at the solution (J~ weighted
+// by the robust loss as the LM's corrected Jacobian), times the fit's
 // variance factor (see CovarianceScaling), propagated to a requested time through the
 // flight's state-transition matrix: P(t) = Phi P Phi^T.
 // Impacts: a frame whose innovation (its distance to the predicted position, in the
 // metric of the predicted covariance plus the frame's own) exceeds `gate` is held as
 // suspect and kept out of the fit. A frame within the gate discards the suspects (they
 // were outliers: chi-square gating); break_frames consecutive suspects that fit one flight
-// among themselves (a drag-free fit, chi-square test at break_probability) are a break in
+// among themselves (a constant-acceleration fit, chi-square test at break_probability) are a break in
 // the flight, an impact: a new window starts with them, with the next spin prior
 // (break_frames suspects that do not fit one flight: the oldest is discarded). Outliers
 // the gate lets through (moderate ones, and any among the first frames of a window, when
 // the prediction is still wide) are left to the robust loss.
-// Real time: update() and state_at() never allocate and never throw (the buffers are
-// allocated at construction); bad input gets a status and leaves the state unchanged.
+// A frame more than max_prediction after the newest one starts a new window.
+// Real time: update(), state_at() and the prior setters never allocate and never throw
+// (the buffers are allocated at construction); bad input gets a status and leaves the
+// state unchanged; the work of an update is bounded (docs/estimation.md).
 #include <memory>
 
 #include <juggler/ball/aerodynamics.h>
