@@ -1,5 +1,7 @@
 // The NIST StRD problems of ../shared/data/nist (both start points, 42 solves) through
 //   ours:        juggler::nls::LevenbergMarquardt, default options, autodiff Jacobian;
+//   ours_plain:  the same with the plain-Eigen column kernels (nls/detail/column_kernels.h,
+//                PlainKernels: no Eigen::internal; what JUGGLER_NLS_PLAIN_KERNELS builds);
 //   eigen:       Eigen's unsupported LevenbergMarquardt (the MINPACK lmder port), default
 //                parameters, exact Jacobian (from the same templated model through juggler
 //                Jets). It stops early: ~27/42 at LRE >= 6;
@@ -15,7 +17,8 @@
 // where medians are over the 42 per-solve times and solved6 counts LRE >= 6 (min over
 // the parameters); ratio_eigen compares with eigen_tight, the peer at equal accuracy
 // (the ratio against Eigen's defaults is printed beside it). Worst-case times and every
-// peer's accuracy are printed too.
+// peer's accuracy are printed too, and the plain kernels on a line of their own:
+//   RESULT nist_plain solved6=<n>/42 median_us=<ours_plain> ratio_default=<ours_plain/ours>
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -24,6 +27,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <unsupported/Eigen/NonLinearOptimization>
@@ -81,13 +85,16 @@ void run(benchmark::State& state, const std::string& solver, const Problem& p, i
 }
 
 // ---- ours -----------------------------------------------------------------------------
-template <typename Model>
+template <typename Model, typename Kernels = juggler::nls::detail::DefaultKernels>
 void bench_ours(benchmark::State& state, const Problem* p, int start) {
   using F = juggler::nist::Residual<Model>;
+  using Solver = juggler::nls::LevenbergMarquardt<F, Kernels>;
   F f{p};
-  juggler::nls::LevenbergMarquardt<F> solver;  // one workspace reused by every solve
-  typename juggler::nls::LevenbergMarquardt<F>::ParameterVector xv;
-  run(state, "ours", *p, start, [&](std::vector<double>& x) {
+  Solver solver;  // one workspace reused by every solve
+  typename Solver::ParameterVector xv;
+  const bool plain = std::is_same_v<Kernels, juggler::nls::detail::PlainKernels> &&
+                     !std::is_same_v<juggler::nls::detail::DefaultKernels, juggler::nls::detail::PlainKernels>;
+  run(state, plain ? "ours_plain" : "ours", *p, start, [&](std::vector<double>& x) {
     for (int j = 0; j < p->n; ++j) xv[j] = x[static_cast<size_t>(j)];
     solver.solve(f, xv);
     for (int j = 0; j < p->n; ++j) x[static_cast<size_t>(j)] = xv[j];
@@ -202,6 +209,9 @@ int main(int argc, char** argv) {
       juggler::nist::visit_model(p.name, [&](auto t) {
         using Model = typename decltype(t)::type;
         benchmark::RegisterBenchmark(("ours/" + tag).c_str(), bench_ours<Model>, &p, start)->Unit(benchmark::kMicrosecond)->MinTime(kMinTime);
+#if !JUGGLER_NLS_PLAIN_KERNELS
+        benchmark::RegisterBenchmark(("ours_plain/" + tag).c_str(), bench_ours<Model, juggler::nls::detail::PlainKernels>, &p, start)->Unit(benchmark::kMicrosecond)->MinTime(kMinTime);
+#endif
         benchmark::RegisterBenchmark(("eigen/" + tag).c_str(), bench_eigen<Model, false>, &p, start)->Unit(benchmark::kMicrosecond)->MinTime(kMinTime);
         benchmark::RegisterBenchmark(("eigen_tight/" + tag).c_str(), bench_eigen<Model, true>, &p, start)->Unit(benchmark::kMicrosecond)->MinTime(kMinTime);
 #ifdef JUGGLER_HAVE_CERES
@@ -242,5 +252,21 @@ int main(int argc, char** argv) {
   std::printf("RESULT nist solved6=%d/%zu median_us=%.1f ratio_eigen=%.2f ratio_ceres=%.2f\n", ours.solved6,
               g_records["ours"].size(), ours.median_us, tight.median_us > 0 ? ours.median_us / tight.median_us : 0.0,
               ratio_ceres);
+#if !JUGGLER_NLS_PLAIN_KERNELS
+  // The plain-Eigen kernels: the same solves, their own medians (and per-solve ratios).
+  const Stats plain = stats("ours_plain");
+  line("ours_plain", plain, g_records["ours_plain"].size());
+  std::vector<double> per;
+  for (const auto& [key, r] : g_records["ours_plain"])
+    if (g_records["ours"].count(key)) per.push_back(r.us / g_records["ours"][key].us);
+  std::printf("RESULT nist_plain solved6=%d/%zu median_us=%.1f ratio_default=%.2f per_solve_ratio=%.2f ratio_eigen=%.2f "
+              "ratio_ceres=%.2f\n",
+              plain.solved6, g_records["ours_plain"].size(), plain.median_us,
+              ours.median_us > 0 ? plain.median_us / ours.median_us : 0.0, median(per),
+              tight.median_us > 0 ? plain.median_us / tight.median_us : 0.0,
+              ratio_ceres > 0 ? plain.median_us / stats("ceres").median_us : 0.0);
+#else
+  std::printf("RESULT nist_plain: this build's default kernels are the plain ones (JUGGLER_NLS_PLAIN_KERNELS)\n");
+#endif
   return 0;
 }

@@ -820,9 +820,13 @@ RobustCase misra_with_outliers() {
 constexpr double kMisraScale = 0.25;  // f_scale: ~2.4 residual sd, the Cauchy loss's usual tuning
 
 Eigen::Vector2d robust_misra(const RobustCase& c, LossKind kind, double* cost = nullptr,
-                             LmStatus* status = nullptr) {
+                             LmStatus* status = nullptr, bool to_the_floor = false) {
   LmOptions o;
   o.loss = RobustLoss{kind, kMisraScale};
+  if (to_the_floor) {  // stop at the precision of the cost only, like the SciPy peer
+    o.function_tolerance = 1e-16;
+    o.step_tolerance = 1e-14;
+  }
   LevenbergMarquardt<MisraFit> solver(o);
   Eigen::Vector2d b(c.p.start2[0], c.p.start2[1]);
   const auto s = solver.solve(MisraFit{c.p.x1.data(), c.y.data()}, b);
@@ -922,13 +926,16 @@ TEST(RobustFit, MatchesSciPyLeastSquares) {
       if (why == "failed") return;
       GTEST_SKIP() << why;
     }
+    // Both solvers run to the precision of the cost (SciPy: tolerances at machine
+    // epsilon; ours: function_tolerance 1e-16): with the defaults ours stops when a relative
+    // cost reduction of 1e-12 is left, ~1e-8 in these parameters.
     double cost = 0;
-    const Eigen::Vector2d b = robust_misra(c, kind, &cost);
+    const Eigen::Vector2d b = robust_misra(c, kind, &cost, nullptr, /*to_the_floor=*/true);
     std::printf("%-8s ours b = %.12g %.12g cost %.12g | scipy b = %.12g %.12g cost %.12g | rel diff %.2e\n", name, b[0],
                 b[1], cost, ref[0], ref[1], ref_cost, max_rel_error(b, {ref[0], ref[1]}));
     // 1e-8 for the losses of the robust-fit test (Cauchy, soft-L1). Huber and arctan are
-    // flatter at their optimum: both solvers stop at the precision of the cost there
-    // (neither gets closer with tighter tolerances), which is ~1e-8 in the parameters.
+    // flatter at their optimum: the precision of the cost there is ~1e-8 in the parameters
+    // (neither solver gets closer with tighter tolerances).
     const bool main_loss = kind == LossKind::kCauchy || kind == LossKind::kSoftL1;
     EXPECT_LT(max_rel_error(b, {ref[0], ref[1]}), main_loss ? 1e-8 : 5e-8) << name;
     EXPECT_NEAR(cost, ref_cost, 1e-10 * ref_cost) << name;  // the same definition of the cost

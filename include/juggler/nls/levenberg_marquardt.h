@@ -126,7 +126,9 @@ class LevenbergMarquardt {
                                   ": the functor does not provide it (analytic needs operator()(x, r, J), "
                                   "autodiff a templated operator() and a compile-time parameter count)");
     options_ = options;
-    // The mode resolved once (kAutomatic never reaches the evaluator).
+    // The mode resolved once: kAutomatic never reaches the evaluator's dispatch. (With the
+    // mode resolved per call, GCC 12.2 at -O2 took the wrong branch of that dispatch in one
+    // formulation of start() -- jump threading; -fno-thread-jumps and clang were right.)
     mode_ = Traits::resolve(options.jacobian);
     trial_jacobian_ = mode_ != JacobianMode::kCentralDifference;
     use_loss_ = !options.loss.trivial();
@@ -587,7 +589,7 @@ class LevenbergMarquardt {
     ++s.jacobian_evaluations;
     if (!evaluator_.jacobian(f, mode_, x.data(), n, m, r_.data(), J_.data())) return LmStatus::kResidualFailed;
     if (use_loss_) r_raw_ = r_;
-    const bool finite = cost_of(use_loss_ ? r_raw_ : r_, cost_);
+    const bool finite = cost_of(r_, cost_);  // r_ is still the raw residual here
     s.initial_cost = s.final_cost = cost_;
     if (!finite) return LmStatus::kNonFinite;
     if (!jacobian_finite(J_, colsq_)) return LmStatus::kNonFinite;
