@@ -21,6 +21,8 @@
 
 #include <unsupported/Eigen/NonLinearOptimization>
 
+#include <juggler/core/so3.h>
+#include <juggler/planning/cubic_taylor.h>
 #include <juggler/planning/paddle_trajectory.h>
 
 #if JUGGLER_HAVE_BOOST

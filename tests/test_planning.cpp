@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include <juggler/core/so3.h>
 #include <juggler/planning/paddle_trajectory.h>
 
 #include "alloc_counter.h"

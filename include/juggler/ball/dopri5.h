@@ -647,4 +647,22 @@ FlightStatus integrate_dopri5_fixed(const FlightModel<Coeffs>& model, const Ball
   return x1.is_finite() ? FlightStatus::ok : FlightStatus::non_finite;
 }
 
+// The default flight model's integrations are compiled once, in src/ball/dopri5.cpp (a
+// consumer's call does not instantiate the integrator again); any other model, event set
+// or observer instantiates from the templates above.
+extern template FlightResult integrate_dopri5<ConstantCoefficients, NoEvents, NoObserver>(
+    const FlightModel<ConstantCoefficients>&, const BallState&, double, double, const Dopri5Options&,
+    const NoEvents&, NoObserver&&);
+extern template FlightResult integrate_dopri5<ConstantCoefficients, EventSet<1, PlaneClearance>, NoObserver>(
+    const FlightModel<ConstantCoefficients>&, const BallState&, double, double, const Dopri5Options&,
+    const EventSet<1, PlaneClearance>&, NoObserver&&);
+extern template FlightResult integrate_dopri5<ConstantCoefficients, NoEvents, SampleRecorder&>(
+    const FlightModel<ConstantCoefficients>&, const BallState&, double, double, const Dopri5Options&,
+    const NoEvents&, SampleRecorder&);
+extern template FlightResult integrate_dopri5<ConstantCoefficients, EventSet<1, PlaneClearance>, SampleRecorder&>(
+    const FlightModel<ConstantCoefficients>&, const BallState&, double, double, const Dopri5Options&,
+    const EventSet<1, PlaneClearance>&, SampleRecorder&);
+extern template FlightStatus integrate_dopri5_fixed<ConstantCoefficients>(const FlightModel<ConstantCoefficients>&,
+                                                                          const BallState&, double, int, BallState&);
+
 }  // namespace juggler::ball

@@ -81,4 +81,13 @@ FlightStatus flow_jacobian_rk4(const FlightModel<Coeffs>& model, const BallState
   return s;
 }
 
+// The default flight model in double is compiled once, in src/ball/rk4.cpp; other
+// models and scalars (float, Jets) instantiate from the templates above.
+extern template FlightStatus integrate_rk4<double, ConstantCoefficients>(const FlightModel<ConstantCoefficients>&,
+                                                                         const BallState&, const double&, int,
+                                                                         BallState&);
+extern template FlightStatus flow_jacobian_rk4<ConstantCoefficients>(const FlightModel<ConstantCoefficients>&,
+                                                                     const BallState&, double, int, BallState&,
+                                                                     BallJacobian&);
+
 }  // namespace juggler::ball

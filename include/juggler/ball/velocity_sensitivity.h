@@ -283,4 +283,17 @@ bool integrate_dopri5_mesh(const FlightModel<Coeffs>& model, const Vec3T<S>& p0,
   return ok;
 }
 
+// The default flight model's fixed-mesh flights in double are compiled once, in
+// src/ball/velocity_sensitivity.cpp; other models and scalars (Jets) instantiate from the
+// templates above.
+extern template FlightStatus integrate_dopri5_fixed_dv<ConstantCoefficients>(const FlightModel<ConstantCoefficients>&,
+                                                                             const BallState&, const FlightSteps&,
+                                                                             BallState&, Mat3*, Mat3*);
+extern template FlightStatus integrate_dopri5_fixed_dv<ConstantCoefficients>(const FlightModel<ConstantCoefficients>&,
+                                                                             const BallState&, double, int, BallState&,
+                                                                             Mat3*, Mat3*);
+extern template bool integrate_dopri5_mesh<double, ConstantCoefficients>(const FlightModel<ConstantCoefficients>&,
+                                                                         const Vec3&, const Vec3&, const Vec3&,
+                                                                         const FlightSteps&, Vec3&, Vec3&);
+
 }  // namespace juggler::ball

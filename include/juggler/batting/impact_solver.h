@@ -351,14 +351,10 @@ class ImpactSolver {
 
   /// The whole per-impact computation. Never throws; allocation-free except with
   /// OrientationRule::kMinimumSpeed. `plan.status` says whether the plan is usable.
+  // (Defined after the class, not inline: the default instantiation is then compiled once,
+  // in src/batting/, and a consumer's call does not instantiate the solver again.)
   ImpactStatus solve(const ball::BallState& measured, double dt_in, double dt_out, const Vec3& target,
-                     ImpactPlan& plan) {
-    const auto t0 = std::chrono::steady_clock::now();
-    plan = ImpactPlan();
-    plan.status = run(measured, dt_in, dt_out, target, plan);
-    plan.solve_time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    return plan.status;
-  }
+                     ImpactPlan& plan);
 
   /// Stage 1 alone: the coming impact (p_imp, v-, w-) from the measurement.
   /// Starts the solve's flight budget (run() calls it first); plan.flight_work says the
@@ -819,11 +815,25 @@ class ImpactSolver {
   }
 };
 
-/// The SPEC defaults: the table-tennis ball, constant aerodynamic coefficients and the
-/// elastic racket (k_p = 1.9e-3 kg, e = 0.8).
-inline ImpactSolver<> make_default_impact_solver(const ImpactOptions& options = ImpactOptions(),
-                                                 const ball::BallParams& ball = ball::BallParams()) {
-  return ImpactSolver<>(ball::make_flight_model(ball), ball::elastic_racket(1.9e-3, 0.8, ball), ball, options);
+template <typename Model, typename Rebound>
+ImpactStatus ImpactSolver<Model, Rebound>::solve(const ball::BallState& measured, double dt_in, double dt_out,
+                                                 const Vec3& target, ImpactPlan& plan) {
+  const auto t0 = std::chrono::steady_clock::now();
+  plan = ImpactPlan();
+  plan.status = run(measured, dt_in, dt_out, target, plan);
+  plan.solve_time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  return plan.status;
 }
+
+/// The defaults of docs/model.md sections 1-2: the table-tennis ball, constant aerodynamic
+/// coefficients and the elastic racket (k_p = 1.9e-3 kg, e = 0.8). Setup: throws
+/// std::invalid_argument for bad options or ball parameters. Compiled in src/batting/.
+ImpactSolver<> make_default_impact_solver(const ImpactOptions& options = ImpactOptions(),
+                                          const ball::BallParams& ball = ball::BallParams());
+
+// The default solver (constant-coefficient flight, ReboundModel) is compiled once, in
+// src/batting/impact_solver.cpp. A user's own flight model or rebound type instantiates the
+// solver from the templates above, with the same inlining as the default.
+extern template class ImpactSolver<ball::FlightModel<>, ball::ReboundModel>;
 
 }  // namespace juggler::batting

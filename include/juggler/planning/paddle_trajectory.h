@@ -12,7 +12,7 @@
 // Appending plans a segment (setup; may allocate). Sampling looks the time up by binary
 // search over the segment end times (no allocation); outside [start, end] the sample of
 // the first or last segment at its end is returned (pose, twist and acceleration of that
-// end) with status kTimeClamped.
+// end) with status kTimeClamped. Compiled in src/planning/.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -28,72 +28,23 @@ class PaddleTrajectory {
   /// Returns kNonFiniteInput for a non-finite time or state, kNotRotation for a bad
   /// rotation (the trajectory is then left empty and unusable).
   PlanStatus reset(double start_time, const MotionState& state,
-                   double orthonormal_tolerance = 1e-9) {
-    segments_.clear();
-    end_times_.clear();
-    has_start_ = false;
-    if (!std::isfinite(start_time) || !state.position.allFinite() || !state.rotation.allFinite() ||
-        !state.linear_velocity.allFinite() || !state.angular_velocity.allFinite())
-      return PlanStatus::kNonFiniteInput;
-    if (!is_rotation<double>(state.rotation, orthonormal_tolerance)) return PlanStatus::kNotRotation;
-    start_time_ = start_time;
-    start_state_ = state;
-    has_start_ = true;
-    return PlanStatus::kOk;
-  }
+                   double orthonormal_tolerance = 1e-9);
 
   /// Reserve room for n segments (so later appends do not reallocate the list).
-  void reserve(std::size_t n) {
-    segments_.reserve(n);
-    end_times_.reserve(n);
-  }
+  void reserve(std::size_t n);
 
   /// Plan a segment from the current end state to `goal` over `duration`, appended at the
   /// current end time. On failure nothing is appended and the status says why.
   SegmentResult append(const MotionState& goal, double duration,
-                       const SegmentOptions& options = SegmentOptions()) {
-    SegmentResult r;
-    if (!has_start_) {
-      r.status = PlanStatus::kNotPlanned;
-      return r;
-    }
-    const MotionState from = end_state();  // copy: emplace_back changes end_state()
-    const double t0 = end_time();
-    segments_.emplace_back();
-    r = segments_.back().plan(from, goal, duration, options);
-    if (!usable(r.status)) {
-      segments_.pop_back();
-      return r;
-    }
-    end_times_.push_back(t0 + duration);
-    return r;
-  }
+                       const SegmentOptions& options = SegmentOptions());
 
   /// Sample at absolute time t. kNotPlanned if reset() was never called successfully;
   /// kNonFiniteInput for NaN t; kTimeClamped outside [start_time, end_time].
-  PlanStatus sample(double t, MotionSample& out) const {
-    if (!has_start_) return PlanStatus::kNotPlanned;
-    if (!std::isfinite(t)) return PlanStatus::kNonFiniteInput;
-    if (segments_.empty()) {
-      hold(start_state_, out);
-      return t == start_time_ ? PlanStatus::kOk : PlanStatus::kTimeClamped;
-    }
-    if (t < start_time_) {
-      segments_.front().sample(0.0, out);
-      return PlanStatus::kTimeClamped;
-    }
-    const std::size_t i = segment_index(t);
-    const double t0 = i == 0 ? start_time_ : end_times_[i - 1];
-    const PlanStatus s = segments_[i].sample(t - t0, out);
-    return t > end_times_.back() ? PlanStatus::kTimeClamped : s;
-  }
+  PlanStatus sample(double t, MotionSample& out) const;
 
   /// Index of the segment that covers t (the first whose end time is >= t; the last one
   /// for t past the end). Requires at least one segment.
-  std::size_t segment_index(double t) const {
-    const auto it = std::lower_bound(end_times_.begin(), end_times_.end(), t);
-    return it == end_times_.end() ? end_times_.size() - 1 : std::size_t(it - end_times_.begin());
-  }
+  std::size_t segment_index(double t) const;
 
   double start_time() const { return start_time_; }
   double end_time() const { return end_times_.empty() ? start_time_ : end_times_.back(); }
@@ -106,25 +57,10 @@ class PaddleTrajectory {
     return segments_.empty() ? start_state_ : segments_.back().end();
   }
   /// Sum of the segment costs.
-  double cost() const {
-    double c = 0;
-    for (const auto& s : segments_) c += s.cost();
-    return c;
-  }
+  double cost() const;
 
  private:
-  static void hold(const MotionState& s, MotionSample& out) {
-    out.position = s.position;
-    out.rotation = s.rotation;
-    out.orientation = Quat(s.rotation).normalized();
-    out.linear_velocity = s.linear_velocity;
-    out.angular_velocity = s.angular_velocity;
-    out.linear_acceleration.setZero();
-    out.angular_acceleration.setZero();
-    out.body_angular_velocity = s.rotation.transpose() * s.angular_velocity;
-    out.body_angular_acceleration.setZero();
-    out.body_angular_jerk.setZero();
-  }
+  static void hold(const MotionState& s, MotionSample& out);
 
   std::vector<MinAccelSegment> segments_;
   std::vector<double> end_times_;
