@@ -21,6 +21,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
+#include <Eigen/SVD>
 
 #include "alloc_counter.h"
 #include "juggler/nls/levenberg_marquardt.h"
@@ -978,6 +979,52 @@ TEST(Covariance, LinearProblemMatchesTheClosedForm) {
   bad.rank_tolerance = 0;
   EXPECT_EQ(solver.covariance(cov, bad).status, CovarianceStatus::kInvalidOptions);
   EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
+TEST(Covariance, BothPathsMatchTheClosedForm) {
+  // Nearly collinear columns (equilibrated condition ~1e6): the triangular fast path with
+  // the default tolerance, and the SVD path when the tolerance is set just below the true
+  // 1/cond (the fast path's bound then cannot prove full rank). The SVD path reports the
+  // exact 1/cond, the fast path a lower bound of it.
+  std::mt19937 rng(12);
+  std::normal_distribution<double> nd;
+  const int m = 20, n = 4;
+  Eigen::MatrixXd A(m, n);
+  Eigen::VectorXd b(m);
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < 3; ++j) A(i, j) = nd(rng);
+    A(i, 3) = 1e3 * (A(i, 0) + A(i, 1) + 1e-6 * nd(rng));
+    b[i] = nd(rng);
+  }
+  Eigen::MatrixXd Ae = A;
+  for (int j = 0; j < n; ++j) Ae.col(j).normalize();
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(Ae).singularValues();
+  const double rcond = sv[n - 1] / sv[0];
+  ASSERT_LT(rcond, 1e-5);
+  DenseLinear f{&A, &b};
+  LevenbergMarquardt<DenseLinear> solver;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  ASSERT_TRUE(juggler::nls::usable(solver.solve(f, x).status));
+  CovarianceOptions o;
+  o.scale_by_residual_variance = false;
+  // The reference from Eigen's SVD of A itself, V S^-2 V^T (the normal equations would
+  // square the condition number).
+  const Eigen::JacobiSVD<Eigen::MatrixXd> ref(A, Eigen::ComputeThinV);
+  const Eigen::MatrixXd expected =
+      ref.matrixV() * ref.singularValues().array().square().inverse().matrix().asDiagonal() * ref.matrixV().transpose();
+  Eigen::MatrixXd fast, svd;
+  const auto cf = solver.covariance(fast, o);
+  o.rank_tolerance = 0.99 * rcond;
+  const auto cs = solver.covariance(svd, o);
+  ASSERT_EQ(cf.status, CovarianceStatus::kOk);
+  ASSERT_EQ(cs.status, CovarianceStatus::kOk);
+  EXPECT_LE(cf.reciprocal_condition, rcond * (1 + 1e-9));
+  EXPECT_GT(cf.reciprocal_condition, rcond / n);
+  EXPECT_NEAR(cs.reciprocal_condition, rcond, 1e-6 * rcond);
+  // Accurate to ~cond * eps relative.
+  EXPECT_LT((fast - expected).norm(), 1e-8 * expected.norm());
+  EXPECT_LT((svd - expected).norm(), 1e-8 * expected.norm());
+  EXPECT_LT((fast - svd).norm(), 1e-8 * svd.norm());
 }
 
 TEST(Covariance, RankDeficiencyIsReportedNeverHidden) {

@@ -5,13 +5,18 @@
 //
 //   cov = s2 (J^T J)^-1,   s2 = 2 cost / (m - n)  (or 1, unscaled),
 //
-// through the SVD of R with its columns equilibrated, R E^-1 = U S V^T, E = diag|R_j|:
-// (J^T J)^-1 = E^-1 V S^-2 V^T E^-1. The rank counts the singular values above
-// rank_tolerance times the largest (the equilibration makes it independent of the units
-// of the parameters). A rank-deficient J gives kRankDeficient and a NaN matrix, or on
-// request the pseudo-inverse E^-1 V_r S_r^-2 V_r^T E^-1 over the rank retained (a
-// generalised inverse of J^T J that, unlike the Moore-Penrose one, does not depend on the
-// parameters' units) with kPseudoInverse. No allocation for fixed or bounded sizes.
+// with R's columns equilibrated, Rs = R E^-1, E = diag|R_j| (which makes the rank test
+// independent of the units of the parameters):
+//  - fast path: W = Rs^-1 by back substitution and (J^T J)^-1 = E^-1 W W^T E^-1, when
+//    1 / (|Rs|_F |W|_F), a lower bound of sigma_min / sigma_max, exceeds rank_tolerance:
+//    full rank proven without an SVD (every well-posed problem; ~n^3/3 flops);
+//  - otherwise the SVD Rs = U S V^T: the rank counts the singular values above
+//    rank_tolerance times the largest; full rank gives E^-1 V S^-2 V^T E^-1. A
+//    rank-deficient J gives kRankDeficient and a NaN matrix, or on request the
+//    pseudo-inverse E^-1 V_r S_r^-2 V_r^T E^-1 over the rank retained (a generalised
+//    inverse of J^T J that, unlike the Moore-Penrose one, does not depend on the
+//    parameters' units) with kPseudoInverse.
+// No allocation for fixed or bounded sizes.
 #include <cmath>
 #include <limits>
 
@@ -85,6 +90,43 @@ CovarianceResult covariance_from_r(const Square& R, int n, int m, double cost, c
     }
     if (e[j] > 0) Rs.col(j) /= e[j];
   }
+  const double s2 = options.scale_by_residual_variance ? res.residual_variance : 1.0;
+  // Fast path: the triangular inverse, when its condition bound proves full rank.
+  {
+    Square W(n, n);
+    W.setZero();
+    bool ok = true;
+    for (int j = 0; j < n && ok; ++j) {
+      if (!(Rs(j, j) != 0.0)) {
+        ok = false;
+        break;
+      }
+      W(j, j) = 1.0 / Rs(j, j);
+      for (int i = j - 1; i >= 0; --i) {
+        double sum = 0;
+        for (int k = i + 1; k <= j; ++k) sum += Rs(i, k) * W(k, j);
+        W(i, j) = -sum / Rs(i, i);
+      }
+    }
+    const double bound = ok ? 1.0 / (Rs.norm() * W.norm()) : 0.0;  // Rs is upper triangular
+    if (ok && std::isfinite(bound) && bound > options.rank_tolerance) {
+      res.rank = n;
+      res.reciprocal_condition = bound;
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i <= j; ++i) {
+          double sum = 0;
+          for (int k = j; k < n; ++k) sum += W(i, k) * W(j, k);  // (W W^T)_ij, W upper triangular
+          cov(i, j) = cov(j, i) = s2 * sum / (e[i] * e[j]);
+        }
+      if (!cov.allFinite()) {
+        cov.setConstant(kNaN);
+        res.status = CovarianceStatus::kNonFinite;
+        return res;
+      }
+      res.status = CovarianceStatus::kOk;
+      return res;
+    }
+  }
   const Eigen::JacobiSVD<Square, Eigen::NoQRPreconditioner> svd(Rs, Eigen::ComputeFullV);
   const auto& sv = svd.singularValues();
   const double smax = n > 0 ? sv[0] : 0.0;
@@ -96,7 +138,6 @@ CovarianceResult covariance_from_r(const Square& R, int n, int m, double cost, c
     res.status = CovarianceStatus::kRankDeficient;
     return res;
   }
-  const double s2 = options.scale_by_residual_variance ? res.residual_variance : 1.0;
   const auto& V = svd.matrixV();
   for (int j = 0; j < n; ++j)
     for (int i = 0; i <= j; ++i) {

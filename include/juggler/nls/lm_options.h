@@ -261,8 +261,9 @@ struct CovarianceResult {
   int rank = 0;  ///< numerical rank of J (of its free columns) at the returned point
   /// s2 = 2 cost / (m - n) (the factor applied when scaling), NaN when m <= n.
   double residual_variance = std::numeric_limits<double>::quiet_NaN();
-  /// sigma_min / sigma_max of the column-equilibrated Jacobian (compared with
-  /// rank_tolerance), NaN when not computed.
+  /// sigma_min / sigma_max of the column-equilibrated Jacobian from its SVD, or (when the
+  /// triangular inverse proved full rank without one) its lower bound
+  /// 1 / (|Rs|_F |Rs^-1|_F); compared with rank_tolerance. NaN when not computed.
   double reciprocal_condition = std::numeric_limits<double>::quiet_NaN();
 };
 
