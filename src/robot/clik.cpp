@@ -16,6 +16,7 @@ const char* to_string(ClikStatus status) {
     case ClikStatus::kJointLimitSlowed: return "joint limit: a joint moving towards a near limit was slowed";
     case ClikStatus::kNearSingular: return "near singular: smallest singular value below threshold, damping active";
     case ClikStatus::kSecondaryLimited: return "secondary limited: gaze/null-space motion cut by joint velocity limits";
+    case ClikStatus::kJointSaturated: return "joint saturated: joints ran at a velocity or position bound, the task met by the others";
     case ClikStatus::kInvalidInput: return "invalid input: NaN/inf or wrong size in q or a target";
     case ClikStatus::kNumericalFailure: return "numerical failure: factorisation failed or non-finite result";
   }
@@ -50,6 +51,8 @@ void ClikOptions::validate() const {
           "velocity_limit_fraction", "a fraction in (0, 1]", velocity_limit_fraction);
   require(std::isfinite(gaze_gain) && gaze_gain >= 0.0, "gaze_gain", ">= 0 1/s", gaze_gain);
   require(std::isfinite(gaze_damping) && gaze_damping >= 0.0, "gaze_damping", ">= 0", gaze_damping);
+  require(max_saturations >= 0 && max_saturations <= 32, "max_saturations", "an integer in [0, 32]",
+          static_cast<double>(max_saturations));
 }
 
 Clik::Clik(std::shared_ptr<const RobotModel> model, const ClikFrames& frames, const ClikOptions& options)
@@ -104,6 +107,11 @@ Clik::Clik(std::shared_ptr<const RobotModel> model, const ClikFrames& frames, co
   y_ = VecX::Zero(rows);
   tmp_m_ = VecX::Zero(rows);
   u_ = VecX::Zero(n);
+  lo_ = VecX::Zero(n);
+  hi_ = VecX::Zero(n);
+  qsat_ = VecX::Zero(n);
+  qfree_ = VecX::Zero(n);
+  r0_ = VecX::Zero(rows);
   u0_ = VecX::Zero(n);
   kin_q_ = VecX::Zero(n);
   qdot_ = VecX::Zero(n);
@@ -303,41 +311,119 @@ ClikResult Clik::step(const Eigen::Ref<const VecX>& q, const PoseTarget* targets
   result.min_singular_value = min_sv;
   result.damping = lambda;
 
-  // Joint velocity limits, by priority: first shrink the lower-priority part qdot2 (gaze,
-  // null space) by alpha in [0, 1]; if the primary part alone is too fast, drop qdot2 and
-  // scale qdot1 uniformly (its direction, hence the task direction, is kept).
+  // Joint bounds of this step (docs/timing.md, "CLIK within the limits"): the velocity
+  // limits, and the position limits folded in, so that q + dt qdot stays in its range (a
+  // joint already outside may only move back). By priority: first shrink the
+  // lower-priority part qdot2 (gaze, null space) by alpha in [0, 1]; if the primary part
+  // alone breaks a bound, drop qdot2 and saturate the most overdriven joint at its bound,
+  // the others taking over its share of the task (one more weighted solve per joint, up to
+  // max_saturations); if that cannot meet the task within the bounds, scale qdot1
+  // uniformly (its direction, hence the task direction, is kept).
+  const double inf = std::numeric_limits<double>::infinity();
+  const double dt = options_.dt;
+  for (int i = 0; i < n; ++i) {
+    double lo = -inf, hi = inf;
+    if (options_.respect_velocity_limits) {
+      lo = -vmax_[i];
+      hi = vmax_[i];
+    }
+    if (options_.respect_position_limits && weights_[i] > 0.0) {
+      if (std::isfinite(lower_[i])) lo = std::max(lo, std::min(0.0, (lower_[i] - q[i]) / dt));
+      if (std::isfinite(upper_[i])) hi = std::min(hi, std::max(0.0, (upper_[i] - q[i]) / dt));
+    }
+    lo_[i] = lo;
+    hi_[i] = hi;
+  }
+  auto within = [&](const VecX& v) {
+    for (int i = 0; i < n; ++i)
+      if (v[i] < lo_[i] || v[i] > hi_[i]) return false;
+    return true;
+  };
   double scale = 1.0, alpha = 1.0;
-  if (options_.respect_velocity_limits) {
-    bool primary_ok = true;
-    for (int i = 0; i < n; ++i) primary_ok = primary_ok && std::abs(qdot1_[i]) <= vmax_[i];
-    if (primary_ok) {
+  int saturated = 0;
+  if (within(qdot1_)) {
+    for (int i = 0; i < n; ++i) {
+      const double v = qdot1_[i] + qdot2_[i];
+      if (v >= lo_[i] && v <= hi_[i]) continue;
+      const double bound = v > hi_[i] ? hi_[i] - qdot1_[i] : lo_[i] - qdot1_[i];
+      alpha = std::min(alpha, std::max(0.0, bound / qdot2_[i]));
+    }
+    if (alpha < 1.0) qdot_ = qdot1_ + alpha * qdot2_;
+  } else {
+    alpha = 0.0;
+    qfree_ = qdot1_;  // the unsaturated primary motion (the fallback below scales it)
+    r0_ = r_;
+    qsat_.setZero();
+    while (saturated < options_.max_saturations) {
+      int worst = -1;
+      double worst_ratio = 1.0;
       for (int i = 0; i < n; ++i) {
-        const double v = qdot1_[i] + qdot2_[i];
-        if (std::abs(v) <= vmax_[i]) continue;
-        const double bound = v > 0.0 ? vmax_[i] - qdot1_[i] : -vmax_[i] - qdot1_[i];
-        alpha = std::min(alpha, std::max(0.0, bound / qdot2_[i]));
+        if (s_[i] <= 0.0) continue;  // locked, weighted to 0 at a limit, or saturated already
+        const double v = qdot1_[i];
+        const double bound = v > hi_[i] ? hi_[i] : v < lo_[i] ? lo_[i] : v;
+        if (bound == v) continue;
+        const double ratio = std::abs(v) / std::max(std::abs(bound), 1e-300);
+        if (ratio > worst_ratio) {
+          worst_ratio = ratio;
+          worst = i;
+        }
       }
-      if (alpha < 1.0) qdot_ = qdot1_ + alpha * qdot2_;
+      if (worst < 0) break;
+      qsat_[worst] = std::clamp(qdot1_[worst], lo_[worst], hi_[worst]);
+      s_[worst] = 0.0;
+      ++saturated;
+      r_ = r0_;
+      r_.noalias() -= J_ * qsat_;  // the saturated joints' share of the task
+      double sv = 0.0, lam = 0.0;
+      if (!solve_weighted(false, sv, lam)) return finish(ClikStatus::kNumericalFailure);
+      for (int i = 0; i < n; ++i)
+        if (s_[i] <= 0.0 && qsat_[i] != 0.0) qdot1_[i] = qsat_[i];
+      for (int i = 0; i < n; ++i) {
+        const JointInfo& j = m.joints()[static_cast<std::size_t>(i)];
+        if (j.mimic_of >= 0) qdot1_[i] = j.mimic_multiplier * qdot1_[j.mimic_of];
+      }
+    }
+    r_ = r0_;
+    // Accepted when within the bounds and the task is met as well as without saturation.
+    bool met = saturated > 0 && within(qdot1_);
+    if (met) {
+      tmp_m_.noalias() = J_ * qdot1_;
+      tmp_m_ -= r0_;
+      const double res_sat = tmp_m_.norm();
+      tmp_m_.noalias() = J_ * qfree_;
+      tmp_m_ -= r0_;
+      met = res_sat <= tmp_m_.norm() + 1e-9 * (1.0 + r0_.norm());
+    }
+    if (met) {
+      qdot_ = qdot1_;
     } else {
-      alpha = 0.0;
+      saturated = 0;
+      qdot1_ = qfree_;
       for (int i = 0; i < n; ++i) {
-        const double v = std::abs(qdot1_[i]);
-        if (v > vmax_[i]) scale = std::min(scale, vmax_[i] / v);
+        const double v = qfree_[i];
+        if (v > hi_[i]) scale = std::min(scale, hi_[i] / v);
+        else if (v < lo_[i]) scale = std::min(scale, lo_[i] / v);
       }
-      qdot_ = scale * qdot1_;
+      scale = std::max(0.0, scale);
+      qdot_ = scale * qfree_;
     }
   }
   result.velocity_scale = scale;
   result.secondary_scale = alpha;
+  result.saturated_joints = saturated;
 
   q_next = q + options_.dt * qdot_;
   m.apply_mimic(q_next);
+  if (options_.respect_position_limits)  // rounding of q + dt (limit - q) / dt
+    for (const int i : limited_joints_)
+      if (q[i] >= lower_[i] && q[i] <= upper_[i]) q_next[i] = std::clamp(q_next[i], lower_[i], upper_[i]);
   if (!q_next.allFinite()) return finish(ClikStatus::kNumericalFailure);
 
   ClikStatus status = ClikStatus::kOk;
   if (alpha < 1.0) status = ClikStatus::kSecondaryLimited;
   if (min_sv < options_.singular_threshold) status = ClikStatus::kNearSingular;
   if (result.slowed_joints > 0) status = ClikStatus::kJointLimitSlowed;
+  if (saturated > 0) status = ClikStatus::kJointSaturated;
   if (scale < 1.0) status = ClikStatus::kVelocityLimited;
   return finish(status);
 }

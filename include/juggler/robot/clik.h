@@ -15,9 +15,16 @@
 //   the optical axis of a camera frame points at a target point.
 // - joint limits: a null-space gradient pushes joints towards mid-range, and a joint that
 //   moves towards a limit inside the buffer zone has its weight scaled down smoothly to 0
-//   at the limit (weighted least norm, Chan & Dubey 1995); nothing is clamped.
-// - joint velocity limits: the lower-priority motion (gaze, null space) is cut first; if
-//   the primary motion alone is too fast it is scaled uniformly (direction kept).
+//   at the limit (weighted least norm, Chan & Dubey 1995).
+// - hard joint bounds (docs/timing.md, "CLIK within the limits"): each step's joint
+//   velocity stays within the velocity limits and within the position limits folded into
+//   velocity bounds ((lower - q)/dt <= qdot <= (upper - q)/dt), so q never leaves its
+//   range. The lower-priority motion (gaze, null space) is cut first; if the primary
+//   motion alone breaks a bound, the most overdriven joint is saturated at its bound and
+//   the other joints take over its share of the task (saturation in the null space,
+//   Flacco, De Luca, Khatib 2012), up to max_saturations joints (kJointSaturated: the task
+//   is met). If that cannot meet the task within the bounds, the primary motion is scaled
+//   uniformly (direction kept; kVelocityLimited: the task is slowed).
 // - first-order integration q_next = q + dt qdot (1 kHz, K = 500 1/s by default).
 //
 // The model is immutable and shared (std::shared_ptr, no dangling reference); a Clik
@@ -47,6 +54,7 @@ enum class ClikStatus : int {
   kJointLimitSlowed = 2,   ///< a joint moving towards a near limit was slowed (weighting)
   kNearSingular = 3,       ///< smallest singular value below the threshold, damping active
   kSecondaryLimited = 4,   ///< gaze / null-space motion cut by velocity limits (primary intact)
+  kJointSaturated = 5,     ///< joints ran at a velocity or position bound; the others met the task
   kInvalidInput = -1,      ///< NaN/inf or wrong size in q or a target: q_next = q
   kNumericalFailure = -2,  ///< factorisation failed or a non-finite result: q_next = q
 };
@@ -70,6 +78,11 @@ struct ClikOptions {
   double null_space_gain = 2.0;    ///< k0 of the mid-range gradient (1/s), >= 0 (0: off)
   double limit_buffer = 0.05;      ///< slow-down zone near each limit, fraction of range, in [0, 0.5)
   bool respect_velocity_limits = true;
+  /// Hard position limits: a step never takes a joint past its URDF limit (see the header).
+  bool respect_position_limits = true;
+  /// Joints saturated at their bound, one by one, before the task is scaled, in [0, 32]
+  /// (each costs one more weighted solve: the worst case of a step).
+  int max_saturations = 4;
   double velocity_limit_fraction = 1.0;  ///< fraction of the URDF velocity limit used, in (0, 1]
   double gaze_gain = 40.0;         ///< gaze task gain (1/s), >= 0
   double gaze_damping = 0.05;      ///< damping of the gaze task, >= 0
@@ -110,7 +123,10 @@ struct ClikResult {
   double gaze_error = 0.0;             ///< angle between optical axis and target (rad)
   double min_singular_value = 0.0;     ///< of the weighted primary Jacobian
   double damping = 0.0;                ///< lambda used
-  double velocity_scale = 1.0;         ///< < 1 when velocity limits scaled the primary task
+  /// < 1 when the limits kept the primary task from being met: the uniform scale applied
+  /// (kVelocityLimited).
+  double velocity_scale = 1.0;
+  int saturated_joints = 0;            ///< joints run at their bound with the task met (kJointSaturated)
   double secondary_scale = 1.0;        ///< < 1 when they cut the gaze / null-space motion
   int slowed_joints = 0;               ///< joints slowed near a limit
   double time_us = 0.0;                ///< wall time of the call
@@ -165,6 +181,7 @@ class Clik {
   std::vector<int> gaze_chain_;
   Vec3 gaze_axis_ = Vec3::UnitZ();
   VecX weights_, vmax_, mid_, inv_range_, lower_, upper_;
+  VecX lo_, hi_, qsat_, qfree_, r0_;  // this step's joint velocity bounds; saturated joints
   std::vector<int> limited_joints_;   // joints with finite limits and weight > 0
 
   // Workspace (sized at construction).

@@ -31,9 +31,9 @@ namespace juggler::sim {
 
 /// What the paddle source measured over a run (robot: CLIK statistics).
 struct PaddleStats {
-  /// CLIK steps per status 0..4 (ok, velocity limited, joint limit slowed, near singular,
-  /// secondary limited).
-  std::array<long, 5> clik_status_counts{};
+  /// CLIK steps per status 0..5 (ok, velocity limited, joint limit slowed, near singular,
+  /// secondary limited, joint saturated).
+  std::array<long, 6> clik_status_counts{};
   long degraded_steps = 0;          ///< CLIK statuses > 0
   long limited_steps = 0;           ///< steps whose primary task was slowed by velocity limits
   long tracking_violations = 0;     ///< steps whose position error exceeded the envelope's bound
