@@ -8,6 +8,8 @@
 #include "juggler/batting/impact_solver.h"
 #include "juggler/core/validate.h"
 #include "juggler/juggling/juggler.h"
+#include "juggler/juggling/timing.h"
+#include "juggler/robot/feasibility.h"
 #include "juggler/sim/scenario.h"
 
 namespace juggler::sim {
@@ -43,8 +45,28 @@ void Scenario::validate() const {
     robot.validate();
     robot_paddles.validate();
   }
-  sensor.validate();
+  if (camera_sensor) camera.validate();  // perception (issue 12)
+  else sensor.validate();
   options.validate();
+  // The interval choice and the feasibility check (docs/timing.md).
+  if (timing.enabled) {
+    timing.options.validate();
+    timing.preview.validate();
+    timing.limits.validate();
+    const Validator t("Scenario.timing");
+    const bool chosen = timing.options.mode == juggling::IntervalMode::kChosen;
+    if (chosen && loop.schedule.timing == juggling::TimingMode::kPaper)
+      t.fail("mode", "chosen", "fixed with the paper's timing (a chosen interval is the flight that follows)");
+    if (const auto& p = loop.schedule.pattern; p && !chosen)
+      for (std::size_t i = 0; i < p->throws.size(); ++i)
+        if (!p->throws[i].fixed())
+          t.fail("mode", "fixed", ("chosen: pattern.throws[" + std::to_string(i) +
+                                   "] has a ranged or free interval or an apex height").c_str());
+    if (timing.check_required && robot.parts.empty())
+      t.fail("check", "true", "a robot (the robot: block) to preview the plans on");
+  }
+  if (loop.schedule.impacts() == juggling::kUntilStopped && options.max_impacts == 0)
+    Validator("Scenario.simulator").fail("max_impacts", 0, "a count > 0 for a pattern repeated until stopped");
   // The world: its geometry, and that the ball starts above the floor.
   (void)make_world(*this);
   if (!(world.floor_height + world.ball.radius < initial.p.z())) {
@@ -68,12 +90,26 @@ World make_world(const Scenario& s) {
   return w;
 }
 
-std::unique_ptr<juggling::Loop> make_loop(const Scenario& s) {
+std::unique_ptr<juggling::Loop> make_loop(const Scenario& s, std::shared_ptr<const robot::JugglingRobot> robot) {
   const PlannerModel& p = s.planner;
   batting::ImpactSolver<> solver(ball::make_flight_model(p.ball), p.rebound.model(p.ball), p.ball, p.impact);
   juggling::MinAccelPlanner planner;
   planner.options = p.segment;
-  return std::make_unique<juggling::Juggler>(s.loop, std::move(solver), planner);
+  if (!s.timing.enabled) return std::make_unique<juggling::Juggler>(s.loop, std::move(solver), planner);
+  // Patterns and the interval choice (docs/timing.md): the preview runs on the robot.
+  std::shared_ptr<planning::MotionCheck> check;
+  if (s.timing.check && !s.robot.parts.empty()) {
+    if (!robot) robot = make_robot(s);
+    try {
+      check = std::make_shared<robot::FeasibilityPreview>(robot, s.timing.limits.apply(*robot->model()),
+                                                          s.timing.preview);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("scenario '" + s.name + "', limits: " + e.what());
+    }
+  }
+  return std::make_unique<juggling::TimedJuggler>(s.loop, std::move(solver), planner,
+                                                  juggling::PatternPaddles{s.loop.schedule.pattern},
+                                                  juggling::IntervalTiming(s.timing.options, std::move(check)));
 }
 
 std::shared_ptr<const robot::JugglingRobot> make_robot(const Scenario& s) {
@@ -95,11 +131,22 @@ std::unique_ptr<PaddleSource> make_paddles(const Scenario& s, std::shared_ptr<co
   return std::make_unique<RobotPaddles>(std::move(robot), s.robot_paddles);
 }
 
-std::unique_ptr<BallSensor> make_sensor(const Scenario& s) { return std::make_unique<StateSensor>(s.sensor); }
+std::unique_ptr<BallSensor> make_sensor(const Scenario& s) {
+  if (s.camera_sensor) {  // perception (issue 12): the estimator believes the planner's ball
+    CameraSensorOptions o = s.camera;
+    o.estimator.model = ball::make_flight_model(s.planner.ball);
+    return std::make_unique<CameraSensor>(o);
+  }
+  return std::make_unique<StateSensor>(s.sensor);
+}
 
 Simulator make_simulator(const Scenario& s) {
   s.validate();
-  return Simulator(make_world(s), make_loop(s), make_paddles(s), make_sensor(s), s.options);
+  // One robot for the paddles and the loop's feasibility preview.
+  std::shared_ptr<const robot::JugglingRobot> robot;
+  if (s.mode == PaddleMode::kRobot || (s.timing.enabled && s.timing.check && !s.robot.parts.empty()))
+    robot = make_robot(s);
+  return Simulator(make_world(s), make_loop(s, robot), make_paddles(s, robot), make_sensor(s), s.options);
 }
 
 SimResult run(const Scenario& s, Recorder* recorder) {

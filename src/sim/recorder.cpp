@@ -94,7 +94,11 @@ void CsvRecorder::begin(const RunInfo& info) {
   std::fputs("index,paddle,planned_paddle,planned_time,time,planned_x,planned_y,planned_z,actual_x,actual_y,actual_z,"
              "expected_x,expected_y,expected_z,target_x,target_y,target_z,error_m,plan_error_m,planned_paddle_speed,"
              "paddle_speed,paddle_position_error_m,paddle_orientation_error_rad,paddle_velocity_error,contact_offset_m,"
-             "dt_out,next_interval,early_by_time,early_by_distance,replans\n",
+             "dt_out,next_interval,early_by_time,early_by_distance,replans,"
+             // perception (issue 12, docs/perception.md): the estimate the last plan was made from
+             "estimate_time,estimate_position_error_m,estimate_velocity_error,estimate_position_sd_m,"
+             "estimate_velocity_sd,estimate_nees,first_estimate_position_error_m,first_estimate_velocity_error,"
+             "accel_jump\n",
              impacts_);
   if (!info.joint_names.empty()) {
     joints_ = open_out(files_.joints);
@@ -137,7 +141,12 @@ void CsvRecorder::impact(const ImpactOutcome& i) {
                          i.paddle_orientation_error, i.paddle_velocity_error, i.contact_offset, i.dt_out,
                          i.next_interval, i.early_by_time, i.early_by_distance})
     std::fprintf(impacts_, ",%.9e", x);
-  std::fprintf(impacts_, ",%d\n", i.replans);
+  std::fprintf(impacts_, ",%d", i.replans);
+  for (const double x : {i.estimate_time, i.estimate_position_error, i.estimate_velocity_error, i.estimate_position_sd,
+                         i.estimate_velocity_sd, i.estimate_nees, i.first_estimate_position_error,
+                         i.first_estimate_velocity_error, i.accel_jump})
+    std::fprintf(impacts_, ",%.9e", x);
+  std::fputs("\n", impacts_);
 }
 
 void CsvRecorder::end(const SimResult& r) {

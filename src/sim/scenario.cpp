@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <memory>
 #include <fstream>
 #include <initializer_list>
 #include <sstream>
@@ -248,7 +250,7 @@ void parse_robot(const Ctx& c, const YAML::Node& n, Scenario& s) {
   if (const YAML::Node k = n["clik"]) {
     check_keys(c, k, "robot.clik", {"gain_position", "gain_orientation", "velocity_limit_fraction", "null_space_gain",
                                     "damping", "singular_threshold", "respect_velocity_limits", "limit_buffer",
-                                    "gaze_gain"});
+                                    "gaze_gain", "respect_position_limits", "max_saturations"});
     robot::ClikOptions& o = d.clik;
     auto opt = [&](const char* key, double& v) {
       if (k[key]) v = get_double(c, k[key], std::string("robot.clik.") + key);
@@ -263,6 +265,10 @@ void parse_robot(const Ctx& c, const YAML::Node& n, Scenario& s) {
     opt("gaze_gain", o.gaze_gain);
     if (k["respect_velocity_limits"])
       o.respect_velocity_limits = get_bool(c, k["respect_velocity_limits"], "robot.clik.respect_velocity_limits");
+    if (k["respect_position_limits"])
+      o.respect_position_limits = get_bool(c, k["respect_position_limits"], "robot.clik.respect_position_limits");
+    if (k["max_saturations"])
+      o.max_saturations = get_int(c, k["max_saturations"], "robot.clik.max_saturations", "expected an integer in [0, 32]");
   }
   if (n["interpolation"])
     s.robot_paddles.interpolation = get_enum<JointInterpolation>(
@@ -272,9 +278,264 @@ void parse_robot(const Ctx& c, const YAML::Node& n, Scenario& s) {
   if (n["gaze_on_ball"]) s.robot_paddles.gaze = get_bool(c, n["gaze_on_ball"], "robot.gaze_on_ball");
 }
 
+// ---- patterns, timing and limits (docs/timing.md) -------------------------------------
+int get_hand(const Ctx& c, const YAML::Node& n, const std::string& key) {
+  return get_enum<int>(c, n, key, {{"right", juggling::kRight}, {"left", juggling::kLeft}, {"any", juggling::kAnyPaddle}});
+}
+
+/// interval: 0.5 (fixed) | [min, max] | free | {min, max, desired} | {desired} (free with a tempo)
+void parse_throw_interval(const Ctx& c, const YAML::Node& n, const std::string& key, juggling::Throw& t) {
+  const double inf = std::numeric_limits<double>::infinity();
+  if (n.IsScalar() && n.Scalar() == "free") {
+    t.interval_min = 0.0;
+    t.interval_max = inf;
+  } else if (n.IsScalar()) {
+    t.interval = get_double(c, n, key);
+  } else if (n.IsSequence()) {
+    if (n.size() != 2) c.fail(key, "expected an interval, [min, max], free or {min, max, desired}");
+    t.interval_min = get_double(c, n[0], key);
+    t.interval_max = get_double(c, n[1], key);
+  } else if (n.IsMap()) {
+    check_keys(c, n, key, {"min", "max", "desired"});
+    if (n["min"].IsDefined() != n["max"].IsDefined()) c.fail(key, "give both min and max (or neither: free)");
+    t.interval_min = n["min"] ? get_double(c, n["min"], key + ".min") : 0.0;
+    t.interval_max = n["max"] ? get_double(c, n["max"], key + ".max") : inf;
+    if (n["desired"]) t.interval = get_double(c, n["desired"], key + ".desired");
+  } else {
+    c.fail(key, "expected an interval, [min, max], free or {min, max, desired}");
+  }
+}
+
+void parse_pattern(const Ctx& c, const YAML::Node& n, juggling::Pattern& p) {
+  check_keys(c, n, "pattern", {"name", "first_interval", "first_target", "impacts", "cycle", "throws"});
+  if (n["name"]) p.name = get_string(c, n["name"], "pattern.name");
+  if (n["first_interval"]) p.first_interval = get_double(c, n["first_interval"], "pattern.first_interval");
+  if (n["first_target"]) p.first_target = get_vec3(c, n["first_target"], "pattern.first_target");
+  if (const YAML::Node i = n["impacts"]) {
+    if (i.IsScalar() && i.Scalar() == "until_stopped") p.impacts = juggling::kUntilStopped;
+    else p.impacts = get_int(c, i, "pattern.impacts", "expected an impact count >= 0 or until_stopped");
+    if (p.impacts < 0) c.fail("pattern.impacts", "expected an impact count >= 0 or until_stopped");
+  }
+  if (n["cycle"]) p.cycle = get_int(c, n["cycle"], "pattern.cycle", "expected a count of throws");
+  const YAML::Node th = n["throws"];
+  if (!th || !th.IsSequence() || th.size() == 0) c.fail("pattern.throws", "expected a list of throws {hand, target, apex, interval}");
+  for (std::size_t i = 0; i < th.size(); ++i) {
+    const std::string key = "pattern.throws[" + std::to_string(i) + "]";
+    const YAML::Node t = th[i];
+    check_keys(c, t, key, {"hand", "target", "apex", "interval"});
+    juggling::Throw w;
+    if (t["hand"]) w.hand = get_hand(c, t["hand"], key + ".hand");
+    if (t["target"]) {
+      w.has_target = true;
+      w.target = get_vec3(c, t["target"], key + ".target");
+    }
+    if (t["apex"]) w.apex = get_double(c, t["apex"], key + ".apex");
+    if (t["interval"]) parse_throw_interval(c, t["interval"], key + ".interval", w);
+    else if (t["apex"]) w.interval_min = 0.0, w.interval_max = std::numeric_limits<double>::infinity();  // free
+    else c.fail(key, "missing interval (a fixed interval, [min, max], free or {min, max, desired}) or apex");
+    p.throws.push_back(w);
+  }
+}
+
+void parse_timing(const Ctx& c, const YAML::Node& n, TimingSpec& t) {
+  check_keys(c, n, "timing", {"mode", "cost", "weights", "range", "tempo_scale", "acceleration_scale", "speed_fraction",
+                              "acceleration_fraction", "position_margin", "max_evaluations", "scan", "tolerance",
+                              "lookahead", "paddle_samples", "check", "on_infeasible", "preview"});
+  juggling::TimingOptions& o = t.options;
+  juggling::IntervalChoiceOptions& ch = o.choice;
+  if (n["mode"])
+    o.mode = get_enum<juggling::IntervalMode>(c, n["mode"], "timing.mode",
+                                              {{"fixed", juggling::IntervalMode::kFixed},
+                                               {"chosen", juggling::IntervalMode::kChosen}});
+  if (n["cost"])
+    ch.cost = get_enum<juggling::IntervalCost>(c, n["cost"], "timing.cost",
+                                               {{"paddle_acceleration", juggling::IntervalCost::kPaddleAcceleration},
+                                                {"joint_speed", juggling::IntervalCost::kJointSpeed},
+                                                {"position_margin", juggling::IntervalCost::kPositionMargin},
+                                                {"tempo", juggling::IntervalCost::kTempo},
+                                                {"weighted", juggling::IntervalCost::kWeighted}});
+  if (const YAML::Node w = n["weights"]) {
+    check_keys(c, w, "timing.weights", {"acceleration", "joint_speed", "position_margin", "tempo"});
+    if (w["acceleration"]) ch.weight_acceleration = get_double(c, w["acceleration"], "timing.weights.acceleration");
+    if (w["joint_speed"]) ch.weight_speed = get_double(c, w["joint_speed"], "timing.weights.joint_speed");
+    if (w["position_margin"]) ch.weight_margin = get_double(c, w["position_margin"], "timing.weights.position_margin");
+    if (w["tempo"]) ch.weight_tempo = get_double(c, w["tempo"], "timing.weights.tempo");
+  }
+  if (const YAML::Node r = n["range"]) {
+    if (!r.IsSequence() || r.size() != 2) c.fail("timing.range", "expected [dt_min, dt_max] in seconds");
+    o.dt_min = get_double(c, r[0], "timing.range");
+    o.dt_max = get_double(c, r[1], "timing.range");
+  }
+  auto opt = [&](const char* key, double& v) {
+    if (n[key]) v = get_double(c, n[key], std::string("timing.") + key);
+  };
+  opt("tempo_scale", ch.tempo_scale);
+  opt("acceleration_scale", ch.acceleration_scale);
+  opt("speed_fraction", ch.speed_fraction);
+  opt("acceleration_fraction", ch.acceleration_fraction);
+  opt("position_margin", ch.min_position_margin);
+  opt("tolerance", ch.tolerance);
+  if (n["max_evaluations"])
+    ch.max_evaluations = get_int(c, n["max_evaluations"], "timing.max_evaluations", "expected an integer in [1, 200]");
+  if (n["scan"]) ch.scan = get_int(c, n["scan"], "timing.scan", "expected an integer >= 1");
+  if (n["paddle_samples"])
+    o.paddle_samples = get_int(c, n["paddle_samples"], "timing.paddle_samples", "expected an integer in [1, 64]");
+  if (n["lookahead"]) o.lookahead = get_bool(c, n["lookahead"], "timing.lookahead");
+  if (n["check"]) {
+    t.check = get_bool(c, n["check"], "timing.check");
+    t.check_required = t.check;
+  }
+  if (n["on_infeasible"])
+    o.on_infeasible = get_enum<juggling::InfeasiblePlan>(
+        c, n["on_infeasible"], "timing.on_infeasible",
+        {{"report", juggling::InfeasiblePlan::kReport}, {"refuse", juggling::InfeasiblePlan::kRefuse}});
+  if (const YAML::Node p = n["preview"]) {
+    check_keys(c, p, "timing.preview", {"samples", "iterations", "anchor_iterations", "reach_tolerance", "damping"});
+    robot::FeasibilityOptions& f = t.preview;
+    if (p["samples"]) f.samples = get_int(c, p["samples"], "timing.preview.samples", "expected an integer in [1, 64]");
+    if (p["iterations"])
+      f.iterations = get_int(c, p["iterations"], "timing.preview.iterations", "expected an integer in [1, 10]");
+    if (p["anchor_iterations"])
+      f.anchor_iterations = get_int(c, p["anchor_iterations"], "timing.preview.anchor_iterations",
+                                    "expected an integer in [1, 1000]");
+    if (p["reach_tolerance"]) f.reach_tolerance = get_double(c, p["reach_tolerance"], "timing.preview.reach_tolerance");
+    if (p["damping"]) f.damping = get_double(c, p["damping"], "timing.preview.damping");
+  }
+}
+
+void parse_limits(const Ctx& c, const YAML::Node& n, TimingSpec& t) {
+  check_keys(c, n, "limits", {"velocity_fraction", "velocity", "position", "acceleration", "paddle_speed",
+                              "paddle_acceleration"});
+  robot::LimitOverrides& l = t.limits;
+  if (n["velocity_fraction"]) l.velocity_fraction = get_double(c, n["velocity_fraction"], "limits.velocity_fraction");
+  auto per_joint = [&](const YAML::Node& m, const std::string& key, std::vector<std::pair<std::string, double>>& out) {
+    if (!m.IsMap()) c.fail(key, "expected a mapping joint: value");
+    for (const auto& kv : m) {
+      const std::string j = key_text(c, kv.first, key);
+      out.emplace_back(j, get_double(c, kv.second, key + "." + j));
+    }
+  };
+  if (n["velocity"]) per_joint(n["velocity"], "limits.velocity", l.velocity);
+  if (const YAML::Node p = n["position"]) {
+    if (!p.IsMap()) c.fail("limits.position", "expected a mapping joint: [lower, upper]");
+    for (const auto& kv : p) {
+      const std::string j = key_text(c, kv.first, "limits.position");
+      const std::string key = "limits.position." + j;
+      if (!kv.second.IsSequence() || kv.second.size() != 2) c.fail(key, "expected [lower, upper]");
+      l.position.emplace_back(j, std::make_pair(get_double(c, kv.second[0], key), get_double(c, kv.second[1], key)));
+    }
+  }
+  if (const YAML::Node a = n["acceleration"]) {
+    if (a.IsMap()) per_joint(a, "limits.acceleration", l.joint_acceleration);
+    else l.acceleration = get_double(c, a, "limits.acceleration");
+  }
+  if (n["paddle_speed"]) t.options.choice.max_paddle_speed = get_double(c, n["paddle_speed"], "limits.paddle_speed");
+  if (n["paddle_acceleration"])
+    t.options.choice.max_paddle_acceleration = get_double(c, n["paddle_acceleration"], "limits.paddle_acceleration");
+}
+
+// ---- perception (issue 12, docs/perception.md): sensor: {kind: camera, ...} ---------------
+std::uint64_t get_seed(const Ctx& c, const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar() || n.Scalar().rfind('-', 0) == 0) c.fail(key, "expected a non-negative integer");
+  try {
+    return n.as<std::uint64_t>();
+  } catch (const YAML::Exception&) {
+    c.fail(key, "expected a non-negative integer, got '" + n.Scalar() + "'");
+  }
+}
+
+void parse_camera_sensor(const Ctx& c, const YAML::Node& n, CameraSensorOptions& o) {
+  check_keys(c, n, "sensor",
+             {"kind", "frame_rate", "latency", "noise_sigma", "drop_probability", "burst_probability",
+              "mean_burst_length", "outlier_probability", "outlier_radius", "occlusion_distance",
+              "occlude_line_of_sight", "field_of_view", "fov", "pose", "seed", "replan", "replan_period",
+              "plan_delay", "spin_prior_sigma", "impact_window", "estimator"});
+  CameraOptions& cam = o.camera;
+  auto num = [&](const char* k, double& v) {
+    if (n[k]) v = get_double(c, n[k], std::string("sensor.") + k);
+  };
+  num("frame_rate", cam.frame_rate);
+  num("latency", cam.latency);
+  if (const YAML::Node ns = n["noise_sigma"]) {
+    if (ns.IsSequence()) cam.noise_sigma = get_vec3(c, ns, "sensor.noise_sigma");
+    else cam.noise_sigma = Vec3::Constant(get_double(c, ns, "sensor.noise_sigma"));
+  }
+  num("drop_probability", cam.drop_probability);
+  num("burst_probability", cam.burst_probability);
+  num("mean_burst_length", cam.mean_burst_length);
+  num("outlier_probability", cam.outlier_probability);
+  num("outlier_radius", cam.outlier_radius);
+  num("occlusion_distance", cam.occlusion_distance);
+  if (n["occlude_line_of_sight"])
+    cam.occlude_line_of_sight = get_bool(c, n["occlude_line_of_sight"], "sensor.occlude_line_of_sight");
+  if (n["field_of_view"])
+    cam.field_of_view = get_enum<FieldOfView>(
+        c, n["field_of_view"], "sensor.field_of_view",
+        {{"none", FieldOfView::kNone}, {"rectangular", FieldOfView::kRectangular}, {"cone", FieldOfView::kCone}});
+  if (const YAML::Node f = n["fov"]) {
+    if (cam.field_of_view == FieldOfView::kRectangular) {
+      if (!f.IsSequence() || f.size() != 2) c.fail("sensor.fov", "expected [horizontal, vertical] full angles (rad)");
+      cam.fov_horizontal = get_double(c, f[0], "sensor.fov");
+      cam.fov_vertical = get_double(c, f[1], "sensor.fov");
+    } else if (cam.field_of_view == FieldOfView::kCone) {
+      cam.fov_cone = get_double(c, f, "sensor.fov");
+    } else {
+      c.fail("sensor.fov", "needs field_of_view: rectangular ([h, v]) or cone (an angle)");
+    }
+  }
+  if (n["pose"]) cam.world_T_camera = get_pose(c, n["pose"], "sensor.pose");
+  if (n["seed"]) cam.seed = get_seed(c, n["seed"], "sensor.seed");
+  if (n["replan"]) o.replan = get_bool(c, n["replan"], "sensor.replan");
+  num("replan_period", o.replan_period);
+  num("plan_delay", o.plan_delay);
+  num("spin_prior_sigma", o.spin_prior_sigma);
+  num("impact_window", o.impact_window);
+  if (const YAML::Node e = n["estimator"]) {
+    check_keys(c, e, "sensor.estimator",
+               {"max_frames", "min_frames", "max_step", "loss", "loss_scale", "gate", "break_frames",
+                "break_probability", "covariance_scaling", "scale_prior_dof", "max_iterations", "update_tolerance",
+                "spin_prior_sigma"});
+    estimation::EstimatorOptions& eo = o.estimator;
+    auto enumber = [&](const char* k, double& v) {
+      if (e[k]) v = get_double(c, e[k], std::string("sensor.estimator.") + k);
+    };
+    auto integer = [&](const char* k, int& v) {
+      if (e[k]) v = get_int(c, e[k], std::string("sensor.estimator.") + k, "expected an integer");
+    };
+    integer("max_frames", eo.max_frames);
+    integer("min_frames", eo.min_frames);
+    enumber("max_step", eo.max_step);
+    if (e["loss"])
+      eo.loss = get_enum<estimation::RobustLossKind>(c, e["loss"], "sensor.estimator.loss",
+                                                     {{"huber", estimation::RobustLossKind::kHuber},
+                                                      {"cauchy", estimation::RobustLossKind::kCauchy},
+                                                      {"none", estimation::RobustLossKind::kTrivial}});
+    enumber("loss_scale", eo.loss_scale);
+    enumber("gate", eo.gate);
+    integer("break_frames", eo.break_frames);
+    enumber("break_probability", eo.break_probability);
+    if (e["covariance_scaling"])
+      eo.covariance_scaling = get_enum<estimation::CovarianceScaling>(
+          c, e["covariance_scaling"], "sensor.estimator.covariance_scaling",
+          {{"fit", estimation::CovarianceScaling::kFit},
+           {"model", estimation::CovarianceScaling::kModel},
+           {"fit_at_least_model", estimation::CovarianceScaling::kFitAtLeastModel}});
+    enumber("scale_prior_dof", eo.scale_prior_dof);
+    integer("max_iterations", eo.max_iterations);
+    enumber("update_tolerance", eo.update_tolerance);
+    if (e["spin_prior_sigma"]) {
+      const double sd = get_double(c, e["spin_prior_sigma"], "sensor.estimator.spin_prior_sigma");
+      if (!(std::isfinite(sd) && sd > 0 && sd <= 1000))
+        c.fail("sensor.estimator.spin_prior_sigma", "expected a standard deviation in (0, 1000] rad/s");
+      eo.default_spin_prior.covariance = Mat3::Identity() * (sd * sd);
+    }
+  }
+}
+// -------------------------------------------------------------------------------------------
+
 Scenario parse(const Ctx& c, const YAML::Node& root) {
-  check_keys(c, root, "", {"name", "ball", "schedule", "rest", "planner", "world", "paddles", "robot", "sensor",
-                           "simulator", "envelope", "output"});
+  check_keys(c, root, "", {"name", "ball", "schedule", "pattern", "timing", "limits", "rest", "planner", "world",
+                           "paddles", "robot", "sensor", "simulator", "envelope", "output"});
   Scenario s;
   if (root["name"]) s.name = get_string(c, root["name"], "name");
 
@@ -286,32 +547,49 @@ Scenario parse(const Ctx& c, const YAML::Node& root) {
   s.initial.v = get_vec3(c, b["velocity"], "ball.velocity");
   if (b["spin"]) s.initial.w = get_vec3(c, b["spin"], "ball.spin");
 
+  if (root["schedule"] && root["pattern"]) c.fail("pattern", "give either a schedule or a pattern, not both");
+  if (const YAML::Node pn = root["pattern"]) {
+    auto pattern = std::make_shared<juggling::Pattern>();
+    parse_pattern(c, pn, *pattern);
+    s.loop.schedule.pattern = pattern;
+    s.timing.enabled = true;
+  }
+  if (const YAML::Node tn = root["timing"]) {
+    parse_timing(c, tn, s.timing);
+    s.timing.enabled = true;
+  }
+  if (const YAML::Node ln = root["limits"]) {
+    parse_limits(c, ln, s.timing);
+    s.timing.enabled = true;
+  }
   const YAML::Node sch = root["schedule"];
-  if (!sch) c.fail("schedule", "missing (expected intervals)");
-  check_keys(c, sch, "schedule", {"intervals", "repeat", "rule", "first_target", "targets", "timing"});
-  juggling::Schedule& S = s.loop.schedule;
-  if (!sch["intervals"] || !sch["intervals"].IsSequence() || sch["intervals"].size() == 0)
-    c.fail("schedule.intervals", "expected a list of intervals in seconds");
-  S.intervals.clear();
-  for (const auto& x : sch["intervals"]) S.intervals.push_back(get_double(c, x, "schedule.intervals"));
-  if (sch["repeat"]) {
-    const int n = get_int(c, sch["repeat"], "schedule.repeat", "expected an impact count >= 1");
-    if (n < 1 || n > 10000000) c.fail("schedule.repeat", "expected an impact count in [1, 1e7]");
-    while (static_cast<int>(S.intervals.size()) < n) S.intervals.push_back(S.intervals.back());
-  }
-  if (sch["rule"])
-    S.rule = get_enum<juggling::TargetRule>(
-        c, sch["rule"], "schedule.rule",
-        {{"previous_impact", juggling::TargetRule::kPreviousImpact}, {"explicit", juggling::TargetRule::kExplicit}});
-  if (sch["first_target"]) S.first_target = get_vec3(c, sch["first_target"], "schedule.first_target");
-  if (sch["targets"]) {
-    if (!sch["targets"].IsSequence()) c.fail("schedule.targets", "expected a list of [x, y, z]");
-    for (const auto& x : sch["targets"]) S.targets.push_back(get_vec3(c, x, "schedule.targets"));
-  }
-  if (sch["timing"])
-    S.timing = get_enum<juggling::TimingMode>(
-        c, sch["timing"], "schedule.timing",
-        {{"consistent", juggling::TimingMode::kConsistent}, {"paper", juggling::TimingMode::kPaper}});
+  if (!sch && !root["pattern"]) c.fail("schedule", "missing (expected intervals, or a pattern)");
+  if (sch) {
+    check_keys(c, sch, "schedule", {"intervals", "repeat", "rule", "first_target", "targets", "timing"});
+    juggling::Schedule& S = s.loop.schedule;
+    if (!sch["intervals"] || !sch["intervals"].IsSequence() || sch["intervals"].size() == 0)
+      c.fail("schedule.intervals", "expected a list of intervals in seconds");
+    S.intervals.clear();
+    for (const auto& x : sch["intervals"]) S.intervals.push_back(get_double(c, x, "schedule.intervals"));
+    if (sch["repeat"]) {
+      const int n = get_int(c, sch["repeat"], "schedule.repeat", "expected an impact count >= 1");
+      if (n < 1 || n > 10000000) c.fail("schedule.repeat", "expected an impact count in [1, 1e7]");
+      while (static_cast<int>(S.intervals.size()) < n) S.intervals.push_back(S.intervals.back());
+    }
+    if (sch["rule"])
+      S.rule = get_enum<juggling::TargetRule>(
+          c, sch["rule"], "schedule.rule",
+          {{"previous_impact", juggling::TargetRule::kPreviousImpact}, {"explicit", juggling::TargetRule::kExplicit}});
+    if (sch["first_target"]) S.first_target = get_vec3(c, sch["first_target"], "schedule.first_target");
+    if (sch["targets"]) {
+      if (!sch["targets"].IsSequence()) c.fail("schedule.targets", "expected a list of [x, y, z]");
+      for (const auto& x : sch["targets"]) S.targets.push_back(get_vec3(c, x, "schedule.targets"));
+    }
+    if (sch["timing"])
+      S.timing = get_enum<juggling::TimingMode>(
+          c, sch["timing"], "schedule.timing",
+          {{"consistent", juggling::TimingMode::kConsistent}, {"paper", juggling::TimingMode::kPaper}});
+  }  // schedule
 
   if (const YAML::Node rest = root["rest"]) {
     check_keys(c, rest, "rest", {"right", "left"});
@@ -399,8 +677,13 @@ Scenario parse(const Ctx& c, const YAML::Node& root) {
     if (wn["floor_height"]) w.floor_height = get_double(c, wn["floor_height"], "world.floor_height");
   }
 
-  if (const YAML::Node sen = root["sensor"]) {
-    check_keys(c, sen, "sensor", {"position_sigma", "velocity_sigma", "latency", "seed"});
+  // perception (issue 12): a camera sensor
+  // (A default-constructed YAML::Node is a defined null node: test for the key itself.)
+  if (root["sensor"] && root["sensor"].IsMap() && root["sensor"]["kind"])
+    s.camera_sensor = get_enum<bool>(c, root["sensor"]["kind"], "sensor.kind", {{"state", false}, {"camera", true}});
+  if (s.camera_sensor) parse_camera_sensor(c, root["sensor"], s.camera);
+  else if (const YAML::Node sen = root["sensor"]) {
+    check_keys(c, sen, "sensor", {"kind", "position_sigma", "velocity_sigma", "latency", "seed"});
     if (sen["position_sigma"]) s.sensor.position_sigma = get_double(c, sen["position_sigma"], "sensor.position_sigma");
     if (sen["velocity_sigma"]) s.sensor.velocity_sigma = get_double(c, sen["velocity_sigma"], "sensor.velocity_sigma");
     if (sen["latency"]) s.sensor.latency = get_double(c, sen["latency"], "sensor.latency");

@@ -33,6 +33,8 @@ void StateSensor::on_impact(int j, double t, const ball::BallState& after) {
   r.t_state = t;
   r.t_deliver = t + options_.latency;
   r.state = after;
+  r.has_truth = true;  // a label (sim/sensor.h): the exact state, before the noise
+  r.truth = after;
   if (options_.position_sigma > 0 || options_.velocity_sigma > 0) {
     for (int i = 0; i < 3; ++i) r.state.p[i] += options_.position_sigma * normal_(rng_);
     for (int i = 0; i < 3; ++i) r.state.v[i] += options_.velocity_sigma * normal_(rng_);

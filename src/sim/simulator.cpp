@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -45,14 +46,44 @@ std::string result_line(const std::string& name, const SimResult& r) {
   std::snprintf(buf, sizeof buf,
                 "RESULT %s impacts=%d mean_error_mm=%.4f max_error_mm=%.4f drops=%d status=%s tracking_steps=%ld "
                 "limited_steps=%ld timing_impacts=%d wrong_paddle=%d target_impacts=%d degraded_plans=%d "
-                "max_tracking_mm=%.4f",
+                "max_tracking_mm=%.4f infeasible_plans=%d",
                 name.c_str(), r.impact_count, 1e3 * r.mean_error, 1e3 * r.max_error, r.drops, to_string(r.status),
                 c.tracking_steps, c.limited_steps, c.timing_impacts, c.wrong_paddle, c.target_impacts,
-                c.degraded_plans, 1e3 * r.max_tracking_error);
+                c.degraded_plans, 1e3 * r.max_tracking_error, c.infeasible_plans);
   return buf;
 }
 
 namespace {
+// ---- Perception (issue 12, docs/perception.md) ----------------------------------------
+/// What the plans of one impact were made from (ImpactOutcome::estimate_*).
+struct PlanInfo {
+  double t_state = 0.0, p_err = 0.0, v_err = 0.0, p_sd = 0.0, v_sd = 0.0, nees = 0.0;
+  double first_p_err = 0.0, first_v_err = 0.0, jump = 0.0;
+};
+/// The report a plan was made from, against its truth label (NaN without one).
+void note_estimate(const BallReport& r, PlanInfo& info, bool first) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  info.t_state = r.t_state;
+  info.p_sd = std::sqrt(std::max(0.0, r.covariance.topLeftCorner<3, 3>().trace()));
+  info.v_sd = std::sqrt(std::max(0.0, r.covariance.bottomRightCorner<3, 3>().trace()));
+  info.p_err = info.v_err = info.nees = nan;
+  if (r.has_truth) {
+    Vec6 e;
+    e << r.state.p - r.truth.p, r.state.v - r.truth.v;
+    info.p_err = e.head<3>().norm();
+    info.v_err = e.tail<3>().norm();
+    const Eigen::LDLT<Mat6> ldlt(r.covariance);
+    if (ldlt.info() == Eigen::Success && ldlt.isPositive() && (ldlt.vectorD().array() > 0).all())
+      info.nees = e.dot(ldlt.solve(e));
+  }
+  if (first) {
+    info.first_p_err = info.p_err;
+    info.first_v_err = info.v_err;
+    info.jump = 0.0;
+  }
+}
+// ----------------------------------------------------------------------------------------
+
 /// The loop as the paddles see it: its references `delay` seconds late (World::paddle_delay).
 class DelayedLoop final : public juggling::Loop {
  public:
@@ -143,6 +174,8 @@ Simulator::Simulator(World world, std::unique_ptr<juggling::Loop> loop, std::uni
   if (!loop) throw std::invalid_argument("Simulator: no juggling loop given");
   if (!paddles) throw std::invalid_argument("Simulator: no paddle source given");
   if (!sensor) throw std::invalid_argument("Simulator: no ball sensor given");
+  if (loop->total_impacts() == juggling::kUntilStopped && options.max_impacts == 0)
+    throw std::invalid_argument("SimOptions.max_impacts = 0: expected a count > 0 for a pattern repeated until stopped");
   impl_->world = std::move(world);
   impl_->loop = std::move(loop);
   impl_->paddles = std::move(paddles);
@@ -204,7 +237,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
   const int n = res.scheduled_impacts;
   const double dt = options.dt;
   const double r_ball = world.ball_radius;
-  const double t_last = sch.impact_time(n) + options.time_margin;
+  const double t_last = L.latest_impact_time(n) + options.time_margin;
   const long max_ticks = static_cast<long>(std::ceil(t_last / dt)) + 1;
   if (options.keep_impacts == 0) res.impacts.reserve(static_cast<std::size_t>(n));
   res.errors.reserve(static_cast<std::size_t>(n));
@@ -232,18 +265,36 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
     res.counts.limited_steps = stats.limited_steps;
   };
 
+  // A plan beyond the robot's limits: refused (ends the run) or kept (counted).
+  auto infeasible = [&](int j) {
+    std::ostringstream os;
+    os << "impact " << j << ": the plan is beyond the robot's limits";
+    if (const juggling::ImpactRecord* r = L.record(j))
+      os << " (interval " << r->timing.interval << " s; preview: peak joint speed " << r->timing.joint_speed_ratio
+         << " of its limit, position margin " << r->timing.position_margin << " of the range)";
+    return os.str();
+  };
   juggling::JugglerStatus js = L.start(0.0, initial);
+  if (js == juggling::JugglerStatus::kInfeasibleRefused) {
+    fail(SimStatus::kInfeasible, infeasible(1) + ", refused before execution");
+    return;
+  }
   if (!juggling::usable(js)) {
     const juggling::ImpactRecord* r1 = L.record(1);
     fail(SimStatus::kPlanningFailed, std::string("impact 1: ") + juggling::to_string(js) +
                                          (r1 ? std::string(" (") + batting::to_string(r1->plan.status) + ")" : ""));
     return;
   }
-  if (juggling::is_degraded(js)) ++res.counts.degraded_plans;
+  if (js == juggling::JugglerStatus::kInfeasible) ++res.counts.infeasible_plans;
+  else if (juggling::is_degraded(js)) ++res.counts.degraded_plans;
   commanded.inner = &L;
   commanded.delay = world.paddle_delay;
   paddles->reset(commanded, 0.0);
   sensor->reset(0.0, initial);
+  // Perception (issue 12): the sensor learns the plans; per impact, what they were made from.
+  PlanInfo plan_info[4];
+  if (const juggling::ImpactRecord* r1 = L.record(1)) sensor->on_plan(*r1);
+  plan_info[1].nees = std::numeric_limits<double>::quiet_NaN();  // the initial state itself
 
   ball::BallState ball = initial;
   int contacts = 0;
@@ -269,6 +320,8 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
     }
     BallReport report;
     while (sensor->poll(t0 + 1e-12, report)) {
+      planning::MotionSample before[2];  // perception (issue 12): the references before a plan change
+      for (int p = 0; p < 2; ++p) L.reference(p, t0, before[p]);
       if (report.kind == BallReport::Kind::kAfterImpact) {
         if (report.impact != L.planned_impacts()) continue;  // stale: that impact is planned
         js = L.on_impact_state(report.impact, report.t_impact, report.t_state, report.state, t0);
@@ -279,6 +332,12 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
         if (js == juggling::JugglerStatus::kCommitted) continue;
         if (juggling::usable(js)) ++res.replans;
       }
+      if (js == juggling::JugglerStatus::kInfeasibleRefused) {
+        finish_stats();
+        fail(SimStatus::kInfeasible, infeasible(L.planned_impacts()) + ", refused before execution");
+        res.sim_time = t0;
+        return;
+      }
       if (!juggling::usable(js)) {
         std::ostringstream os;
         os << "ball state after impact " << report.impact << " (t = " << t0 << "): " << juggling::to_string(js);
@@ -288,7 +347,31 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
         fail(SimStatus::kPlanningFailed, os.str());
         return;
       }
-      if (juggling::is_degraded(js) && js != juggling::JugglerStatus::kFinished) ++res.counts.degraded_plans;
+      if (js == juggling::JugglerStatus::kInfeasible) ++res.counts.infeasible_plans;
+      else if (juggling::is_degraded(js) && js != juggling::JugglerStatus::kFinished) ++res.counts.degraded_plans;
+      // Perception (issue 12): the sensor learns the plan; the estimate it was made from;
+      // the jump of the references' acceleration at this instant (docs/perception.md).
+      {
+        const int j = L.planned_impacts();
+        if (const juggling::ImpactRecord* r = L.record(j)) sensor->on_plan(*r);
+        PlanInfo& info = plan_info[j % 4];
+        const bool first = report.kind == BallReport::Kind::kAfterImpact;
+        note_estimate(report, info, first);
+        double ja = 0.0, jw = 0.0;
+        for (int p = 0; p < 2; ++p) {
+          planning::MotionSample after;
+          L.reference(p, t0, after);
+          ja = std::max(ja, (after.linear_acceleration - before[p].linear_acceleration).norm());
+          jw = std::max(jw, (after.angular_acceleration - before[p].angular_acceleration).norm());
+        }
+        if (first) {
+          res.max_plan_accel_jump = std::max(res.max_plan_accel_jump, ja);
+        } else {
+          res.max_accel_jump = std::max(res.max_accel_jump, ja);
+          res.max_angular_accel_jump = std::max(res.max_angular_accel_jump, jw);
+          info.jump = std::max(info.jump, ja);
+        }
+      }
     }
     // 2. The paddles over this tick.
     if (paddles->advance(commanded, t0, dt, ball, options.envelope.tracking_error, stats, why) != PaddleStepStatus::kOk) {
@@ -350,6 +433,8 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
       o.contact_offset = rel.norm();
       o.next_interval = sch.next_interval(contacts);
       if (const juggling::ImpactRecord* r = L.record(contacts)) {
+        o.next_interval = contacts < n ? r->next_interval : 0.0;
+        o.timing = r->timing;
         o.planned_paddle = r->paddle;
         o.planned_time = r->planned_time;
         o.planned_point = r->plan.p_imp;
@@ -357,6 +442,18 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
         o.target = r->target;
         o.dt_out = r->dt_out;
         o.replans = r->replans;
+        {  // perception (issue 12)
+          const PlanInfo& info = plan_info[contacts % 4];
+          o.estimate_time = info.t_state;
+          o.estimate_position_error = info.p_err;
+          o.estimate_velocity_error = info.v_err;
+          o.estimate_position_sd = info.p_sd;
+          o.estimate_velocity_sd = info.v_sd;
+          o.estimate_nees = info.nees;
+          o.first_estimate_position_error = info.first_p_err;
+          o.first_estimate_velocity_error = info.first_v_err;
+          o.accel_jump = info.jump;
+        }
         o.planned_paddle_speed = r->plan.world_v_paddle.norm();
         o.paddle_position_error = (pp - r->plan.world_p_paddle).norm();
         o.paddle_orientation_error = std::acos(std::clamp(nrm.dot(r->plan.normal), -1.0, 1.0));
@@ -399,6 +496,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
           if (c.wrong_paddle) os << " " << c.wrong_paddle << " impacts by the other paddle;";
           if (c.target_impacts) os << " " << c.target_impacts << " impacts with an error > " << 1e3 * res.envelope.target_error << " mm;";
           if (c.degraded_plans) os << " " << c.degraded_plans << " degraded plans;";
+          if (c.infeasible_plans) os << " " << c.infeasible_plans << " plans beyond the robot's limits;";
         }
         res.message = os.str();
         if (rec && options.log_every > 0) record_row(t, ball, rec, row);

@@ -11,7 +11,11 @@
 //     (default: one minimum-acceleration SE(3) segment per paddle, docs/model.md section 5);
 //   - Policy: which paddle takes an impact, any type with the interface of
 //     NearestRestPaddle (default: the paddle whose rest position is nearest the
-//     predicted impact point).
+//     predicted impact point);
+//   - Timing: the outgoing interval, fixed or chosen within the robot's limits, and the
+//     feasibility check before a plan is committed, any type with the interface of
+//     FixedTiming (juggling/timing_context.h; default: the schedule's intervals, no
+//     check; juggling::IntervalTiming in juggling/timing.h chooses, docs/timing.md).
 //
 //   auto solver = batting::make_default_impact_solver();       // or the user's own
 //   juggling::BasicJuggler<decltype(solver)> loop(config, solver);
@@ -25,14 +29,18 @@
 // After each planned impact a provisional segment takes the impacting paddle back to rest
 // over the nominal next interval, so the reference is defined (and smooth) until the
 // next ball state replaces it (re-planned from the paddle's current pose and twist).
-// Clock: impact j+1 is planned at (actual time of impact j) + intervals[j].
+// Clock: impact j+1 is planned at (actual time of impact j) + the interval after impact j
+// (intervals[j], or the one the timing chose: ImpactRecord::next_interval).
 #include <array>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include <juggler/batting/impact_solver.h>
 #include <juggler/juggling/loop.h>
+#include <juggler/juggling/timing_context.h>
 #include <juggler/planning/paddle_trajectory.h>
 
 namespace juggler::juggling {
@@ -66,13 +74,21 @@ struct MinAccelPlanner {
 };
 
 template <typename Solver = batting::ImpactSolver<>, typename Planner = MinAccelPlanner,
-          typename Policy = NearestRestPaddle>
+          typename Policy = NearestRestPaddle, typename Timing = FixedTiming>
 class BasicJuggler final : public Loop {
  public:
-  /// Setup: validates the configuration (throws std::invalid_argument naming the field).
-  BasicJuggler(const JugglerConfig& config, Solver solver, Planner planner = Planner(), Policy policy = Policy())
+  /// Setup: validates the configuration (throws std::invalid_argument naming the field;
+  /// a pattern's ranged or free intervals need a timing that chooses).
+  BasicJuggler(const JugglerConfig& config, Solver solver, Planner planner = Planner(), Policy policy = Policy(),
+               Timing timing = Timing())
       : config_((config.validate(), config)), solver_(std::move(solver)), planner_(std::move(planner)),
-        policy_(std::move(policy)) {
+        policy_(std::move(policy)), timing_(std::move(timing)) {
+    if (const auto& p = config_.schedule.pattern; p && !timing_.chooses())
+      for (std::size_t i = 0; i < p->throws.size(); ++i)
+        if (!p->throws[i].fixed())
+          throw std::invalid_argument("JugglerConfig.schedule.pattern.throws[" + std::to_string(i) +
+                                      "]: a ranged or free interval needs a timing that chooses intervals "
+                                      "(juggling::IntervalTiming, docs/timing.md)");
     records_.resize(static_cast<std::size_t>(config_.history));
     for (auto& t : trajectories_) t.reserve(8);
   }
@@ -82,6 +98,9 @@ class BasicJuggler final : public Loop {
   const Solver& solver() const { return solver_; }
   const Planner& planner() const { return planner_; }
   const Policy& policy() const { return policy_; }
+  Timing& timing() { return timing_; }
+  const Timing& timing() const { return timing_; }
+  double latest_impact_time(int j) const override { return timing_.latest_impact_time(config_.schedule, j); }
   int planned_impacts() const override { return planned_; }
   const ImpactRecord* record(int j) const override {
     if (j < 1 || j > planned_ || planned_ - j >= config_.history) return nullptr;
@@ -103,7 +122,7 @@ class BasicJuggler final : public Loop {
         !measured.is_finite() || t_now < t_state)
       return JugglerStatus::kInvalidInput;
     if (j >= total_impacts()) return JugglerStatus::kFinished;
-    const double t_next = t_impact + config_.schedule.dt_in(j + 1);
+    const double t_next = t_impact + records_[slot(j)].next_interval;
     if (t_next <= t_now + config_.min_lead_time) return JugglerStatus::kTooLate;
     return plan_next(j + 1, t_state, measured, t_now, t_next);
   }
@@ -142,29 +161,39 @@ class BasicJuggler final : public Loop {
     rec.state_time = t_state;
     if (previous) {
       rec.dt_out = previous->dt_out;
+      rec.next_interval = previous->next_interval;
+      rec.timing = previous->timing;
       rec.has_target = previous->has_target;
       rec.target = previous->target;
     } else {
       rec.dt_out = sch.dt_out(j);
+      rec.next_interval = sch.next_interval(j);
       // Target of this impact's throw. "The location of impact j-1" is the measured ball
       // position at that impact (docs/model.md section 7). An explicit list that has
       // ended falls back to the same rule.
       rec.has_target = sch.has_target(j);
-      if (sch.rule == TargetRule::kExplicit && rec.has_target)
-        rec.target = sch.targets[static_cast<std::size_t>(j - 1)];
-      else
-        rec.target = j == 1 ? sch.first_target : measured.p;
+      rec.target = sch.target(j, measured.p);
     }
     const double dt_in = t_next - t_state;
-    const batting::ImpactStatus is = solver_.solve(measured, dt_in, rec.dt_out, rec.target, rec.plan);
+    batting::ImpactStatus is = solver_.solve(measured, dt_in, rec.dt_out, rec.target, rec.plan);
     rec.paddle = previous ? previous->paddle : policy_.choose(j, rec.plan, config_.rest, last_paddle_);
+    // The timing may choose another outgoing interval (re-solving the plan) and checks
+    // the plan against the robot's limits (docs/timing.md); re-plans keep the first plan's.
+    JugglerStatus timing = JugglerStatus::kOk;
+    if (!previous) {
+      const TimingContext<Solver, Planner> ctx{solver_, planner_, config_, j, last_paddle_, t_now,
+                                               t_next,  dt_in,    measured, trajectories_};
+      timing = timing_.decide(ctx, rec);
+      is = rec.plan.status;
+    }
     // The expectation stays that of the first plan (docs/model.md section 7: the
     // stage-1 prediction made at t = 0 for impact 1).
     if (previous) rec.expected_position = previous->expected_position;
     else rec.expected_position = j == 1 ? rec.plan.p_imp : records_[slot(j - 1)].target;
     records_[slot(j)] = rec;
     planned_ = j;
-    if (!batting::usable(is)) return JugglerStatus::kImpactFailed;
+    if (!batting::usable(is) || timing == JugglerStatus::kImpactFailed) return JugglerStatus::kImpactFailed;
+    if (!usable(timing)) return timing;  // refused before execution
 
     planning::MotionState hit;
     hit.position = rec.plan.world_p_paddle;
@@ -173,6 +202,7 @@ class BasicJuggler final : public Loop {
     hit.angular_velocity = rec.plan.world_w_paddle;
 
     JugglerStatus status = is == batting::ImpactStatus::kOk ? JugglerStatus::kOk : JugglerStatus::kDegraded;
+    if (timing == JugglerStatus::kInfeasible) status = timing;  // kept, and reported
     for (int k = 0; k < 2; ++k) {
       planning::PaddleTrajectory& traj = trajectories_[static_cast<std::size_t>(k)];
       const bool hits = k == rec.paddle;
@@ -184,10 +214,11 @@ class BasicJuggler final : public Loop {
       }
       const planning::SegmentResult r = planner_.replan(traj, t_now, hits ? hit : rest(k), t_next - t_now);
       if (!planning::usable(r.status)) return JugglerStatus::kPlanningFailed;
-      if (r.status != planning::PlanStatus::kOk) status = JugglerStatus::kDegraded;
+      if (r.status != planning::PlanStatus::kOk && status != JugglerStatus::kInfeasible)
+        status = JugglerStatus::kDegraded;
       if (hits && j < sch.impacts()) {
         // Provisional return to rest over the nominal next interval.
-        const planning::SegmentResult back = planner_.append(traj, rest(k), sch.next_interval(j));
+        const planning::SegmentResult back = planner_.append(traj, rest(k), rec.next_interval);
         if (!planning::usable(back.status)) return JugglerStatus::kPlanningFailed;
       }
     }
@@ -199,6 +230,7 @@ class BasicJuggler final : public Loop {
   Solver solver_;
   Planner planner_;
   Policy policy_;
+  Timing timing_;
   std::array<planning::PaddleTrajectory, 2> trajectories_;
   std::vector<ImpactRecord> records_;  // a ring of config_.history records
   int planned_ = 0;

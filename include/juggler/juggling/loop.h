@@ -17,6 +17,7 @@
 #include <juggler/batting/impact_plan.h>
 #include <juggler/core/status.h>
 #include <juggler/core/types.h>
+#include <juggler/juggling/interval_decision.h>
 #include <juggler/juggling/schedule.h>
 #include <juggler/planning/min_accel_segment.h>
 
@@ -31,10 +32,12 @@ enum class JugglerStatus : int {
   kDegraded = 1,            ///< the impact plan or a segment is usable but degraded
   kFinished = 2,            ///< the state after the last impact: nothing more to plan
   kCommitted = 3,           ///< replan: the coming impact is committed (past its commit time); nothing changed
+  kInfeasible = 4,          ///< the plan is beyond the robot's limits (feasibility preview, docs/timing.md); kept, reported
   kInvalidInput = -1,       ///< NaN state or time, impact index out of order
   kImpactFailed = -2,       ///< the impact solver refused (see the record's plan.status)
   kPlanningFailed = -3,     ///< a paddle segment could not be planned
   kTooLate = -4,            ///< the state arrived after the next impact's time
+  kInfeasibleRefused = -5,  ///< the plan is beyond the robot's limits and the timing refuses it (docs/timing.md)
 };
 inline constexpr StatusName<JugglerStatus> kJugglerStatusNames[] = {
     {JugglerStatus::kOk, "ok"},
@@ -45,6 +48,8 @@ inline constexpr StatusName<JugglerStatus> kJugglerStatusNames[] = {
     {JugglerStatus::kImpactFailed, "impact solve failed"},
     {JugglerStatus::kPlanningFailed, "paddle segment planning failed"},
     {JugglerStatus::kTooLate, "ball state too late: the next impact's time has already passed"},
+    {JugglerStatus::kInfeasible, "infeasible: the plan is beyond the robot's limits (kept)"},
+    {JugglerStatus::kInfeasibleRefused, "infeasible, refused: the plan is beyond the robot's limits"},
 };
 inline const char* to_string(JugglerStatus s) { return status_name(kJugglerStatusNames, s); }
 }  // namespace juggler::juggling
@@ -67,9 +72,11 @@ struct ImpactRecord {
   Vec3 target = Vec3::Zero();    ///< p_des of this impact's throw
   bool has_target = false;       ///< false: the schedule has no target (fallback used)
   double dt_out = 0.0;           ///< interval stage 2 planned with
+  double next_interval = 0.0;    ///< the flight after this impact: impact j+1 is planned this long after it
   Vec3 expected_position = Vec3::Zero();  ///< docs/model.md section 7: stage-1 prediction (j = 1) or p_des of j-1
   int replans = 0;               ///< re-solves during the flight after the first plan
   batting::ImpactPlan plan;
+  IntervalDecision timing;       ///< the timing's decision (docs/timing.md)
 };
 
 /// The two paddles' rest poses (docs/model.md section 4): right (0, 0, -0.1), left
@@ -111,6 +118,9 @@ class Loop {
   /// 1-based index of the impact planned last (0 before start).
   virtual int planned_impacts() const = 0;
   int total_impacts() const { return config().schedule.impacts(); }
+  /// The latest time impact j can be planned for (t = 0 at the start): the schedule's time,
+  /// later when the loop chooses its intervals.
+  virtual double latest_impact_time(int j) const { return config().schedule.latest_impact_time(j); }
 };
 
 }  // namespace juggler::juggling

@@ -10,7 +10,9 @@
 //   - timing:      an impact earlier or later than planned by more than timing_error (s);
 //   - wrong paddle: an impact taken by the other paddle than planned;
 //   - target:      an impact whose error (docs/model.md section 7) exceeds target_error (m);
-//   - degraded plans: impact plans or segments that were usable but not converged.
+//   - degraded plans: impact plans or segments that were usable but not converged;
+//   - infeasible plans: plans the feasibility preview found beyond the robot's limits
+//     (docs/timing.md), kept and reported (a refused one ends the run: kInfeasible).
 #include <array>
 #include <string>
 #include <type_traits>
@@ -18,6 +20,7 @@
 
 #include <juggler/core/status.h>
 #include <juggler/core/types.h>
+#include <juggler/juggling/interval_decision.h>
 
 namespace juggler::sim {
 
@@ -32,6 +35,7 @@ enum class SimStatus : int {
   kRobotFailed = -3,      ///< a CLIK step failed
   kFlightFailed = -4,     ///< the flight integration failed
   kInvalidInput = -5,     ///< non-finite initial state
+  kInfeasible = -6,       ///< a plan beyond the robot's limits was refused before execution (docs/timing.md)
 };
 inline constexpr StatusName<SimStatus> kSimStatusNames[] = {
     {SimStatus::kOk, "ok"},
@@ -41,6 +45,7 @@ inline constexpr StatusName<SimStatus> kSimStatusNames[] = {
     {SimStatus::kRobotFailed, "robot_failed"},
     {SimStatus::kFlightFailed, "flight_failed"},
     {SimStatus::kInvalidInput, "invalid_input"},
+    {SimStatus::kInfeasible, "infeasible"},
 };
 /// A one-word name (the RESULT line's status=...); SimResult::message says more.
 inline const char* to_string(SimStatus s) { return status_name(kSimStatusNames, s); }
@@ -76,8 +81,10 @@ struct EnvelopeCounts {
   int wrong_paddle = 0;      ///< impacts taken by the other paddle
   int target_impacts = 0;    ///< impacts with an error above the bound
   int degraded_plans = 0;    ///< usable but degraded plans
+  int infeasible_plans = 0;  ///< plans beyond the robot's limits (feasibility preview), kept
   long total() const {
-    return tracking_steps + limited_steps + timing_impacts + wrong_paddle + target_impacts + degraded_plans;
+    return tracking_steps + limited_steps + timing_impacts + wrong_paddle + target_impacts + degraded_plans +
+           infeasible_plans;
   }
 };
 
@@ -109,6 +116,18 @@ struct ImpactOutcome {
   /// distance the ball still had to fly to its p_des, = error for j > 1).
   double early_by_time = 0.0;
   double early_by_distance = 0.0;
+  juggling::IntervalDecision timing;  ///< the interval's decision and the preview's figures (docs/timing.md)
+  // Perception (issue 12, docs/perception.md): the sensor's estimate this impact's last
+  // plan was made from, against the sensor's truth label (NaN errors without a label).
+  double estimate_time = 0.0;            ///< s, t_state of that estimate
+  double estimate_position_error = 0.0;  ///< m, |p - p_true| at estimate_time
+  double estimate_velocity_error = 0.0;  ///< m/s
+  double estimate_position_sd = 0.0;     ///< m, sqrt(trace) of the reported position covariance
+  double estimate_velocity_sd = 0.0;     ///< m/s, the same for the velocity
+  double estimate_nees = 0.0;            ///< (p, v) NEES with the reported covariance (NaN: singular)
+  double first_estimate_position_error = 0.0;  ///< m: the estimate of the flight's first plan
+  double first_estimate_velocity_error = 0.0;  ///< m/s
+  double accel_jump = 0.0;               ///< m/s^2: largest reference acceleration jump at this impact's re-plans
 };
 
 struct SimResult {
@@ -132,17 +151,23 @@ struct SimResult {
   Envelope envelope;            ///< the bounds of the run
   EnvelopeCounts counts;        ///< how often it left them
   // Robot runs: the CLIK statistics.
-  std::array<long, 5> clik_status_counts{};  ///< ok, velocity limited, joint limit slowed, near singular, secondary limited
+  std::array<long, 6> clik_status_counts{};  ///< ok, velocity limited, joint limit slowed, near singular, secondary limited, joint saturated
   double max_tracking_error = 0.0;  ///< m
   double min_velocity_scale = 1.0;
   int replans = 0;              ///< re-plans during flights, in all
+  // Perception (issue 12, docs/perception.md): the jump of a paddle reference's
+  // acceleration at the instant the loop changes its plan (the segments fix pose and
+  // twist at their ends, not the acceleration).
+  double max_accel_jump = 0.0;          ///< m/s^2, linear, at a re-plan during a flight (kEstimate)
+  double max_angular_accel_jump = 0.0;  ///< rad/s^2, angular, at a re-plan during a flight
+  double max_plan_accel_jump = 0.0;     ///< m/s^2, linear, at the first plan of a flight (kAfterImpact)
 
   bool completed() const { return usable(status); }
 };
 
 /// "RESULT <name> impacts=<k> mean_error_mm=<x> max_error_mm=<y> drops=<d> status=<s>
 ///  tracking_steps=.. limited_steps=.. timing_impacts=.. wrong_paddle=.. target_impacts=..
-///  degraded_plans=.. max_tracking_mm=..".
+///  degraded_plans=.. max_tracking_mm=.. infeasible_plans=..".
 std::string result_line(const std::string& name, const SimResult& r);
 
 }  // namespace juggler::sim

@@ -10,8 +10,8 @@
 // and the world's truth (ball, rubber per paddle, paddle geometry, floor, delay) are
 // separate: the world copies the planner's numbers unless the scenario says otherwise.
 //
-// YAML (every key optional except ball and schedule; unknown keys are an error; paths
-// are relative to the scenario file; rotations as rpy in rad, R = Rz Ry Rx):
+// YAML (every key optional except ball and schedule or pattern; unknown keys are an
+// error; paths are relative to the scenario file; rotations as rpy in rad, R = Rz Ry Rx):
 //
 //   name: case1                       # RESULT line and file names (letters, digits, _ - .)
 //   ball:   {position: [0.25, 0, 0.4], velocity: [1.65, -0.2, 0.05], spin: [0, 0, 0]}
@@ -21,6 +21,33 @@
 //     rule: previous_impact           # or explicit (then targets: [[x, y, z], ...])
 //     first_target: [0, 0, 0]
 //     timing: consistent              # or paper (docs/model.md section 7, case 3)
+//   pattern:                          # instead of schedule (docs/timing.md)
+//     name: shower
+//     first_interval: 0.3             # s: initial state to impact 1
+//     first_target: [0, 0, 0]         # target of a first throw without one
+//     impacts: 100                    # or until_stopped (needs simulator.max_impacts); 0: one pass
+//     cycle: 2                        # the last 2 throws repeat (default: all)
+//     throws:                         # impact j does throws[j-1]
+//       - {hand: left, apex: 0.15, interval: free}            # hand: right, left or any
+//       - {hand: right, target: [0.7, 0, 0], interval: [0.3, 0.8]}
+//       - {hand: any, interval: 0.5}                         # fixed; or {min, max, desired}
+//   timing:                           # the interval choice and the feasibility check (docs/timing.md)
+//     mode: chosen                    # or fixed (the schedule's intervals, checked)
+//     cost: tempo                     # paddle_acceleration, joint_speed, position_margin, tempo, weighted
+//     weights: {acceleration: 0, joint_speed: 1, position_margin: 0, tempo: 0.1}
+//     range: [0.3, 0.8]               # s: free intervals (and a plain schedule's when chosen)
+//     tempo_scale: 0.05  acceleration_scale: 10
+//     speed_fraction: 0.9  acceleration_fraction: 1.0  position_margin: 0.0
+//     max_evaluations: 16  scan: 5  tolerance: 0.001  lookahead: true  paddle_samples: 4
+//     check: true                     # preview plans against the robot's limits (with a robot)
+//     on_infeasible: report           # or refuse (ends the run before execution)
+//     preview: {samples: 4, iterations: 1, anchor_iterations: 30, reach_tolerance: 0.02, damping: 0.001}
+//   limits:                           # the limits the choice and the check respect (default: URDF)
+//     velocity_fraction: 1.0          # of every URDF velocity limit
+//     velocity: {right_s0: 1.2}       # rad/s per joint
+//     position: {right_e1: [0.0, 2.5]}
+//     acceleration: 20.0              # rad/s^2 every joint, or {joint: value}
+//     paddle_speed: 5.0  paddle_acceleration: 100.0
 //   rest:                             # paddle rest poses, world frame
 //     right: {position: [0, 0, -0.1], rpy: [0, 0, 0]}
 //     left:  {position: [0.7, 0, -0.1]}
@@ -50,11 +77,27 @@
 //     initial_guess: {r_elbow: -1.45, l_elbow: -1.45}
 //     paddle_radius: 0.15
 //     clik: {gain_position: 500, gain_orientation: 500, velocity_limit_fraction: 1.0,
-//            null_space_gain: 2.0, damping: 0.05, respect_velocity_limits: true}
+//            null_space_gain: 2.0, damping: 0.05, respect_velocity_limits: true,
+//            respect_position_limits: true, max_saturations: 4}
 //     interpolation: cubic            # joint motion between ticks: cubic or linear
 //     reference_lead: 0.5
 //     gaze_on_ball: true
 //   sensor: {position_sigma: 0.001, velocity_sigma: 0.02, latency: 0.0, seed: 7}
+//   sensor:                           # or a camera and the ball-state estimator (docs/perception.md)
+//     kind: camera                    # (default: state, the keys above)
+//     frame_rate: 200  latency: 0.01  noise_sigma: 0.001     # or [x, y, depth] in the camera frame
+//     drop_probability: 0.02  burst_probability: 0.0  mean_burst_length: 3
+//     outlier_probability: 0.01  outlier_radius: 0.05
+//     occlusion_distance: 0.04  occlude_line_of_sight: false
+//     field_of_view: none             # rectangular (fov: [h, v] rad) or cone (fov: angle rad)
+//     pose: {position: [0.35, -1.5, 0.2], rpy: [-1.5708, 0, 0]}   # the camera in the world (z: optical axis)
+//     seed: 1
+//     replan: true  replan_period: 0.02  plan_delay: 0.1  spin_prior_sigma: 10  impact_window: 0.1
+//     estimator: {max_frames: 128, min_frames: 3, max_step: 0.005, loss: huber, loss_scale: 3,
+//                 gate: 16.27, break_frames: 3, break_probability: 0.001, covariance_scaling: fit,
+//                 scale_prior_dof: 10, max_iterations: 20, update_tolerance: 0.05,
+//                 spin_prior_sigma: 30}             # the first flight's spin prior (about 0)
+//     (the estimator's flight model is the planner's ball; the reaction time is planner.commit_time)
 //   simulator: {dt: 0.001, miss_window: 0.1, time_margin: 1.0, log_every: 5, keep_impacts: 0}
 //   envelope: {tracking_error: 0.001, timing_error: 0.005, target_error: 0.01}
 //   output: out/case1                 # relative to the working directory; "" = none
@@ -66,9 +109,12 @@
 #include <juggler/ball/rebound.h>
 #include <juggler/ball/state.h>
 #include <juggler/batting/impact_plan.h>
+#include <juggler/juggling/interval_choice.h>
 #include <juggler/juggling/loop.h>
 #include <juggler/planning/min_accel_segment.h>
+#include <juggler/robot/feasibility.h>
 #include <juggler/robot/juggling_robot.h>
+#include <juggler/sim/camera_sensor.h>
 #include <juggler/sim/paddles.h>
 #include <juggler/sim/result.h>
 #include <juggler/sim/sensor.h>
@@ -105,6 +151,19 @@ struct WorldSpec {
   double floor_height = -0.6;
 };
 
+/// The interval choice and the feasibility check (docs/timing.md): the `timing:` and
+/// `limits:` keys.
+struct TimingSpec {
+  /// A `timing:` block or a pattern was given: the loop is a juggling::TimedJuggler.
+  bool enabled = false;
+  juggling::TimingOptions options;   ///< mode, cost, range, constraints, budget
+  /// Preview plans against the robot's limits when the scenario has a robot.
+  bool check = true;
+  bool check_required = false;       ///< `check: true` given: a robot is required
+  robot::FeasibilityOptions preview;
+  robot::LimitOverrides limits;      ///< changes to the URDF's limits
+};
+
 struct Scenario {
   std::string name = "scenario";  ///< RESULT line and output file names (a plain name)
   ball::BallState initial;
@@ -115,7 +174,12 @@ struct Scenario {
   robot::JugglingRobotDescription robot;  ///< robot mode
   RobotPaddleOptions robot_paddles;       ///< robot mode: interpolation, lead, gaze
   StateSensorOptions sensor;
+  /// Perception (issue 12): `sensor: {kind: camera, ...}` makes a CameraSensor of these
+  /// options (its estimator's model is set from the planner's ball by make_sensor).
+  bool camera_sensor = false;
+  CameraSensorOptions camera;
   SimOptions options;
+  TimingSpec timing;              ///< interval choice, feasibility check, limits
   std::string output_dir;         ///< "" = no files
   /// Throws std::invalid_argument naming the bad field (values, and the initial ball
   /// above the floor; robot files are checked when the simulator is made).
@@ -132,13 +196,15 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& base_di
 // ---- assembly -------------------------------------------------------------------------
 /// The world of the scenario (its truth).
 World make_world(const Scenario& s);
-/// The default juggling loop with the planner's model.
-std::unique_ptr<juggling::Loop> make_loop(const Scenario& s);
+/// The juggling loop with the planner's model: the default loop, or a
+/// juggling::TimedJuggler when the scenario has a pattern or a `timing:` block (its
+/// feasibility preview on `robot`, made here when null and the scenario has one).
+std::unique_ptr<juggling::Loop> make_loop(const Scenario& s, std::shared_ptr<const robot::JugglingRobot> robot = nullptr);
 /// The robot of the scenario (robot mode; loads the URDF parts, solves the rest pose).
 std::shared_ptr<const robot::JugglingRobot> make_robot(const Scenario& s);
 /// The paddle source: kinematic, or the robot (made here unless given).
 std::unique_ptr<PaddleSource> make_paddles(const Scenario& s, std::shared_ptr<const robot::JugglingRobot> robot = nullptr);
-/// The post-impact state sensor of the scenario.
+/// The scenario's sensor: the post-impact state sensor, or the camera sensor.
 std::unique_ptr<BallSensor> make_sensor(const Scenario& s);
 /// All of the above, assembled.
 Simulator make_simulator(const Scenario& s);

@@ -21,6 +21,10 @@
 #include <juggler/core/types.h>
 #include <juggler/sim/camera.h>  // PaddleDisk
 
+namespace juggler::juggling {
+struct ImpactRecord;  // juggling/loop.h
+}  // namespace juggler::juggling
+
 namespace juggler::sim {
 
 struct BallReport {
@@ -32,6 +36,11 @@ struct BallReport {
   double t_deliver = 0.0;    ///< when the report reaches the loop (s)
   ball::BallState state;
   Mat6 covariance = Mat6::Zero();  ///< of (p, v), when the sensor knows it
+  // Perception (issue 12): a label, not a measurement. The true state at t_state, when
+  // the sensor knows it, for the simulator's per-impact error of the estimate
+  // (ImpactOutcome::estimate_*); the loop never sees it.
+  bool has_truth = false;
+  ball::BallState truth;
 };
 
 /// What the sensor can see of the world at one tick start.
@@ -53,6 +62,10 @@ class BallSensor {
   virtual void on_impact(int j, double t, const ball::BallState& after) = 0;
   /// The next report due at or before t_now (in delivery order); false when none.
   virtual bool poll(double t_now, BallReport& out) = 0;
+  /// The loop has planned (or re-planned) impact record.index: what it predicts (the
+  /// impact time, the spin after it: CameraSensor's next spin prior). Called after
+  /// start() and after every usable on_impact_state() and replan().
+  virtual void on_plan(const juggling::ImpactRecord& record) { (void)record; }
 };
 
 struct StateSensorOptions {

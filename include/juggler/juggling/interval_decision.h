@@ -1,0 +1,53 @@
+#pragma once
+// What the loop's timing decided for one impact (docs/timing.md): the outgoing interval,
+// whether it was chosen or fixed, and what the feasibility preview found. Kept in
+// juggling::ImpactRecord::timing and sim::ImpactOutcome::timing.
+#include <limits>
+#include <type_traits>
+
+#include <juggler/core/status.h>
+
+namespace juggler::juggling {
+
+enum class IntervalStatus : int {
+  kOk = 0,             ///< the plan is within the limits (or was not checked)
+  kInfeasible = 1,     ///< beyond the limits: no interval of the range keeps it within; the least violating one
+  kNoPlan = -1,        ///< no interval of the range gives a usable impact plan
+  kInvalidRange = -2,  ///< the range is empty or not finite
+};
+inline constexpr StatusName<IntervalStatus> kIntervalStatusNames[] = {
+    {IntervalStatus::kOk, "ok"},
+    {IntervalStatus::kInfeasible, "infeasible: the plan is beyond the robot's limits"},
+    {IntervalStatus::kNoPlan, "no plan: no interval of the range gives a usable impact plan"},
+    {IntervalStatus::kInvalidRange, "invalid range: empty or not finite"},
+};
+inline const char* to_string(IntervalStatus s) { return status_name(kIntervalStatusNames, s); }
+}  // namespace juggler::juggling
+
+template <>
+struct juggler::is_status_enum<juggler::juggling::IntervalStatus> : std::true_type {};
+
+namespace juggler::juggling {
+
+struct IntervalDecision {
+  IntervalStatus status = IntervalStatus::kOk;
+  bool chosen = false;     ///< the interval was chosen (false: fixed by the schedule)
+  bool checked = false;    ///< the plan was previewed against the robot's limits
+  bool converged = false;  ///< chosen: NLopt met its tolerance within the budget (else the best seen)
+  double interval = 0.0;   ///< the outgoing interval planned (s)
+  double desired = std::numeric_limits<double>::quiet_NaN();  ///< the tempo asked for (s; NaN: none)
+  double lo = 0.0, hi = 0.0;  ///< the range it was chosen in (s)
+  double cost = 0.0;       ///< the cost of the choice (docs/timing.md)
+  double violation = 0.0;  ///< largest constraint value (<= 0: within the limits)
+  // Of the plan, by the preview (checked) and from the planned segments.
+  double joint_speed_ratio = 0.0;  ///< peak |qdot_i| / qdot_max_i
+  double joint_accel_ratio = 0.0;  ///< peak |qddot_i| / qddot_max_i (0 without acceleration limits)
+  double position_margin = std::numeric_limits<double>::infinity();  ///< min distance to a limit / range
+  int speed_joint = -1, margin_joint = -1;
+  double paddle_speed = 0.0;         ///< peak paddle speed of the planned segments (m/s)
+  double paddle_acceleration = 0.0;  ///< peak paddle acceleration (m/s^2)
+  int evaluations = 0;     ///< inner evaluations (impact solve, segments, preview)
+  double time_us = 0.0;    ///< wall time of the decision
+};
+
+}  // namespace juggler::juggling

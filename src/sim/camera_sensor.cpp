@@ -1,0 +1,262 @@
+// The camera sensor (see include/juggler/sim/camera_sensor.h, docs/perception.md).
+#include "juggler/sim/camera_sensor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "juggler/ball/dopri5.h"
+#include "juggler/core/validate.h"
+#include "juggler/juggling/loop.h"
+
+namespace juggler::sim {
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
+void CameraSensorOptions::validate() const {
+  camera.validate();
+  estimator.validate();
+  const Validator v("CameraSensorOptions");
+  v.range("replan_period", replan_period, 0.0, 1.0, "a period in [0, 1] s (0: every fitted frame)");
+  v.range("plan_delay", plan_delay, 0.0, 1.0, "a delay in [0, 1] s after the impact");
+  v.require(std::isfinite(spin_prior_sigma) && spin_prior_sigma > 0 && spin_prior_sigma <= 1000, "spin_prior_sigma",
+            spin_prior_sigma, "a standard deviation in (0, 1000] rad/s");
+  v.require(std::isfinite(impact_window) && impact_window > 0 && impact_window <= 1, "impact_window", impact_window,
+            "a window in (0, 1] s");
+}
+
+CameraSensor::CameraSensor(const CameraSensorOptions& options)
+    : options_((options.validate(), options)),
+      camera_(options.camera),
+      estimator_(options.estimator),
+      t_impact_(kNaN),
+      coming_time_(kNaN) {
+  // Frames in flight between exposure and delivery, and the labels of the exposures a
+  // fit may be stamped with (the newest fitted frame trails the newest exposure by the
+  // latency and by the suspects held): sized once.
+  const double rate = options_.camera.frame_rate;
+  const std::size_t in_flight = static_cast<std::size_t>(std::ceil(options_.camera.latency * rate)) + 4;
+  frames_.resize(in_flight);
+  labels_.resize(in_flight + static_cast<std::size_t>(estimation::kMaxPendingFrames) + 8);
+  current_prior_ = options_.estimator.default_spin_prior;
+  reset(0.0, ball::BallState());
+}
+
+void CameraSensor::reset(double t0, const ball::BallState&) {
+  camera_.reset(options_.camera.seed);
+  estimator_.reset();
+  frame_head_ = frame_count_ = 0;
+  label_next_ = label_count_ = 0;
+  report_head_ = report_count_ = 0;
+  next_exposure_ = camera_.next_exposure_time(t0);
+  flight_ = 0;
+  t_impact_ = kNaN;
+  reported_ = true;  // the first flight: the loop was started from the initial state
+  break_pending_ = false;
+  before_valid_ = last_fit_valid_ = false;
+  fits_ = 0;
+  reported_fit_ = -1;
+  last_report_t_ = -std::numeric_limits<double>::infinity();
+  coming_index_ = 0;
+  coming_time_ = kNaN;
+  current_prior_ = options_.estimator.default_spin_prior;
+  next_prior_set_ = false;
+  true_impacts_ = 0;
+  stats_ = CameraSensorStats();
+}
+
+void CameraSensor::observe(const SensorView& view) {
+  if (!std::isfinite(view.t) || !std::isfinite(next_exposure_)) return;
+  // an exposure is due at this tick (the tick at or after the exposure time)
+  if (view.t < next_exposure_ - 1e-9 * camera_.period()) return;
+  const double t = view.t;
+  CameraFrame f;
+  const bool delivered = camera_.expose(t, view.ball.p, view.paddles.data(), 2, nullptr, f);
+  next_exposure_ = camera_.next_exposure_time(t + 0.5 * camera_.period());
+  // label: the true state at this exposure (never fed to the estimator)
+  Label& l = labels_[label_next_];
+  l.t = t;
+  l.x = view.ball;
+  label_next_ = (label_next_ + 1) % labels_.size();
+  label_count_ = std::min(label_count_ + 1, labels_.size());
+  if (!delivered) return;
+  if (frame_count_ == frames_.size()) {  // cannot happen with the ring's size; keep the newest
+    frame_head_ = (frame_head_ + 1) % frames_.size();
+    --frame_count_;
+  }
+  frames_[(frame_head_ + frame_count_) % frames_.size()] = f;
+  ++frame_count_;
+}
+
+void CameraSensor::on_impact(int j, double t, const ball::BallState&) {
+  // a label only: detection statistics (CameraSensorStats), never the reports
+  true_impacts_ = j;
+  stats_.true_impacts = j;
+  true_impact_time_[static_cast<std::size_t>(j) % true_impact_time_.size()] = t;
+}
+
+void CameraSensor::on_plan(const juggling::ImpactRecord& record) {
+  coming_index_ = record.index;
+  coming_time_ = record.planned_time;
+  if (record.index != flight_ + 1 || !record.plan.w_plus.allFinite()) return;
+  // the spin after the coming impact, as the plan predicts it: the next window's prior
+  next_prior_.mean = record.plan.w_plus;
+  next_prior_.covariance = Mat3::Identity() * (options_.spin_prior_sigma * options_.spin_prior_sigma);
+  next_prior_set_ = usable(estimator_.set_next_spin_prior(next_prior_));
+}
+
+bool CameraSensor::poll(double t_now, BallReport& out) {
+  if (report_count_ == 0) {
+    while (frame_count_ > 0 && frames_[frame_head_].t_delivery <= t_now && report_count_ == 0) {
+      const CameraFrame f = frames_[frame_head_];
+      frame_head_ = (frame_head_ + 1) % frames_.size();
+      --frame_count_;
+      process(f);
+    }
+  }
+  if (report_count_ == 0) return false;
+  out = reports_[report_head_];
+  report_head_ = (report_head_ + 1) % reports_.size();
+  --report_count_;
+  return true;
+}
+
+void CameraSensor::process(const CameraFrame& f) {
+  last_fit_valid_ = estimator_.has_estimate();
+  if (last_fit_valid_) last_fit_ = estimator_.estimate();
+  ++stats_.frames_fed;
+  const estimation::EstimatorStatus s = estimator_.update(f.t_exposure, f.world_p, f.covariance);
+  if (is_failure(s)) {
+    ++stats_.frames_rejected;
+    return;
+  }
+  if (s == estimation::EstimatorStatus::kNewWindow) {
+    before_valid_ = last_fit_valid_;
+    if (before_valid_) before_break_ = last_fit_;
+    break_pending_ = true;
+  }
+  const bool fitted = s == estimation::EstimatorStatus::kOk || s == estimation::EstimatorStatus::kNotConverged ||
+                      (s == estimation::EstimatorStatus::kNewWindow && estimator_.has_estimate());
+  if (fitted) ++fits_;
+  if (break_pending_ && estimator_.has_estimate() && fitted) on_break();
+  if (fitted) maybe_report(f.t_delivery);
+}
+
+double CameraSensor::estimate_impact_time() const {
+  const double lo = estimator_.last_break_before(), hi = estimator_.last_break_after();
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo)) return hi;
+  if (!before_valid_) return 0.5 * (lo + hi);
+  // Where the two fitted flights meet: the previous flight forward from its last fit,
+  // the new one backward (state_at). Gauss-Newton on the time of closest approach in the
+  // metric of the two position covariances (the new fit's, early, is wide along its own
+  // velocity error).
+  const ball::FlightModel<>& model = options_.estimator.model;
+  const estimation::BallEstimate& a = before_break_;
+  double t = 0.5 * (lo + hi);
+  for (int it = 0; it < 6; ++it) {
+    ball::BallState xa, xb;
+    const double span = t - a.t;
+    const int steps = std::max(1, static_cast<int>(std::ceil(std::abs(span) / 0.002)));
+    if (span != 0.0 && !ball::usable(ball::integrate_dopri5_fixed(model, a.state, span, steps, xa))) break;
+    if (span == 0.0) xa = a.state;
+    estimation::Mat9 Pb;
+    if (!usable(estimator_.state_at(t, xb, &Pb))) break;
+    const Mat3 Pa = a.covariance.topLeftCorner<3, 3>() + span * span * a.covariance.block<3, 3>(3, 3);
+    const Mat3 S = Pa + Pb.topLeftCorner<3, 3>() + Mat3::Identity() * 1e-12;
+    const Eigen::LDLT<Mat3> ldlt(S);
+    const Vec3 d = xa.p - xb.p, dv = xa.v - xb.v;
+    const Vec3 Wdv = ldlt.solve(dv);
+    const double den = dv.dot(Wdv);
+    if (!(den > 0) || !std::isfinite(den)) break;
+    const double step = -d.dot(Wdv) / den;
+    t = std::clamp(t + step, lo, hi);
+    if (std::abs(step) < 1e-7) break;
+  }
+  return t;
+}
+
+void CameraSensor::on_break() {
+  break_pending_ = false;
+  const double t_i = estimate_impact_time();
+  // Is it the impact the loop planned? (The loop's plan, not the world's truth.)
+  const bool planned = coming_index_ == flight_ + 1 && std::isfinite(coming_time_);
+  if (planned && !(std::abs(t_i - coming_time_) <= options_.impact_window)) {
+    // A false break (an outlier run, a poor early window): the flight goes on. The
+    // estimator keeps the new window; give it this flight's prior again, and the next
+    // flight's prior back.
+    ++stats_.false_breaks;
+    if (usable(estimator_.set_spin_prior(current_prior_))) (void)estimator_.refit();
+    if (next_prior_set_) (void)estimator_.set_next_spin_prior(next_prior_);
+    return;
+  }
+  ++flight_;
+  ++stats_.detected_impacts;
+  t_impact_ = t_i;
+  reported_ = false;
+  reported_fit_ = -1;
+  current_prior_ = next_prior_set_ ? next_prior_ : options_.estimator.default_spin_prior;
+  next_prior_set_ = false;
+  // label: the detection against the simulator's truth
+  if (flight_ <= true_impacts_ && true_impacts_ - flight_ < static_cast<int>(true_impact_time_.size())) {
+    const double e = std::abs(t_i - true_impact_time_[static_cast<std::size_t>(flight_) % true_impact_time_.size()]);
+    ++stats_.matched_impacts;
+    stats_.sum_impact_time_error += e;
+    stats_.max_impact_time_error = std::max(stats_.max_impact_time_error, e);
+  }
+}
+
+void CameraSensor::maybe_report(double t_deliver) {
+  if (break_pending_ || !estimator_.has_estimate()) return;
+  if (!reported_) {
+    // the flight's first plan: the first fit (replan on), or the fit plan_delay after the
+    // impact (replan off)
+    if (!options_.replan && t_deliver < t_impact_ + options_.plan_delay - 1e-9) return;
+    push(BallReport::Kind::kAfterImpact, t_deliver);
+    reported_ = true;
+    ++stats_.after_impact_reports;
+    if (flight_ <= true_impacts_ && true_impacts_ - flight_ < static_cast<int>(true_impact_time_.size()))
+      stats_.max_detection_delay =
+          std::max(stats_.max_detection_delay,
+                   t_deliver - true_impact_time_[static_cast<std::size_t>(flight_) % true_impact_time_.size()]);
+    return;
+  }
+  if (!options_.replan || fits_ == reported_fit_) return;
+  // nothing to re-plan once the coming impact's time has passed
+  if (coming_index_ == flight_ + 1 && std::isfinite(coming_time_) && t_deliver >= coming_time_) return;
+  if (t_deliver - last_report_t_ < options_.replan_period - 1e-9) return;
+  push(BallReport::Kind::kEstimate, t_deliver);
+  ++stats_.estimate_reports;
+}
+
+bool CameraSensor::truth_at(double t, ball::BallState& x) const {
+  for (std::size_t i = 0; i < label_count_; ++i) {
+    const Label& l = labels_[(label_next_ + labels_.size() - 1 - i) % labels_.size()];
+    if (std::abs(l.t - t) <= 1e-9) {
+      x = l.x;
+      return true;
+    }
+    if (l.t < t) break;
+  }
+  return false;
+}
+
+void CameraSensor::push(BallReport::Kind kind, double t_deliver) {
+  if (report_count_ == reports_.size()) return;  // the simulator polls every tick: cannot fill
+  const estimation::BallEstimate& e = estimator_.estimate();
+  BallReport& r = reports_[(report_head_ + report_count_) % reports_.size()];
+  r = BallReport();
+  r.kind = kind;
+  r.impact = flight_;
+  r.t_impact = std::isfinite(t_impact_) ? t_impact_ : 0.0;
+  r.t_state = e.t;
+  r.t_deliver = t_deliver;
+  r.state = e.state;
+  r.covariance = e.covariance.topLeftCorner<6, 6>();
+  r.has_truth = truth_at(e.t, r.truth);
+  ++report_count_;
+  reported_fit_ = fits_;
+  last_report_t_ = t_deliver;
+}
+
+}  // namespace juggler::sim
