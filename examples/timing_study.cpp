@@ -50,8 +50,8 @@ class JointWatch final : public sim::PaddleSource {
   void reset(const juggling::Loop& loop, double t0) override {
     inner_->reset(loop, t0);
     inner_->joints(t0, q_prev_);
-    speed_ratio = 0.0;
-    margin = 1.0;
+    speed_ratio = settled_speed_ratio = 0.0;
+    margin = settled_margin = 1.0;
   }
   sim::PaddleStepStatus advance(const juggling::Loop& loop, double t0, double dt, const ball::BallState& ball,
                                 double bound, sim::PaddleStats& stats, std::string& msg) override {
@@ -64,6 +64,10 @@ class JointWatch final : public sim::PaddleSource {
         speed_ratio = v;
         speed_joint = i;
       }
+      if (t0 >= settle && v > settled_speed_ratio) {
+        settled_speed_ratio = v;
+        settled_speed_joint = i;
+      }
       const double range = hi_[i] - lo_[i];
       if (std::isfinite(range) && range > 0.0) {
         const double m = std::min(q_[i] - lo_[i], hi_[i] - q_[i]) / range;
@@ -71,6 +75,7 @@ class JointWatch final : public sim::PaddleSource {
           margin = m;
           margin_joint = i;
         }
+        if (t0 >= settle && m < settled_margin) settled_margin = m;
       }
     }
     q_prev_ = q_;
@@ -85,6 +90,10 @@ class JointWatch final : public sim::PaddleSource {
 
   double speed_ratio = 0.0, margin = 1.0;
   int speed_joint = 0, margin_joint = 0;
+  /// The same after `settle` (s): past the start-up, the first flight from rest to impact 1
+  /// (fixed by the pattern's first_interval, the same in every run) and the first throw.
+  double settle = 1.5, settled_speed_ratio = 0.0, settled_margin = 1.0;
+  int settled_speed_joint = 0;
 
  private:
   std::unique_ptr<sim::PaddleSource> inner_;
@@ -94,8 +103,8 @@ class JointWatch final : public sim::PaddleSource {
 
 struct Run {
   sim::SimResult r;
-  double watch_speed = 0.0, watch_margin = 1.0;
-  std::string speed_joint, margin_joint;
+  double watch_speed = 0.0, watch_margin = 1.0, settled_speed = 0.0, settled_margin = 1.0;
+  std::string speed_joint, margin_joint, settled_speed_joint;
   double choose_mean_us = 0.0, choose_max_us = 0.0;
   double tempo_mean_ms = 0.0, tempo_max_ms = 0.0;  // |chosen - desired| over chosen intervals
   int tempo_worst = 0, departures = 0, infeasible_first = 0, early_hits = 0;
@@ -121,6 +130,9 @@ Run run(const sim::Scenario& s, bool verbose) {
     out.watch_margin = watch->margin;
     out.speed_joint = watch->joint(watch->speed_joint);
     out.margin_joint = watch->joint(watch->margin_joint);
+    out.settled_speed = watch->settled_speed_ratio;
+    out.settled_margin = watch->settled_margin;
+    out.settled_speed_joint = watch->joint(watch->settled_speed_joint);
   }
   int chosen = 0;
   for (const sim::ImpactOutcome& o : out.r.impacts) {
@@ -253,6 +265,15 @@ int main(int argc, char** argv) {
                     "margin_fixed=%.3f margin_ratio=%.3f fixed_limited_steps=%ld fixed_mean_error_mm=%.4f\n",
                     rf.watch_speed, rx.watch_speed, rf.watch_speed / rx.watch_speed, rf.watch_margin, rx.watch_margin,
                     rf.watch_margin / rx.watch_margin, rx.r.counts.limited_steps, 1e3 * rx.r.mean_error);
+        std::printf("  after the start-up (t >= 1.5 s: the first flight from rest, fixed by first_interval, is the "
+                    "same in both runs): peak joint speed / limit free %.3f (%s), fixed %.3f (%s); margin free "
+                    "%.3f, fixed %.3f\n",
+                    rf.settled_speed, rf.settled_speed_joint.c_str(), rx.settled_speed,
+                    rx.settled_speed_joint.c_str(), rf.settled_margin, rx.settled_margin);
+        std::printf("RESULT timing compare=baxter-settled speed_free=%.3f speed_fixed=%.3f speed_ratio=%.3f "
+                    "margin_free=%.3f margin_fixed=%.3f margin_ratio=%.3f\n",
+                    rf.settled_speed, rx.settled_speed, rf.settled_speed / rx.settled_speed, rf.settled_margin,
+                    rx.settled_margin, rf.settled_margin / rx.settled_margin);
         ok = ok && rf.r.completed() && rf.r.drops == 0;
       }
     }

@@ -79,8 +79,15 @@ struct IntervalChooser::Impl {
   double least_x = 0.0, least_violation = kInf, least_cost = kInf;
   CandidateFigures best, least;
 
-  void constraints(const CandidateFigures& c, double* out) const {
-    const IntervalChoiceOptions& o = options;
+  /// The constraints the choice holds (the fractions of the limits: a safety margin) or,
+  /// `hard`, the limits themselves (speed and acceleration ratios 1, position margin 0):
+  /// a plan is infeasible (IntervalStatus::kInfeasible) only beyond these.
+  void constraints(const CandidateFigures& c, double* out, bool hard = false) const {
+    IntervalChoiceOptions o = options;
+    if (hard) {
+      o.speed_fraction = o.acceleration_fraction = 1.0;
+      o.min_position_margin = 0.0;
+    }
     if (!c.usable) {
       for (unsigned i = 0; i < kConstraints; ++i) out[i] = 10.0;
       return;
@@ -181,7 +188,13 @@ struct IntervalChooser::Impl {
       constraints(feasible ? best : least, last_c);
     }
     const CandidateFigures& c = feasible ? best : least;
-    d.status = feasible ? IntervalStatus::kOk : IntervalStatus::kInfeasible;
+    // Beyond the choice's margin is not beyond the robot's limits: infeasible only when
+    // the chosen plan breaks the limits themselves.
+    double hard[kConstraints];
+    constraints(c, hard, true);
+    double hv = -kInf;
+    for (double h : hard) hv = std::max(hv, h);
+    d.status = feasible || hv <= 0.0 ? IntervalStatus::kOk : IntervalStatus::kInfeasible;
     d.chosen = chosen;
     d.interval = x;
     d.cost = feasible ? best_cost : least_cost;

@@ -51,8 +51,8 @@ struct IntervalChoiceOptions {
   double max_paddle_acceleration = std::numeric_limits<double>::infinity();  ///< m/s^2, > 0
   /// The budget: inner evaluations per choice, in [1, 200]; the first `scan` of them (the
   /// desired interval, then a uniform scan) start NLopt, which stops at `tolerance` (s).
-  int max_evaluations = 16;
-  int scan = 5;  ///< in [1, max_evaluations]
+  int max_evaluations = 8;
+  int scan = 4;  ///< in [1, max_evaluations]
   double tolerance = 1e-3;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;

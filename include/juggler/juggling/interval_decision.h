@@ -11,7 +11,7 @@ namespace juggler::juggling {
 
 enum class IntervalStatus : int {
   kOk = 0,             ///< the plan is within the limits (or was not checked)
-  kInfeasible = 1,     ///< beyond the limits: no interval of the range keeps it within; the least violating one
+  kInfeasible = 1,     ///< beyond the robot's limits themselves (not only the choice's margin): the least violating interval
   kNoPlan = -1,        ///< no interval of the range gives a usable impact plan
   kInvalidRange = -2,  ///< the range is empty or not finite
 };
@@ -38,7 +38,7 @@ struct IntervalDecision {
   double desired = std::numeric_limits<double>::quiet_NaN();  ///< the tempo asked for (s; NaN: none)
   double lo = 0.0, hi = 0.0;  ///< the range it was chosen in (s)
   double cost = 0.0;       ///< the cost of the choice (docs/timing.md)
-  double violation = 0.0;  ///< largest constraint value (<= 0: within the limits)
+  double violation = 0.0;  ///< largest constraint value, with the choice's margins (<= 0: within them; see kInfeasible)
   // Of the plan, by the preview (checked) and from the planned segments.
   double joint_speed_ratio = 0.0;  ///< peak |qdot_i| / qdot_max_i
   double joint_accel_ratio = 0.0;  ///< peak |qddot_i| / qddot_max_i (0 without acceleration limits)
