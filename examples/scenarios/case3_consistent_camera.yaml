@@ -31,5 +31,6 @@ sensor:                             # the camera and the ball-state estimator (d
   seed: 3
   replan: true
   replan_period: 0.02
+  spin_prior_sigma: 0.5            # the reset map predicts the spin to ~0.1-0.4 rad/s (docs/perception.md)
 planner: {commit_time: 0.05}
 output: juggler_output/case3-consistent_camera

@@ -31,6 +31,7 @@ CameraSensor::CameraSensor(const CameraSensorOptions& options)
       camera_(options.camera),
       estimator_(options.estimator),
       t_impact_(kNaN),
+      t_impact_sd_(kNaN),
       coming_time_(kNaN) {
   // Frames in flight between exposure and delivery, and the labels of the exposures a
   // fit may be stamped with (the newest fitted frame trails the newest exposure by the
@@ -43,15 +44,24 @@ CameraSensor::CameraSensor(const CameraSensorOptions& options)
   reset(0.0, ball::BallState());
 }
 
-void CameraSensor::reset(double t0, const ball::BallState&) {
+void CameraSensor::reset(double t0, const ball::BallState& initial) {
   camera_.reset(options_.camera.seed);
   estimator_.reset();
+  // The first flight's spin prior: the initial spin, which the loop is started from (the
+  // loop knows the initial state; no later flight's truth enters).
+  current_prior_ = options_.estimator.default_spin_prior;
+  if (initial.w.allFinite()) {
+    estimation::SpinPrior first;
+    first.mean = initial.w;
+    first.covariance = Mat3::Identity() * (options_.spin_prior_sigma * options_.spin_prior_sigma);
+    if (usable(estimator_.set_spin_prior(first))) current_prior_ = first;
+  }
   frame_head_ = frame_count_ = 0;
   label_next_ = label_count_ = 0;
   report_head_ = report_count_ = 0;
   next_exposure_ = camera_.next_exposure_time(t0);
   flight_ = 0;
-  t_impact_ = kNaN;
+  t_impact_ = t_impact_sd_ = kNaN;
   reported_ = true;  // the first flight: the loop was started from the initial state
   break_pending_ = false;
   before_valid_ = last_fit_valid_ = false;
@@ -60,7 +70,6 @@ void CameraSensor::reset(double t0, const ball::BallState&) {
   last_report_t_ = -std::numeric_limits<double>::infinity();
   coming_index_ = 0;
   coming_time_ = kNaN;
-  current_prior_ = options_.estimator.default_spin_prior;
   next_prior_set_ = false;
   true_impacts_ = 0;
   stats_ = CameraSensorStats();
@@ -89,11 +98,13 @@ void CameraSensor::observe(const SensorView& view) {
   ++frame_count_;
 }
 
-void CameraSensor::on_impact(int j, double t, const ball::BallState&) {
-  // a label only: detection statistics (CameraSensorStats), never the reports
+void CameraSensor::on_impact(int j, double t, const ball::BallState& after) {
+  // a label only: detection statistics (CameraSensorStats) and the reports' truth, never
+  // a reported state
   true_impacts_ = j;
   stats_.true_impacts = j;
   true_impact_time_[static_cast<std::size_t>(j) % true_impact_time_.size()] = t;
+  true_after_[static_cast<std::size_t>(j) % true_after_.size()] = after;
 }
 
 void CameraSensor::on_plan(const juggling::ImpactRecord& record) {
@@ -143,9 +154,11 @@ void CameraSensor::process(const CameraFrame& f) {
   if (fitted) maybe_report(f.t_delivery);
 }
 
-double CameraSensor::estimate_impact_time() const {
+double CameraSensor::estimate_impact_time(double& sd) const {
   const double lo = estimator_.last_break_before(), hi = estimator_.last_break_after();
+  sd = kNaN;
   if (!std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo)) return hi;
+  sd = (hi - lo) / std::sqrt(12.0);  // uniform between the bracketing frames
   if (!before_valid_) return 0.5 * (lo + hi);
   // Where the two fitted flights meet: the previous flight forward from its last fit,
   // the new one backward (state_at). Gauss-Newton on the time of closest approach in the
@@ -170,6 +183,9 @@ double CameraSensor::estimate_impact_time() const {
     const double den = dv.dot(Wdv);
     if (!(den > 0) || !std::isfinite(den)) break;
     const double step = -d.dot(Wdv) / den;
+    // the crossing time's sd: the position difference's covariance S seen along the
+    // relative velocity (the Gauss-Newton normal "matrix" dv^T S^-1 dv)
+    sd = 1.0 / std::sqrt(den);
     t = std::clamp(t + step, lo, hi);
     if (std::abs(step) < 1e-7) break;
   }
@@ -178,7 +194,8 @@ double CameraSensor::estimate_impact_time() const {
 
 void CameraSensor::on_break() {
   break_pending_ = false;
-  const double t_i = estimate_impact_time();
+  double sd_i = kNaN;
+  const double t_i = estimate_impact_time(sd_i);
   // Is it the impact the loop planned? (The loop's plan, not the world's truth.)
   const bool planned = coming_index_ == flight_ + 1 && std::isfinite(coming_time_);
   if (planned && !(std::abs(t_i - coming_time_) <= options_.impact_window)) {
@@ -193,6 +210,7 @@ void CameraSensor::on_break() {
   ++flight_;
   ++stats_.detected_impacts;
   t_impact_ = t_i;
+  t_impact_sd_ = sd_i;
   reported_ = false;
   reported_fit_ = -1;
   current_prior_ = next_prior_set_ ? next_prior_ : options_.estimator.default_spin_prior;
@@ -203,6 +221,10 @@ void CameraSensor::on_break() {
     ++stats_.matched_impacts;
     stats_.sum_impact_time_error += e;
     stats_.max_impact_time_error = std::max(stats_.max_impact_time_error, e);
+    if (sd_i > 0) {
+      stats_.max_impact_time_z = std::max(stats_.max_impact_time_z, e / sd_i);
+      stats_.sum_impact_time_z2 += (e / sd_i) * (e / sd_i);
+    }
   }
 }
 
@@ -241,6 +263,20 @@ bool CameraSensor::truth_at(double t, ball::BallState& x) const {
   return false;
 }
 
+bool CameraSensor::truth_after_impact(double t, ball::BallState& x) const {
+  // label: the true flight after the detected impact (flight_), extended to t
+  if (flight_ < 1 || flight_ > true_impacts_ || true_impacts_ - flight_ >= static_cast<int>(true_after_.size()))
+    return false;
+  const std::size_t i = static_cast<std::size_t>(flight_) % true_after_.size();
+  const double span = t - true_impact_time_[i];
+  if (!(std::abs(span) <= 0.05)) return false;
+  if (span == 0.0) {
+    x = true_after_[i];
+    return true;
+  }
+  return ball::usable(ball::integrate_dopri5_fixed(options_.estimator.model, true_after_[i], span, 4, x));
+}
+
 void CameraSensor::push(BallReport::Kind kind, double t_deliver) {
   if (report_count_ == reports_.size()) return;  // the simulator polls every tick: cannot fill
   const estimation::BallEstimate& e = estimator_.estimate();
@@ -254,6 +290,19 @@ void CameraSensor::push(BallReport::Kind kind, double t_deliver) {
   r.state = e.state;
   r.covariance = e.covariance.topLeftCorner<6, 6>();
   r.has_truth = truth_at(e.t, r.truth);
+  // A flight's first plan gets the new flight's fit at the estimated impact time: the loop
+  // takes the planned impact's ball position from the state it is given ("the location
+  // of impact j", docs/model.md section 7), so the state must be at the impact, not
+  // tens of milliseconds into the flight (the targets would walk along the throws).
+  ball::BallState xi;
+  estimation::Mat9 Pi;
+  if (kind == BallReport::Kind::kAfterImpact && std::isfinite(t_impact_) &&
+      usable(estimator_.state_at(t_impact_, xi, &Pi))) {
+    r.t_state = t_impact_;
+    r.state = xi;
+    r.covariance = Pi.topLeftCorner<6, 6>();
+    r.has_truth = truth_after_impact(t_impact_, r.truth);
+  }
   ++report_count_;
   reported_fit_ = fits_;
   last_report_t_ = t_deliver;

@@ -59,7 +59,11 @@ struct CameraSensorOptions {
   bool replan = true;             ///< kEstimate reports during the flight
   double replan_period = 0.02;    ///< s, in [0, 1]: at most one kEstimate per period (0: every fit)
   double plan_delay = 0.1;        ///< s, in [0, 1]: replan off: the one plan this long after the impact
-  double spin_prior_sigma = 10.0; ///< rad/s, in (0, 1000]: sd of the next flight's spin prior about w+
+  /// rad/s, in (0, 1000]: sd of a flight's spin prior about the spin the loop's plan
+  /// predicts after the impact (w+; the first flight: the initial spin). 0.5: the reset
+  /// map's prediction errs by ~0.1-0.4 rad/s in the case studies, while 0.4 s of 1 mm
+  /// frames see the spin only to ~2-4 rad/s (docs/perception.md, "Spin").
+  double spin_prior_sigma = 0.5;
   double impact_window = 0.1;     ///< s, in (0, 1]: a break this close to the planned impact is that impact
   /// Throws std::invalid_argument "CameraSensorOptions.<field> = <value>: expected ...".
   void validate() const;
@@ -78,6 +82,8 @@ struct CameraSensorStats {
   int matched_impacts = 0;    ///< label: detected impacts whose true time is known
   double max_impact_time_error = 0.0;   ///< label: max |estimated - true impact time| (s)
   double sum_impact_time_error = 0.0;   ///< label: sum of |estimated - true| (s)
+  double max_impact_time_z = 0.0;       ///< label: max |estimated - true| / impact_time_sd()
+  double sum_impact_time_z2 = 0.0;      ///< label: sum of (|estimated - true| / impact_time_sd())^2
   double max_detection_delay = 0.0;     ///< label: max (first report's delivery - true impact time) (s)
 };
 
@@ -101,6 +107,9 @@ class CameraSensor final : public BallSensor {
   int flight() const { return flight_; }
   /// The current flight's estimated impact time (NaN for the first flight).
   double impact_time() const { return t_impact_; }
+  /// Its standard deviation (s): the two fits' position covariance at the crossing seen
+  /// along the velocity change (NaN for the first flight).
+  double impact_time_sd() const { return t_impact_sd_; }
 
  private:
   struct Label {
@@ -111,8 +120,9 @@ class CameraSensor final : public BallSensor {
   void on_break();
   void maybe_report(double t_deliver);
   void push(BallReport::Kind kind, double t_deliver);
-  double estimate_impact_time() const;
+  double estimate_impact_time(double& sd) const;
   bool truth_at(double t, ball::BallState& x) const;
+  bool truth_after_impact(double t, ball::BallState& x) const;
 
   CameraSensorOptions options_;
   Camera camera_;
@@ -130,6 +140,7 @@ class CameraSensor final : public BallSensor {
   double next_exposure_ = 0.0;
   int flight_ = 0;             // detected impacts
   double t_impact_;            // of the current flight (NaN: the first)
+  double t_impact_sd_;         // its standard deviation (s)
   bool reported_ = true;       // the flight's first plan report has been sent
   bool break_pending_ = false; // a break whose new window has no fit yet
   estimation::BallEstimate before_break_;  // the last fit of the flight before the break
@@ -145,6 +156,7 @@ class CameraSensor final : public BallSensor {
   bool next_prior_set_ = false;
   // labels of the true impacts (time of impact j at j % size)
   std::array<double, 8> true_impact_time_{};
+  std::array<ball::BallState, 8> true_after_{};  // label: the true state right after impact j
   int true_impacts_ = 0;
   CameraSensorStats stats_;
 };

@@ -92,11 +92,11 @@
 //     field_of_view: none             # rectangular (fov: [h, v] rad) or cone (fov: angle rad)
 //     pose: {position: [0.35, -1.5, 0.2], rpy: [-1.5708, 0, 0]}   # the camera in the world (z: optical axis)
 //     seed: 1
-//     replan: true  replan_period: 0.02  plan_delay: 0.1  spin_prior_sigma: 10  impact_window: 0.1
+//     replan: true  replan_period: 0.02  plan_delay: 0.1  spin_prior_sigma: 0.5  impact_window: 0.1
 //     estimator: {max_frames: 128, min_frames: 3, max_step: 0.005, loss: huber, loss_scale: 3,
 //                 gate: 16.27, break_frames: 3, break_probability: 0.001, covariance_scaling: fit,
 //                 scale_prior_dof: 10, max_iterations: 20, update_tolerance: 0.05,
-//                 spin_prior_sigma: 30}             # the first flight's spin prior (about 0)
+//                 spin_prior_sigma: 30}             # the prior of a flight whose plan gave no spin
 //     (the estimator's flight model is the planner's ball; the reaction time is planner.commit_time)
 //   simulator: {dt: 0.001, miss_window: 0.1, time_margin: 1.0, log_every: 5, keep_impacts: 0}
 //   envelope: {tracking_error: 0.001, timing_error: 0.005, target_error: 0.01}
