@@ -15,13 +15,16 @@
 // (weighted joint speed + position margin, as Baxter's), case 3's tempo on the case-study
 // robot (case3_auto.yaml), the shower pattern, and Baxter's alternating pattern free in
 // [0.3, 0.8] s (baxter_alternating_free.yaml; skipped without the shared URDF).
-// Google Benchmark times the first impact's plan and the loop's start (plan + choice).
+// Google Benchmark times the first impact's plan, the loop's start (plan + choice) and one
+// feasibility preview (two windows, 4 samples each) on each robot.
 // Ends with
 //   RESULT timing_bench choose_us=<median, case-study robot free> worst_us=<worst over all
 //   case-study scenarios> plan_us=<median plan> ratio=<choose / plan> baxter_choose_us=...
-//   baxter_worst_us=... evaluations=<median per choice>
+//   baxter_worst_us=... evaluations=<median per choice> step_cpu_worst_us=<worst thread
+//   CPU time of the loop's whole plan of an impact: solve + choice + segments>
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -71,8 +74,17 @@ struct Inputs {
   Vec3 target = Vec3::Zero();
 };
 
+/// Thread CPU time (us): what the call cost this thread, without the time other
+/// processes held the core (the machine is shared).
+double cpu_us() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e6 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_nsec);
+}
+
 struct Drive {
   std::vector<double> choose_us, plan_us, evaluations;  // per impact, min over repetitions
+  std::vector<double> step_cpu_us;  // per impact: thread CPU time of the loop's whole plan of it (solve + choice + segments)
   int impacts = 0;
 };
 
@@ -104,7 +116,12 @@ Drive drive(const sim::Scenario& s, int impacts, int reps) {
       const double t_imp = rec->planned_time;
       state = ball::BallState(rec->plan.p_imp, rec->plan.v_plus, rec->plan.w_plus);
       t_state = t_imp;
+      const double c0 = cpu_us();
       st = loop->on_impact_state(j, t_imp, t_imp, state, t_imp);
+      const double c = cpu_us() - c0;
+      const std::size_t i = static_cast<std::size_t>(j - 1);
+      if (r == 0) out.step_cpu_us.push_back(c);
+      else if (i < out.step_cpu_us.size()) out.step_cpu_us[i] = std::min(out.step_cpu_us[i], c);
     }
     if (r == 0) out.impacts = j - 1;
   }
@@ -151,6 +168,37 @@ void BM_StartWithChoice(benchmark::State& state) {
 }
 BENCHMARK(BM_StartWithChoice)->Unit(benchmark::kMicrosecond);
 
+/// One preview check (two windows, the default 4 samples each) of a case-1-like hit: the
+/// right paddle from rest to a hit 0.3 s later and back over 0.5 s, the left at rest.
+void preview_bench(benchmark::State& state, const char* relative) {
+  const sim::Scenario s = load(relative);
+  if (!have_robot(s)) {
+    state.SkipWithError("no URDF");
+    return;
+  }
+  const auto robot = sim::make_robot(s);
+  robot::FeasibilityPreview preview(robot, robot::JointLimits::of(*robot->model()));
+  juggling::MinAccelPlanner planner;
+  planner.options = s.planner.segment;
+  std::array<planning::PaddleTrajectory, 2> traj;
+  for (int k = 0; k < 2; ++k) planner.hold(traj[static_cast<std::size_t>(k)], 0.0, s.loop.rest[static_cast<std::size_t>(k)]);
+  planning::MotionState hit = s.loop.rest[0];
+  hit.position += Vec3(0.05, 0.0, 0.1);
+  hit.linear_velocity = Vec3(0.3, 0.0, 0.8);
+  planner.append(traj[0], hit, 0.3);
+  planner.append(traj[0], s.loop.rest[0], 0.5);
+  planner.append(traj[1], s.loop.rest[1], 0.8);
+  preview.begin(0.0, traj[0], traj[1]);
+  const planning::MotionWindow windows[2] = {{0.0, 0.3}, {0.3, 0.8}};
+  planning::MotionFigures f;
+  for (auto _ : state) {
+    preview.check(traj[0], traj[1], windows, 2, f);
+    benchmark::DoNotOptimize(f.joint_speed_ratio);
+  }
+}
+BENCHMARK_CAPTURE(preview_bench, case_study, "scenarios/patterns/alternating.yaml")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(preview_bench, baxter, "scenarios/baxter_alternating_free.yaml")->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -163,8 +211,10 @@ int main(int argc, char** argv) {
   const Drive b = drive(load("scenarios/case3_auto.yaml"), 100, reps);
   const Drive c = drive(load("scenarios/patterns/shower.yaml"), 100, reps);
   std::printf("case-study robot, alternating free [0.3, 0.8]: %d impacts, choose median %.1f us worst %.1f us, "
-              "plan median %.1f us, evaluations median %.0f\n",
-              a.impacts, median(a.choose_us), worst(a.choose_us), median(a.plan_us), median(a.evaluations));
+              "plan median %.1f us, evaluations median %.0f; the loop's whole plan of an impact, thread CPU time: "
+              "median %.1f us worst %.1f us\n",
+              a.impacts, median(a.choose_us), worst(a.choose_us), median(a.plan_us), median(a.evaluations),
+              median(a.step_cpu_us), worst(a.step_cpu_us));
   std::printf("case-study robot, case 3 tempo: %d impacts, choose median %.1f us worst %.1f us\n", b.impacts,
               median(b.choose_us), worst(b.choose_us));
   std::printf("case-study robot, shower: %d impacts, choose median %.1f us worst %.1f us\n", c.impacts,
@@ -172,7 +222,7 @@ int main(int argc, char** argv) {
   const double worst_us = std::max({worst(a.choose_us), worst(b.choose_us), worst(c.choose_us)});
   const double choose_us = median(a.choose_us), plan_us = median(a.plan_us);
 
-  double bax_median = 0.0, bax_worst = 0.0, bax_evals = 0.0;
+  double bax_median = 0.0, bax_worst = 0.0, bax_evals = 0.0, bax_cpu_worst = 0.0;
   const sim::Scenario bax = load("scenarios/baxter_alternating_free.yaml");
   if (have_robot(bax)) {
     const Drive d = drive(bax, 100, reps);
@@ -180,14 +230,19 @@ int main(int argc, char** argv) {
     bax_worst = worst(d.choose_us);
     bax_evals = median(d.evaluations);
     std::printf("Baxter, alternating free [0.3, 0.8]: %d impacts, choose median %.1f us worst %.1f us, plan median "
-                "%.1f us, evaluations median %.0f\n",
-                d.impacts, bax_median, bax_worst, median(d.plan_us), bax_evals);
+                "%.1f us, evaluations median %.0f; the loop's whole plan of an impact, thread CPU time: median %.1f us "
+                "worst %.1f us\n",
+                d.impacts, bax_median, bax_worst, median(d.plan_us), bax_evals, median(d.step_cpu_us),
+                worst(d.step_cpu_us));
+    bax_cpu_worst = worst(d.step_cpu_us);
   } else {
     std::printf("Baxter: %s missing, skipped\n", bax.robot.parts[0].urdf_path.c_str());
   }
+  const double cpu_worst = std::max({worst(a.step_cpu_us), worst(b.step_cpu_us), worst(c.step_cpu_us)});
   std::printf("RESULT timing_bench choose_us=%.1f worst_us=%.1f plan_us=%.1f ratio=%.1f evaluations=%.0f "
-              "baxter_choose_us=%.1f baxter_worst_us=%.1f baxter_evaluations=%.0f\n",
+              "step_cpu_worst_us=%.1f baxter_choose_us=%.1f baxter_worst_us=%.1f baxter_evaluations=%.0f "
+              "baxter_step_cpu_worst_us=%.1f\n",
               choose_us, worst_us, plan_us, plan_us > 0.0 ? choose_us / plan_us : 0.0, median(a.evaluations),
-              bax_median, bax_worst, bax_evals);
+              cpu_worst, bax_median, bax_worst, bax_evals, bax_cpu_worst);
   return 0;
 }

@@ -5,8 +5,9 @@
 // per sample from a first-order predictor), held against the robot's limits: joint
 // position and velocity limits from the URDF, acceleration limits given by the user
 // (a URDF has none), any of them overridden (LimitOverrides). A full 1 kHz CLIK run of a
-// candidate would cost ~4 ms; the preview of two windows of 4 samples costs ~20 us on
-// the case-study robot (bench_timing).
+// candidate would cost ~4 ms; the preview of two windows of 4 samples costs ~33 us of CPU
+// time on the case-study robot and on Baxter (bench_timing, preview_bench). Its accuracy
+// against a dense CLIK run is in docs/timing.md (tests/test_timing.cpp).
 //
 //   robot::FeasibilityPreview preview(robot, robot::JointLimits::of(*robot->model()));
 //   preview.begin(t_now, right_traj, left_traj);       // the robot's state at t_now
