@@ -5,9 +5,10 @@
 //
 // Runs case 1 (100 impacts: examples/scenarios/case1_camera.yaml) with re-planning during
 // the flight and without (one plan, 100 ms after each impact, from the estimate then; the
-// same camera seed), then cases 2 and 3 (consistent timing) on the same camera. Prints the
-// per-impact table, the estimate's errors, the impact detection, how far case 1's impact
-// points wander (each throw aims at the previous impact point), and one line per run:
+// same camera seed), then cases 2 and 3 (consistent timing) on the same camera. Prints per
+// run the simulator's result line, the estimate's errors, the impact detection, the
+// acceleration jumps, how far the impact points wander (case 1: each throw aims at the
+// previous impact point), and one line per run (per-impact CSVs: DIR/<scenario>/):
 //
 //   RESULT perception case=1 replan=1 impacts=100 mean_error_mm=.. max_error_mm=.. drops=0
 //          replans_per_flight=.. accel_jump=.. (m/s^2) ...
@@ -239,7 +240,7 @@ bool figures(const std::string& dir, const Run& with, const Run& without, int im
        << "set xlabel 'time of the plan relative to the impact (ms)'\nset ylabel 'mm'\nset grid\nset logscale y\n"
        << "set key top right\nset xrange [*:0]\n"
        << "set arrow from -50, graph 0 to -50, graph 1 nohead dt 3 lc rgb 'gray40'\n"
-       << "set label 'commit (50 ms)' at -48, graph 0.95 tc rgb 'gray40'\n"
+       << "set label 'commit (50 ms)' at -48, graph 0.05 tc rgb 'gray40'\n"
        << "plot '" << conv << "' every ::1 using 1:2 with linespoints pt 7 ps 0.8 lc rgb '#1f77b4' "
        << "title '|predicted - actual impact point|', "
        << "'' every ::1 using 1:6 with lines dt 2 lw 1.5 lc rgb '#d62728' title 'estimator: position sd at the planned time', "

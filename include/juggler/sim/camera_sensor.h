@@ -16,8 +16,11 @@
 //    detected* (a break in the fitted flight, estimation/ball_estimator.h), the first
 //    fit of the new flight (replan on), or, with replan off, the fit delivered
 //    plan_delay (100 ms) after the impact: the loop then plans impact j + 1 once. The
-//    impact time is estimated too: where the previous flight's fit and the new one meet
-//    (covariance-weighted closest approach, within the frames that bracket the break).
+//    state (and its covariance) is that fit at the estimated impact time (t_state =
+//    t_impact): the loop takes the impact's position from it (the next throw's target
+//    under the previous_impact rule). The impact time is estimated too: where the
+//    previous flight's fit and the new one meet (covariance-weighted closest approach,
+//    within the frames that bracket the break), with its sd (impact_time_sd()).
 //    A break is an impact when it lies within impact_window of the impact the loop has
 //    planned (known from on_plan); a break elsewhere is a false break: counted, the flight
 //    goes on (the estimator keeps the new window, with the current flight's spin prior).
@@ -26,8 +29,9 @@
 //    the loop re-plans the coming impact from it (and refuses within its commit_time).
 // Spin: the estimator's prior for the flight after the coming impact is the spin the
 // loop's plan predicts after it (ImpactPlan::w_plus, sd spin_prior_sigma), set by
-// on_plan every time that impact is (re)planned; the first flight has the estimator's
-// default prior.
+// on_plan every time that impact is (re)planned; the first flight's is the initial spin
+// (reset()), with the same sd. The flight's frames see the spin far less well than the
+// reset map predicts it, so the spin stays near the prediction (docs/perception.md).
 //
 // Ground truth: the sensor sees the world only through the camera (the true ball
 // *position* at each exposure, and the paddle disks for occlusion). The true state at
