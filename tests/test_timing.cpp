@@ -578,7 +578,7 @@ TEST(ClikBounds, NeverLeavesPositionOrVelocityBounds) {
   const VecX& hi = m.upper_limits();
   const VecX& vmax = m.velocity_limits();
   long limited = 0, saturated = 0, worse = 0;
-  double worst_speed = 0.0, worst_excess = 0.0;
+  double worst_speed = 0.0, worst_excess = 0.0, closest = kInf;  // closest: to a position limit (rad)
   // Targets far too fast (a 0.4 m jump back and forth every 50 ms) and out of reach
   // (pulling the arms to their position limits).
   for (int k = 0; k < 3000; ++k) {
@@ -605,13 +605,16 @@ TEST(ClikBounds, NeverLeavesPositionOrVelocityBounds) {
       worst_speed = std::max(worst_speed, std::abs(q_next[i] - q[i]) / dt / vmax[i]);
       if (std::isfinite(lo[i])) worst_excess = std::max(worst_excess, lo[i] - q_next[i]);
       if (std::isfinite(hi[i])) worst_excess = std::max(worst_excess, q_next[i] - hi[i]);
+      if (clik->weights()[i] > 0.0 && std::isfinite(hi[i] - lo[i]))
+        closest = std::min(closest, std::min(q_next[i] - lo[i], hi[i] - q_next[i]));
     }
     q = q_next;
   }
   std::printf("CLIK on impossible targets: %ld velocity-limited, %ld saturated, %ld not ok of 3000 steps; peak "
-              "|dq|/dt / vmax %.6f, worst excess beyond a position limit %.3g rad\n",
-              limited, saturated, worse, worst_speed, worst_excess);
-  EXPECT_GT(worse, 100);  // the bounds were exercised
+              "|dq|/dt / vmax %.6f, worst excess beyond a position limit %.3g rad, closest approach %.3g rad\n",
+              limited, saturated, worse, worst_speed, worst_excess, closest);
+  EXPECT_GT(worse, 100);      // the bounds were exercised: the velocity bound
+  EXPECT_LT(closest, 1e-3);   // and a position limit reached
   EXPECT_LE(worst_speed, 1.0 + 1e-9);
   EXPECT_LE(worst_excess, 1e-12);
 }
