@@ -1,5 +1,5 @@
 // One 0.5 s flight from the case-1 start (p = (0.25, 0, 0.4), v = (1.65, -0.2, 0.05),
-// w = 0, SPEC default ball) at rtol = atol = 1e-10: ours (integrate_dopri5) against
+// w = 0, docs/model.md default ball) at rtol = atol = 1e-10: ours (integrate_dopri5) against
 // Boost.Odeint's controlled runge_kutta_dopri5 at the same tolerances, in the same run.
 // Ours runs with its defaults (RMS error norm as in Hairer's DOPRI5, I controller); a
 // second variant uses odeint's own max-norm error definition, reported on a separate

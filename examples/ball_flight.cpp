@@ -1,5 +1,5 @@
-// The case-1 first flight (SPEC section 7): 0.3 s from p = (0.25, 0, 0.4) m,
-// v = (1.65, -0.2, 0.05) m/s, no spin, SPEC default ball. Prints the end state drag-free
+// The case-1 first flight (docs/model.md section 7): 0.3 s from p = (0.25, 0, 0.4) m,
+// v = (1.65, -0.2, 0.05) m/s, no spin, docs/model.md default ball. Prints the end state drag-free
 // (closed-form parabola and the adaptive integrator) and with drag, and where the ball
 // would be caught by a paddle lying at z = -0.1 m (event location).
 #include <cstdio>

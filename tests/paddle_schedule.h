@@ -2,7 +2,7 @@
 // The case-study-like two-paddle schedule shared by tests/test_clik.cpp and
 // benchmarks/bench_clik.cpp: four impacts, alternating paddles (a case-3-like reach of
 // 0.43 m in 0.3 s, the first impact of case 1, two more), each paddle going rest ->
-// impact pose and velocity -> rest (SPEC section 4), every segment planned by the
+// impact pose and velocity -> rest (docs/model.md section 4), every segment planned by the
 // library's planner (planning::MinAccelSegment; zero angular velocity at both ends, so
 // the closed form: cubic Hermite position, fixed-axis cubic angle).
 #include <array>
@@ -21,7 +21,7 @@ struct PaddleState {
   Vec3 v;
 };
 
-inline Quat paddle_orientation(double theta, double phi) {  // R_Y(theta) R_X(phi) (SPEC section 3)
+inline Quat paddle_orientation(double theta, double phi) {  // R_Y(theta) R_X(phi) (docs/model.md section 3)
   return Quat(Eigen::AngleAxisd(theta, Vec3::UnitY()) * Eigen::AngleAxisd(phi, Vec3::UnitX()));
 }
 inline Quat orientation_from_normal(const Vec3& n) {

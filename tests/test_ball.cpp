@@ -37,8 +37,8 @@ TEST(BallParams, SpecDefaults) {
   const BallParams b;
   EXPECT_DOUBLE_EQ(b.mass, 2.7e-3);
   EXPECT_DOUBLE_EQ(b.radius, 0.02);
-  EXPECT_NEAR(b.kd(), 0.12828, 5e-6);   // SPEC: 0.12828 1/m
-  EXPECT_NEAR(b.kl(), 5.70e-3, 5e-6);   // SPEC: 5.70e-3
+  EXPECT_NEAR(b.kd(), 0.12828, 5e-6);   // docs/model.md section 1: 0.12828 1/m
+  EXPECT_NEAR(b.kl(), 5.70e-3, 5e-6);   // docs/model.md section 1: 5.70e-3
   EXPECT_NEAR(b.inertia(), 7.2e-7, 1e-15);
   EXPECT_NO_THROW(b.validate());
 }

@@ -1,4 +1,4 @@
-// The per-impact computation (SPEC section 3): oracles, reference values, 1,000 random
+// The per-impact computation (docs/model.md section 3): oracles, reference values, 1,000 random
 // cases per orientation rule, bad input, and no allocation.
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <gtest/gtest.h>
@@ -42,7 +42,7 @@ ImpactOptions with_rule(OrientationRule rule) {
 }  // namespace
 
 // Reference values for the first impact of case 1 computed outside this project with a
-// different integrator (DOP853 at 1e-12), SPEC defaults. Agree to 1e-6.
+// different integrator (DOP853 at 1e-12), docs/model.md defaults. Agree to 1e-6.
 TEST(ImpactSolver, Case1FirstImpactMatchesIndependentReference) {
   for (auto method : {batting::PredictionMethod::kLeastSquares, batting::PredictionMethod::kForward}) {
     ImpactOptions o;
@@ -64,7 +64,7 @@ TEST(ImpactSolver, Case1FirstImpactMatchesIndependentReference) {
   }
 }
 
-// Stage 1's exact solution is the forward flight of the measurement (SPEC section 3).
+// Stage 1's exact solution is the forward flight of the measurement (docs/model.md section 3).
 TEST(ImpactSolver, StageOneEqualsForwardIntegration) {
   auto solver = batting::make_default_impact_solver();
   std::mt19937 rng(7);

@@ -1,4 +1,4 @@
-// Minimum-acceleration motion in SE(3) (SPEC section 5): cubic Hermite translation,
+// Minimum-acceleration motion in SE(3) (docs/model.md section 5): cubic Hermite translation,
 // closed-form and general (boundary value) rotations, the piecewise paddle trajectory.
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <gtest/gtest.h>

@@ -9,20 +9,6 @@
 
 namespace juggler::robot {
 
-const char* to_string(ClikStatus status) {
-  switch (status) {
-    case ClikStatus::kOk: return "ok";
-    case ClikStatus::kVelocityLimited: return "velocity limited: qdot scaled down to respect joint velocity limits";
-    case ClikStatus::kJointLimitSlowed: return "joint limit: a joint moving towards a near limit was slowed";
-    case ClikStatus::kNearSingular: return "near singular: smallest singular value below threshold, damping active";
-    case ClikStatus::kSecondaryLimited: return "secondary limited: gaze/null-space motion cut by joint velocity limits";
-    case ClikStatus::kJointSaturated: return "joint saturated: joints ran at a velocity or position bound, the task met by the others";
-    case ClikStatus::kInvalidInput: return "invalid input: NaN/inf or wrong size in q or a target";
-    case ClikStatus::kNumericalFailure: return "numerical failure: factorisation failed or non-finite result";
-  }
-  return "unknown ClikStatus";
-}
-
 namespace {
 void require(bool ok, const std::string& field, const std::string& range, double value) {
   if (!ok)

@@ -1,5 +1,5 @@
 #pragma once
-// Flight dynamics of the ball (SPEC section 1, paper eq. 1a-1b):
+// Flight dynamics of the ball (docs/model.md section 1, paper eq. 1a-1b):
 //
 //   p' = v
 //   v' = -g e3 - k_d(v, w) |v| v + k_l(v, w) (w x v),     w' = 0

@@ -1,5 +1,5 @@
 #pragma once
-// Closed-form flights, for initial guesses (SPEC section 3: "a simplified free flight
+// Closed-form flights, for initial guesses (docs/model.md section 3: "a simplified free flight
 // model") and as test oracles. Templated on the scalar; t may be negative.
 //
 //  drag_free_flight:      p(t) = p0 + v0 t - g t^2/2 e3,  v(t) = v0 - g t e3

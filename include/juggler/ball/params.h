@@ -1,5 +1,5 @@
 #pragma once
-// Physical parameters of the ball (SPEC section 1) and the aerodynamic coefficients they
+// Physical parameters of the ball (docs/model.md section 1) and the aerodynamic coefficients they
 // imply. Defaults: a table-tennis ball in sea-level air.
 //
 //   k_d = rho C_D pi r^2 / (2 m)   (1/m)      drag:   -k_d |v| v

@@ -1,5 +1,5 @@
 #pragma once
-// Impact reset map (SPEC section 2, paper eq. 1c-1d) and its inverse (corrected eq. 4a).
+// Impact reset map (docs/model.md section 2, paper eq. 1c-1d) and its inverse (corrected eq. 4a).
 //
 // Paddle frame: origin at the centre of the hitting surface, z = outward normal n = R e3.
 // The paddle is much heavier than the ball (its state is unchanged by the impact):
@@ -17,7 +17,7 @@
 // least squares (ReboundStatus::least_squares).
 //
 // Factories:
-//  - elastic_racket(k_p, e, ball): Nakashima et al. (2010) racket model, SPEC defaults
+//  - elastic_racket(k_p, e, ball): Nakashima et al. (2010) racket model, docs/model.md defaults
 //    k_p = 1.9e-3 kg, e = 0.80.
 //  - table_slip_roll(mu, e, ball, ...): the ball-on-table model of the same paper, a
 //    rigid sphere with Coulomb friction; see the function's comment for the formula.
@@ -192,7 +192,7 @@ inline void require(bool ok, const char* field, double value, const char* expect
 }
 }  // namespace detail
 
-/// Nakashima et al. (2010) elastic racket: k_v = k_p/m, k_w = k_p/I (SPEC section 2).
+/// Nakashima et al. (2010) elastic racket: k_v = k_p/m, k_w = k_p/I (docs/model.md section 2).
 /// Defaults give Avv = diag(0.2963, 0.2963, -0.8), k_v r = 0.014074, k_w r = 52.78,
 /// Aww = diag(-0.0556, -0.0556, 1). Throws std::invalid_argument on a bad argument.
 inline ReboundModel elastic_racket(double k_p = 1.9e-3, double e = 0.80,

@@ -2,6 +2,10 @@
 // Status codes of the ball module, KDL sign convention: 0 ok, > 0 degraded but usable,
 // < 0 failure (the output is not to be used).
 
+#include <type_traits>
+
+#include <juggler/core/status.h>
+
 namespace juggler::ball {
 
 enum class FlightStatus : int {
@@ -17,24 +21,20 @@ enum class FlightStatus : int {
   non_finite = -7,           ///< the state or its derivative became NaN/infinite in flight
 };
 
-inline const char* to_string(FlightStatus s) {
-  switch (s) {
-    case FlightStatus::ok: return "ok";
-    case FlightStatus::event: return "event: stopped at an event";
-    case FlightStatus::zero_duration: return "zero duration: state unchanged";
-    case FlightStatus::invalid_state: return "invalid state: NaN or infinite component";
-    case FlightStatus::invalid_duration: return "invalid duration: NaN/infinite, or negative with backward integration disallowed";
-    case FlightStatus::invalid_options: return "invalid options: out of range";
-    case FlightStatus::invalid_model: return "invalid model: non-finite or non-physical parameters";
-    case FlightStatus::step_size_underflow: return "step size underflow";
-    case FlightStatus::max_steps_exceeded: return "maximum number of steps exceeded";
-    case FlightStatus::non_finite: return "state became non-finite during integration";
-  }
-  return "unknown FlightStatus";
-}
+inline constexpr StatusName<FlightStatus> kFlightStatusNames[] = {
+    {FlightStatus::ok, "ok"},
+    {FlightStatus::event, "event: stopped at an event"},
+    {FlightStatus::zero_duration, "zero duration: state unchanged"},
+    {FlightStatus::invalid_state, "invalid state: NaN or infinite component"},
+    {FlightStatus::invalid_duration, "invalid duration: NaN/infinite, or negative with backward integration disallowed"},
+    {FlightStatus::invalid_options, "invalid options: out of range"},
+    {FlightStatus::invalid_model, "invalid model: non-finite or non-physical parameters"},
+    {FlightStatus::step_size_underflow, "step size underflow"},
+    {FlightStatus::max_steps_exceeded, "maximum number of steps exceeded"},
+    {FlightStatus::non_finite, "state became non-finite during integration"},
+};
+inline const char* to_string(FlightStatus s) { return status_name(kFlightStatusNames, s); }
 
-/// True for ok and for degraded-but-usable results.
-inline bool usable(FlightStatus s) { return static_cast<int>(s) >= 0; }
 
 enum class ReboundStatus : int {
   ok = 0,
@@ -43,14 +43,25 @@ enum class ReboundStatus : int {
   invalid_input = -1, ///< NaN or infinite input
 };
 
-inline const char* to_string(ReboundStatus s) {
-  switch (s) {
-    case ReboundStatus::ok: return "ok";
-    case ReboundStatus::least_squares: return "least squares: I - Avv is singular, minimum-norm paddle velocity";
-    case ReboundStatus::not_approaching: return "not approaching: the ball does not move into the surface";
-    case ReboundStatus::invalid_input: return "invalid input: NaN or infinite component";
-  }
-  return "unknown ReboundStatus";
-}
+inline constexpr StatusName<ReboundStatus> kReboundStatusNames[] = {
+    {ReboundStatus::ok, "ok"},
+    {ReboundStatus::least_squares, "least squares: I - Avv is singular, minimum-norm paddle velocity"},
+    {ReboundStatus::not_approaching, "not approaching: the ball does not move into the surface"},
+    {ReboundStatus::invalid_input, "invalid input: NaN or infinite component"},
+};
+inline const char* to_string(ReboundStatus s) { return status_name(kReboundStatusNames, s); }
 
+}  // namespace juggler::ball
+
+template <>
+struct juggler::is_status_enum<juggler::ball::FlightStatus> : std::true_type {};
+
+template <>
+struct juggler::is_status_enum<juggler::ball::ReboundStatus> : std::true_type {};
+
+namespace juggler::ball {
+using juggler::is_degraded;
+using juggler::is_failure;
+using juggler::is_ok;
+using juggler::usable;
 }  // namespace juggler::ball

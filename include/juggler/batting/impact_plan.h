@@ -1,5 +1,5 @@
 #pragma once
-// The per-impact computation's options, status codes and result (SPEC section 3).
+// The per-impact computation's options, status codes and result (docs/model.md section 3).
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -7,10 +7,14 @@
 #include <juggler/core/types.h>
 #include <juggler/nls/lm_options.h>
 
+#include <type_traits>
+
+#include <juggler/core/status.h>
+
 namespace juggler::batting {
 
 /// How the two remaining degrees of freedom of the paddle (its orientation) are fixed
-/// once the post-impact velocity is chosen (SPEC section 3, "orientation rule").
+/// once the post-impact velocity is chosen (docs/model.md section 3, "orientation rule").
 enum class OrientationRule : int {
   /// The tangential post-impact spin (paddle frame x, y) equals a target (default 0).
   /// Without incoming spin: the closed-form mirror law; with spin: 2x2 least squares.
@@ -58,27 +62,24 @@ enum class ImpactStatus : int {
                               ///< spin too high for flight_tolerance)
 };
 
-inline const char* to_string(ImpactStatus s) {
-  switch (s) {
-    case ImpactStatus::kOk: return "ok";
-    case ImpactStatus::kNotConverged: return "not converged: a stage hit its iteration cap";
-    case ImpactStatus::kInvalidMeasurement: return "invalid measurement: NaN or infinite ball state";
-    case ImpactStatus::kInvalidInterval: return "invalid interval: dt_in or dt_out not finite or outside (min_interval, max_interval]";
-    case ImpactStatus::kInvalidTarget: return "invalid target: NaN or infinite";
-    case ImpactStatus::kUnphysicalThrow: return "unphysical throw: post-impact speed above max_throw_speed";
-    case ImpactStatus::kNoNormal: return "no normal: post-impact velocity equals the incoming one";
-    case ImpactStatus::kOrientationOutOfRange: return "orientation out of range: theta, phi or tilt outside the allowed ranges";
-    case ImpactStatus::kPaddleTooFast: return "paddle too fast: paddle speed above max_paddle_speed";
-    case ImpactStatus::kNotApproaching: return "not approaching: the ball would not move into the paddle";
-    case ImpactStatus::kPredictionFailed: return "prediction failed: stage 1 did not converge";
-    case ImpactStatus::kThrowFailed: return "throw failed: stage 2 did not converge";
-    case ImpactStatus::kOrientationFailed: return "orientation failed: the orientation rule's solve failed";
-    case ImpactStatus::kInvalidOptions: return "invalid options";
-    case ImpactStatus::kWorkLimit: return "work limit: a flight or the solve needs more Dormand-Prince steps than allowed";
-  }
-  return "unknown ImpactStatus";
-}
-inline bool usable(ImpactStatus s) { return static_cast<int>(s) >= 0; }
+inline constexpr StatusName<ImpactStatus> kImpactStatusNames[] = {
+    {ImpactStatus::kOk, "ok"},
+    {ImpactStatus::kNotConverged, "not converged: a stage hit its iteration cap"},
+    {ImpactStatus::kInvalidMeasurement, "invalid measurement: NaN or infinite ball state"},
+    {ImpactStatus::kInvalidInterval, "invalid interval: dt_in or dt_out not finite or outside (min_interval, max_interval]"},
+    {ImpactStatus::kInvalidTarget, "invalid target: NaN or infinite"},
+    {ImpactStatus::kUnphysicalThrow, "unphysical throw: post-impact speed above max_throw_speed"},
+    {ImpactStatus::kNoNormal, "no normal: post-impact velocity equals the incoming one"},
+    {ImpactStatus::kOrientationOutOfRange, "orientation out of range: theta, phi or tilt outside the allowed ranges"},
+    {ImpactStatus::kPaddleTooFast, "paddle too fast: paddle speed above max_paddle_speed"},
+    {ImpactStatus::kNotApproaching, "not approaching: the ball would not move into the paddle"},
+    {ImpactStatus::kPredictionFailed, "prediction failed: stage 1 did not converge"},
+    {ImpactStatus::kThrowFailed, "throw failed: stage 2 did not converge"},
+    {ImpactStatus::kOrientationFailed, "orientation failed: the orientation rule's solve failed"},
+    {ImpactStatus::kInvalidOptions, "invalid options"},
+    {ImpactStatus::kWorkLimit, "work limit: a flight or the solve needs more Dormand-Prince steps than allowed"},
+};
+inline const char* to_string(ImpactStatus s) { return status_name(kImpactStatusNames, s); }
 
 struct ImpactOptions {
   PredictionMethod prediction = PredictionMethod::kLeastSquares;
@@ -122,7 +123,7 @@ struct ImpactOptions {
   double max_paddle_speed = 10.0;
   /// |v+ - v-| at or below this has no defined normal (m/s).
   double min_velocity_change = 1e-6;
-  /// Allowed ranges (SPEC: theta in (-pi, pi], phi in [-pi/2, pi/2]) and the largest
+  /// Allowed ranges (docs/model.md section 3: theta in (-pi, pi], phi in [-pi/2, pi/2]) and the largest
   /// angle between the paddle normal and the world z axis (rad).
   double theta_min = -M_PI, theta_max = M_PI;
   double phi_min = -M_PI / 2, phi_max = M_PI / 2;
@@ -228,4 +229,14 @@ struct ImpactPlan {
   double solve_time_us = 0.0;
 };
 
+}  // namespace juggler::batting
+
+template <>
+struct juggler::is_status_enum<juggler::batting::ImpactStatus> : std::true_type {};
+
+namespace juggler::batting {
+using juggler::is_degraded;
+using juggler::is_failure;
+using juggler::is_ok;
+using juggler::usable;
 }  // namespace juggler::batting

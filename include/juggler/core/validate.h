@@ -14,6 +14,12 @@
 //   }
 //
 // Checks of doubles also reject NaN and infinities (a range check is a finiteness check).
+//
+// Options that a real-time call re-checks on every call (Dopri5Options, ImpactOptions)
+// also offer `const char* check() const noexcept`: nullptr when valid, else the same
+// "<Owner>.<field>: expected ..." message without the value (no formatting, no
+// allocation); the call then returns its kInvalidOptions status, and validate() throws
+// that message at setup.
 #include <cmath>
 #include <sstream>
 #include <stdexcept>

@@ -1,5 +1,5 @@
 #pragma once
-// The juggling schedule (SPEC sections 4 and 7): when each impact happens, which interval
+// The juggling schedule (docs/model.md sections 4 and 7): when each impact happens, which interval
 // stage 2 plans with, and where each throw must send the ball.
 //
 // Impacts are numbered from 1. intervals[0] is the first flight (initial state to impact
@@ -25,7 +25,7 @@ namespace juggler::juggling {
 enum class TimingMode : int {
   /// The interval of the flight that really follows impact j (intervals[j]).
   kConsistent = 0,
-  /// The paper's case-3 reading (SPEC section 7): the interval of stage 1 of the same
+  /// The paper's case-3 reading (docs/model.md section 7): the interval of stage 1 of the same
   /// iteration (intervals[j-1]), except at the first impact, which uses intervals[1].
   kPaper = 1,
 };

@@ -1,6 +1,10 @@
 #pragma once
 // Status codes of the planning module, with the KDL sign convention:
 // 0 ok, > 0 degraded but usable, < 0 failure (the output must not be used).
+#include <type_traits>
+
+#include <juggler/core/status.h>
+
 namespace juggler::planning {
 
 enum class PlanStatus : int {
@@ -22,22 +26,27 @@ enum class PlanStatus : int {
   kNotPlanned = -5,
 };
 
-/// Human-readable name of a status.
-inline const char* to_string(PlanStatus s) {
-  switch (s) {
-    case PlanStatus::kOk: return "ok";
-    case PlanStatus::kTimeClamped: return "time outside the planned interval, clamped";
-    case PlanStatus::kToleranceNotReached: return "boundary residual above tolerance (below 1e-6)";
-    case PlanStatus::kInvalidDuration: return "duration must be finite and > 0";
-    case PlanStatus::kNonFiniteInput: return "non-finite input (NaN or inf)";
-    case PlanStatus::kNotRotation: return "rotation not orthonormal with det +1";
-    case PlanStatus::kNotConverged: return "boundary value solver did not converge";
-    case PlanStatus::kNotPlanned: return "nothing planned";
-  }
-  return "unknown PlanStatus";
-}
+inline constexpr StatusName<PlanStatus> kPlanStatusNames[] = {
+    {PlanStatus::kOk, "ok"},
+    {PlanStatus::kTimeClamped, "time outside the planned interval, clamped"},
+    {PlanStatus::kToleranceNotReached, "boundary residual above tolerance (below 1e-6)"},
+    {PlanStatus::kInvalidDuration, "duration must be finite and > 0"},
+    {PlanStatus::kNonFiniteInput, "non-finite input (NaN or inf)"},
+    {PlanStatus::kNotRotation, "rotation not orthonormal with det +1"},
+    {PlanStatus::kNotConverged, "boundary value solver did not converge"},
+    {PlanStatus::kNotPlanned, "nothing planned"},
+};
+inline const char* to_string(PlanStatus s) { return status_name(kPlanStatusNames, s); }
 
-/// True for kOk and the degraded-but-usable codes (> 0).
-inline bool usable(PlanStatus s) { return static_cast<int>(s) >= 0; }
 
+}  // namespace juggler::planning
+
+template <>
+struct juggler::is_status_enum<juggler::planning::PlanStatus> : std::true_type {};
+
+namespace juggler::planning {
+using juggler::is_degraded;
+using juggler::is_failure;
+using juggler::is_ok;
+using juggler::usable;
 }  // namespace juggler::planning

@@ -1,5 +1,5 @@
 #pragma once
-// Closed-loop inverse kinematics for a tree robot with several end effectors (SPEC
+// Closed-loop inverse kinematics for a tree robot with several end effectors (docs/model.md
 // section 6; Siciliano et al. 2010, section 3.7):
 //
 //   qdot = W^1/2 Jw# (v_d + K e) + (lower-priority gaze task) + (null-space joint-limit term)
@@ -35,6 +35,7 @@
 // targets sampled at t it runs ahead of v_d(t) by about dt * a / 2 (a = task
 // acceleration), i.e. it matches v_d(t + dt/2); the velocity of the joint motion at a
 // sample instant is the mean of the two adjacent steps' qdot (central difference).
+#include "juggler/core/status.h"
 #include "juggler/core/types.h"
 #include "juggler/robot/robot_model.h"
 
@@ -43,6 +44,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -58,7 +60,27 @@ enum class ClikStatus : int {
   kInvalidInput = -1,      ///< NaN/inf or wrong size in q or a target: q_next = q
   kNumericalFailure = -2,  ///< factorisation failed or a non-finite result: q_next = q
 };
-const char* to_string(ClikStatus status);
+inline constexpr StatusName<ClikStatus> kClikStatusNames[] = {
+    {ClikStatus::kOk, "ok"},
+    {ClikStatus::kVelocityLimited, "velocity limited: qdot scaled down to respect joint velocity limits"},
+    {ClikStatus::kJointLimitSlowed, "joint limit: a joint moving towards a near limit was slowed"},
+    {ClikStatus::kNearSingular, "near singular: smallest singular value below threshold, damping active"},
+    {ClikStatus::kSecondaryLimited, "secondary limited: gaze/null-space motion cut by joint velocity limits"},
+    {ClikStatus::kJointSaturated, "joint saturated: joints ran at a velocity or position bound, the task met by the others"},
+    {ClikStatus::kInvalidInput, "invalid input: NaN/inf or wrong size in q or a target"},
+    {ClikStatus::kNumericalFailure, "numerical failure: factorisation failed or non-finite result"},
+};
+inline const char* to_string(ClikStatus s) { return status_name(kClikStatusNames, s); }
+}  // namespace juggler::robot
+
+template <>
+struct juggler::is_status_enum<juggler::robot::ClikStatus> : std::true_type {};
+
+namespace juggler::robot {
+using juggler::is_degraded;
+using juggler::is_failure;
+using juggler::is_ok;
+using juggler::usable;
 
 inline constexpr int kClikMaxEndEffectors = 4;
 
@@ -196,3 +218,4 @@ class Clik {
 };
 
 }  // namespace juggler::robot
+
