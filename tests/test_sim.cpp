@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include <juggler/juggling/juggler.h>
 #include <juggler/sim/recorder.h>
@@ -219,9 +221,75 @@ struct MirrorT {
   MirrorT<T> cast() const {
     return MirrorT<T>{e};
   }
+  // The structure the impact solver's fast paths use (probed by the solver at setup).
+  bool mirror_law() const { return true; }
+  bool symmetric_about_normal() const { return true; }
 };
 using Mirror = MirrorT<double>;
+
+// The same rubber without the declarations: the solver takes its general paths.
+template <typename S>
+struct UndeclaredMirrorT {
+  MirrorT<S> m;
+  ball::PostImpactT<S> apply(const Mat3T<S>& R, const Vec3T<S>& v_c, const Vec3T<S>& v_minus,
+                             const Vec3T<S>& w_minus) const {
+    return m.apply(R, v_c, v_minus, w_minus);
+  }
+  Vec3T<S> paddle_velocity(const Mat3T<S>& R, const Vec3T<S>& v_minus, const Vec3T<S>& v_plus,
+                           const Vec3T<S>& w_minus) const {
+    return m.paddle_velocity(R, v_minus, v_plus, w_minus);
+  }
+  template <typename T>
+  UndeclaredMirrorT<T> cast() const {
+    return UndeclaredMirrorT<T>{MirrorT<T>{m.e}};
+  }
+};
+
+// A rubber that claims the mirror law but spins the ball up on a normal impact.
+template <typename S>
+struct FalseMirrorT : UndeclaredMirrorT<S> {
+  ball::PostImpactT<S> apply(const Mat3T<S>& R, const Vec3T<S>& v_c, const Vec3T<S>& v_minus,
+                             const Vec3T<S>& w_minus) const {
+    ball::PostImpactT<S> out = this->m.apply(R, v_c, v_minus, w_minus);
+    out.w += Vec3T<S>(S(1.0), S(0.0), S(0.0));
+    return out;
+  }
+  template <typename T>
+  FalseMirrorT<T> cast() const {
+    return FalseMirrorT<T>{{MirrorT<T>{this->m.e}}};
+  }
+  bool mirror_law() const { return true; }
+};
 }  // namespace
+
+TEST(Simulator, AUsersRubberKeepsTheFastPathsItDeclares) {
+  const ball::BallParams b;
+  const auto model = ball::make_flight_model(SpeedDrag{b.kd()}, NoLift{});
+  using Model = std::decay_t<decltype(model)>;
+  batting::ImpactSolver<Model, Mirror> declared(model, Mirror{0.75}, b);
+  batting::ImpactSolver<Model, UndeclaredMirrorT<double>> general(model, UndeclaredMirrorT<double>{Mirror{0.75}}, b);
+  EXPECT_TRUE(declared.mirror_law());
+  EXPECT_FALSE(general.mirror_law());
+  // The fast paths give the general paths' plan: the closed-form mirror normal and one
+  // spin pass instead of the orientation solve and the coarse passes.
+  const sim::Scenario s = kinematic();
+  const juggling::Schedule& sch = s.loop.schedule;
+  const Vec3 target = sch.target(1, s.initial.p);
+  batting::ImpactPlan fast, slow;
+  ASSERT_EQ(declared.solve(s.initial, sch.dt_in(1), sch.dt_out(1), target, fast), batting::ImpactStatus::kOk);
+  ASSERT_EQ(general.solve(s.initial, sch.dt_in(1), sch.dt_out(1), target, slow), batting::ImpactStatus::kOk);
+  EXPECT_LT((fast.normal - slow.normal).norm(), 1e-8);
+  EXPECT_LT((fast.world_v_paddle - slow.world_v_paddle).norm(), 1e-8);
+  EXPECT_LT((fast.v_plus - slow.v_plus).norm(), 1e-9);
+  EXPECT_LE(fast.spin_iterations, slow.spin_iterations);
+  // A false declaration is refused at setup, naming it.
+  try {
+    batting::ImpactSolver<Model, FalseMirrorT<double>> liar(model, FalseMirrorT<double>{{Mirror{0.75}}}, b);
+    ADD_FAILURE() << "a false mirror_law() declaration was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("mirror_law()"), std::string::npos) << e.what();
+  }
+}
 
 TEST(Simulator, AUsersBallAndRubberGoThroughTheWholeLoop) {
   const ball::BallParams b;

@@ -1,5 +1,5 @@
 #pragma once
-// The per-impact computation of the paper (SPEC section 3, eqs. 2-4):
+// The per-impact computation of the paper (docs/model.md section 3, eqs. 2-4):
 //
 //   stage 1 (eq. 2)  predict the coming impact (p_imp, v-) from the measured ball state:
 //                    the point from which the backward flight over dt_in reaches the
@@ -31,6 +31,10 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
 
 #include <Eigen/LU>
 #include <nlopt.h>
@@ -87,6 +91,18 @@ ball::FlightSteps coarse_flight_mesh(const Model& model, const Vec3& v, const Ve
 }
 
 namespace detail {
+
+// A user's rebound type may declare the structure the solver's fast paths need
+// (ImpactSolver::mirror_law_applies, symmetric_about_normal).
+template <typename R, typename = void>
+struct declares_mirror_law : std::false_type {};
+template <typename R>
+struct declares_mirror_law<R, std::void_t<decltype(std::declval<const R&>().mirror_law())>> : std::true_type {};
+template <typename R, typename = void>
+struct declares_symmetry : std::false_type {};
+template <typename R>
+struct declares_symmetry<R, std::void_t<decltype(std::declval<const R&>().symmetric_about_normal())>>
+    : std::true_type {};
 
 /// The flights of one stage-residual evaluation: x1 from the full-accuracy flight on
 /// `mesh`, and the Jacobian's velocity sensitivities P = d p / d v0, V = d v / d v0 from
@@ -443,7 +459,9 @@ class ImpactSolver {
   }
 
   /// The rebound commutes with every rotation about the paddle normal: each matrix has
-  /// the form [[a, -b, 0], [b, a, 0], [0, 0, c]] (true of the elastic racket).
+  /// the form [[a, -b, 0], [b, a, 0], [0, 0, c]] (true of the elastic racket). A user's
+  /// rebound type keeps this fast path by declaring `bool symmetric_about_normal() const`
+  /// (docs/architecture.md, "Your own rubber"); the declaration is probed at setup.
   static bool symmetric_about_normal(const Rebound& rb) {
     if constexpr (std::is_same_v<Rebound, ball::ReboundModel>) {
       auto ok = [](const Mat3& M) {
@@ -453,11 +471,28 @@ class ImpactSolver {
                std::abs(M(2, 1)) <= tol;
       };
       return ok(rb.Avv) && ok(rb.Avw) && ok(rb.Awv) && ok(rb.Aww);
+    } else if constexpr (detail::declares_symmetry<Rebound>::value) {
+      if (!rb.symmetric_about_normal()) return false;
+      // Probe: the impact seen from a paddle turned about its normal is the same impact.
+      const Mat3 R = paddle_rotation(0.3, -0.2);
+      const Mat3 Rz = R * Eigen::AngleAxisd(0.7, Vec3::UnitZ()).toRotationMatrix();
+      const Vec3 vc(0.1, -0.2, 0.4), vm(0.8, 0.3, -2.5), wm(5.0, -7.0, 3.0);
+      const ball::PostImpact a = rb.apply(R, vc, vm, wm), b = rb.apply(Rz, vc, vm, wm);
+      const double scale = 1.0 + vm.norm() + wm.norm();
+      if (!((a.v - b.v).norm() <= 1e-9 * scale && (a.w - b.w).norm() <= 1e-9 * scale))
+        throw std::invalid_argument(
+            "ImpactSolver: the rebound declares symmetric_about_normal() but an impact changes when the paddle "
+            "turns about its normal (probe at theta 0.3, phi -0.2, 0.7 rad about n)");
+      return true;
     } else {
       return false;
     }
   }
 
+  /// The mirror law: a purely normal relative velocity maps to a purely normal one and
+  /// creates no spin, so with no spin in or out the paddle normal is along v+ - v-. A
+  /// user's rebound type keeps this fast path by declaring `bool mirror_law() const`;
+  /// the declaration is probed at setup.
   static bool mirror_law_applies(const Rebound& rb) {
     if constexpr (std::is_same_v<Rebound, ball::ReboundModel>) {
       // A purely normal relative velocity must map to a purely normal one and create no spin.
@@ -465,6 +500,23 @@ class ImpactSolver {
       return std::abs(rb.Avv(0, 2)) < tol && std::abs(rb.Avv(1, 2)) < tol && std::abs(rb.Avv(2, 0)) < tol &&
              std::abs(rb.Avv(2, 1)) < tol && rb.Awv.col(2).norm() < tol && rb.Avv(2, 2) < 0.0 &&
              std::abs(rb.Avv(0, 1)) < tol && std::abs(rb.Avv(1, 0)) < tol;
+    } else if constexpr (detail::declares_mirror_law<Rebound>::value) {
+      if (!rb.mirror_law()) return false;
+      // Probe: normal relative velocities of two sizes, no spin, two paddle poses.
+      for (const Mat3& R : {paddle_rotation(0.0, 0.0), paddle_rotation(0.4, 0.25)}) {
+        const Vec3 n = R.col(2), vc(0.2, -0.1, 0.3);
+        for (const double speed : {0.5, 6.0}) {
+          const Vec3 vm = vc - speed * n;
+          const ball::PostImpact out = rb.apply(R, vc, vm, Vec3::Zero());
+          const Vec3 rel = out.v - vc;
+          if (!((rel - rel.dot(n) * n).norm() <= 1e-9 * speed && out.w.norm() <= 1e-9 * speed &&
+                rel.dot(n) > 0.0))
+            throw std::invalid_argument(
+                "ImpactSolver: the rebound declares mirror_law() but a normal impact without spin does not "
+                "rebound along the normal without spin (probe at " + std::to_string(speed) + " m/s)");
+        }
+      }
+      return true;
     } else {
       return false;
     }
