@@ -148,6 +148,9 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 double worst(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
+int worst_at(const std::vector<double>& v) {  // the impact planned (entry i: after impact i + 1)
+  return v.empty() ? 0 : 2 + static_cast<int>(std::max_element(v.begin(), v.end()) - v.begin());
+}
 
 void BM_PlanFirstImpact(benchmark::State& state) {
   const sim::Scenario s = case_study_free();
@@ -212,9 +215,9 @@ int main(int argc, char** argv) {
   const Drive c = drive(load("scenarios/patterns/shower.yaml"), 100, reps);
   std::printf("case-study robot, alternating free [0.3, 0.8]: %d impacts, choose median %.1f us worst %.1f us, "
               "plan median %.1f us, evaluations median %.0f; the loop's whole plan of an impact, thread CPU time: "
-              "median %.1f us worst %.1f us\n",
+              "median %.1f us worst %.1f us (planning impact %d)\n",
               a.impacts, median(a.choose_us), worst(a.choose_us), median(a.plan_us), median(a.evaluations),
-              median(a.step_cpu_us), worst(a.step_cpu_us));
+              median(a.step_cpu_us), worst(a.step_cpu_us), worst_at(a.step_cpu_us));
   std::printf("case-study robot, case 3 tempo: %d impacts, choose median %.1f us worst %.1f us\n", b.impacts,
               median(b.choose_us), worst(b.choose_us));
   std::printf("case-study robot, shower: %d impacts, choose median %.1f us worst %.1f us\n", c.impacts,
@@ -231,9 +234,9 @@ int main(int argc, char** argv) {
     bax_evals = median(d.evaluations);
     std::printf("Baxter, alternating free [0.3, 0.8]: %d impacts, choose median %.1f us worst %.1f us, plan median "
                 "%.1f us, evaluations median %.0f; the loop's whole plan of an impact, thread CPU time: median %.1f us "
-                "worst %.1f us\n",
+                "worst %.1f us (planning impact %d)\n",
                 d.impacts, bax_median, bax_worst, median(d.plan_us), bax_evals, median(d.step_cpu_us),
-                worst(d.step_cpu_us));
+                worst(d.step_cpu_us), worst_at(d.step_cpu_us));
     bax_cpu_worst = worst(d.step_cpu_us);
   } else {
     std::printf("Baxter: %s missing, skipped\n", bax.robot.parts[0].urdf_path.c_str());

@@ -17,6 +17,7 @@
 #include <memory>
 #include <string>
 
+#include "juggler/batting/impact_solver.h"
 #include "juggler/juggling/interval_choice.h"
 #include "juggler/juggling/pattern.h"
 #include "juggler/juggling/timing.h"
@@ -543,6 +544,41 @@ TEST(TimedLoop, FixedCase3OnBaxterIsReportedBeforeExecutionAndRefusedOnRequest) 
   EXPECT_EQ(refused.counts.limited_steps, 0);
   EXPECT_THAT(refused.message, HasSubstr("impact " + std::to_string(first)));
   EXPECT_THAT(refused.message, HasSubstr("refused before execution"));
+}
+
+TEST(TimedLoop, CandidatesPlanTheImpactTheLoopsSolverPlans) {
+  // The candidates are solved with a forward-prediction copy of the loop's solver (stage 1
+  // by integration instead of the least-squares inversion): the committed plan is the one
+  // the loop's own solver gives at the chosen interval.
+  sim::Scenario s = scenario("scenarios/baxter_alternating_free.yaml");
+  if (!have_urdf(s)) s = scenario("scenarios/case3_auto.yaml");
+  batting::ImpactSolver<> solver(ball::make_flight_model(s.planner.ball), s.planner.rebound.model(s.planner.ball),
+                                 s.planner.ball, s.planner.impact);
+  ASSERT_EQ(solver.options().prediction, batting::PredictionMethod::kLeastSquares);
+  auto loop = sim::make_loop(s, sim::make_robot(s));
+  ASSERT_TRUE(juggling::usable(loop->start(0.0, s.initial)));
+  ball::BallState state = s.initial;
+  double t_state = 0.0, worst_p = 0.0, worst_v = 0.0;
+  int chosen = 0;
+  for (int j = 1; j <= 8; ++j) {
+    const juggling::ImpactRecord* rec = loop->record(j);
+    ASSERT_NE(rec, nullptr);
+    batting::ImpactPlan ref;
+    solver.solve(state, rec->planned_time - t_state, rec->dt_out, rec->target, ref);
+    ASSERT_TRUE(batting::usable(ref.status));
+    worst_p = std::max(worst_p, (ref.p_imp - rec->plan.p_imp).norm());
+    worst_v = std::max(worst_v, (ref.v_plus - rec->plan.v_plus).norm());
+    chosen += rec->timing.chosen && rec->timing.interval != rec->timing.lo;
+    state = ball::BallState(rec->plan.p_imp, rec->plan.v_plus, rec->plan.w_plus);
+    t_state = rec->planned_time;
+    ASSERT_TRUE(juggling::usable(loop->on_impact_state(j, t_state, t_state, state, t_state)));
+  }
+  std::printf("%s: committed plans vs the loop's solver at the chosen intervals: |dp_imp| <= %.2e m, |dv+| <= "
+              "%.2e m/s (%d chosen)\n",
+              s.name.c_str(), worst_p, worst_v, chosen);
+  EXPECT_GT(chosen, 0);
+  EXPECT_LE(worst_p, 1e-9);
+  EXPECT_LE(worst_v, 1e-7);
 }
 
 TEST(TimedLoop, FreeIntervalsOnBaxterStayWithinTheLimits) {

@@ -25,11 +25,13 @@
 // or refused (kInfeasibleRefused, InfeasiblePlan::kRefuse), never silently degraded.
 //
 // Real time: decide() never throws; it allocates nothing but NLopt's workspace (a chosen
-// interval; the fixed-interval check allocates nothing), as long as the planner's
-// segments are closed-form (docs/model.md section 5: every segment between rest and
-// impact states).
+// interval; the fixed-interval check allocates nothing) and, once, at the first decision,
+// the candidates' forward-prediction copy of the default solver (see candidate_solver()),
+// as long as the planner's segments are closed-form (docs/model.md
+// section 5: every segment between rest and impact states).
 #include <array>
 #include <memory>
+#include <type_traits>
 
 #include <juggler/juggling/interval_choice.h>
 #include <juggler/juggling/juggler.h>
@@ -94,7 +96,32 @@ class IntervalTiming {
     return s;
   }
 
+  /// The solver of the candidates and the lookahead. Stage 1 (the coming impact from the
+  /// ball state) does not depend on the candidate interval, and its least-squares
+  /// inversion of the flight is a square system: forward integration of the same flight
+  /// model gives the same impact (to ~1e-11 m, tests/test_timing.cpp) at a fraction of
+  /// the cost for a spinning ball (docs/timing.md). For the default solver a copy of the
+  /// loop's with PredictionMethod::kForward, built at the first decision; any other
+  /// solver is used as it is.
+  template <typename Solver>
+  Solver& candidate_solver(Solver& loop_solver) {
+    if constexpr (std::is_same_v<Solver, batting::ImpactSolver<>>) {
+      if (loop_solver.options().prediction == batting::PredictionMethod::kForward) return loop_solver;
+      if (!forward_) {
+        batting::ImpactOptions o = loop_solver.options();
+        o.prediction = batting::PredictionMethod::kForward;
+        // The loop's options, validated already: only the prediction differs (no throw).
+        forward_ = std::make_unique<batting::ImpactSolver<>>(loop_solver.model(), loop_solver.rebound(),
+                                                             loop_solver.ball(), o);
+      }
+      return *forward_;
+    } else {
+      return loop_solver;
+    }
+  }
+
   TimingOptions options_;
+  std::unique_ptr<batting::ImpactSolver<>> forward_;  // candidate_solver()'s copy
   std::shared_ptr<planning::MotionCheck> check_;
   IntervalChooser chooser_;
   std::array<planning::PaddleTrajectory, 2> scratch_;
@@ -110,7 +137,7 @@ bool IntervalTiming::Evaluation<Solver, Planner>::run(void* user, double dt, Can
   const ImpactRecord& rec = *e.record;
   const Schedule& sch = c.config.schedule;
   batting::ImpactPlan& plan = T.candidate_;
-  c.solver.solve(c.measured, c.dt_in, dt, rec.target, plan);
+  T.candidate_solver(c.solver).solve(c.measured, c.dt_in, dt, rec.target, plan);
   out.usable = batting::usable(plan.status);
   if (!out.usable) return true;
   const int j = c.impact, k = rec.paddle;
@@ -120,7 +147,7 @@ bool IntervalTiming::Evaluation<Solver, Planner>::run(void* user, double dt, Can
   if (T.options_.lookahead && j < sch.impacts()) {
     next = next_paddle(sch, j + 1, rec.target, c.config.rest);
     const ball::BallState after(plan.p_imp, plan.v_plus, plan.w_plus);
-    c.solver.solve(after, dt, sch.dt_out(j + 1), sch.target(j + 1, plan.p_imp), T.next_);
+    T.candidate_solver(c.solver).solve(after, dt, sch.dt_out(j + 1), sch.target(j + 1, plan.p_imp), T.next_);
     have_next = batting::usable(T.next_.status);
     out.lookahead_failed = !have_next;
   }
