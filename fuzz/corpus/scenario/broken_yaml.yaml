@@ -1,0 +1,5 @@
+ball: [
+  {position: *a}
+%YAML 9
+---
+- !!binary "@@"

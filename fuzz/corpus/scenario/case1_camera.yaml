@@ -1,0 +1,38 @@
+# Case study 1 on the camera (docs/perception.md): 100 impacts, every throw aimed at the previous
+# impact point; the loop sees the ball only through a 200 Hz camera (10 ms latency, sigma 1 mm,
+# 2 % dropped frames, 1 % outliers) and the estimator, and re-plans during each flight.
+name: case1_camera
+ball: {position: [0.25, 0.0, 0.4], velocity: [1.65, -0.2, 0.05], spin: [0, 0, 0]}
+schedule:
+  intervals: [0.3, 0.5]
+  repeat: 100
+  rule: previous_impact
+  first_target: [0.0, 0.0, 0.0]
+  timing: consistent
+rest:
+  right: {position: [0.0, 0.0, -0.1], rpy: [0, 0, 0]}
+  left:  {position: [0.7, 0.0, -0.1], rpy: [0, 0, 0]}
+paddles: robot
+robot:                              # the case-study robot (examples/robot/semi_humanoid.urdf)
+  urdf: ../robot/semi_humanoid.urdf
+  paddles: {right: {frame: right_paddle}, left: {frame: left_paddle}}
+  gaze: {frame: gaze_frame, axis: [1, 0, 0]}
+  locked_joints: [base_x, base_y, base_yaw]
+  initial_guess: {r_shoulder_pitch: -0.1, r_shoulder_roll: -0.3, r_shoulder_yaw: 0.3, r_elbow: -1.45,
+                  l_shoulder_pitch: -0.1, l_shoulder_roll: 0.3, l_shoulder_yaw: -0.3, l_elbow: -1.45, neck_tilt: 0.5}
+  paddle_radius: 0.15
+  interpolation: cubic
+sensor:                             # the camera and the ball-state estimator (docs/perception.md)
+  kind: camera
+  frame_rate: 200
+  latency: 0.01
+  noise_sigma: 0.001
+  drop_probability: 0.02
+  outlier_probability: 0.01
+  outlier_radius: 0.05
+  occlusion_distance: 0.04
+  seed: 1
+  replan: true
+  replan_period: 0.02
+planner: {commit_time: 0.05}         # the reaction time: no re-plan within 50 ms of the impact
+output: juggler_output/case1_camera

@@ -1,0 +1,28 @@
+# Case study 1 in a world that is not the planner's model: the true ball has 20 % more drag and
+# the true rubber 10 % less restitution (0.72) than the planner believes. Nothing corrects
+# for it, so the error grows impact by impact and the run leaves its envelope or drops.
+name: case1_mismatch
+ball: {position: [0.25, 0.0, 0.4], velocity: [1.65, -0.2, 0.05], spin: [0, 0, 0]}
+schedule:
+  intervals: [0.3, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
+  rule: previous_impact
+  first_target: [0.0, 0.0, 0.0]
+  timing: consistent
+rest:
+  right: {position: [0.0, 0.0, -0.1], rpy: [0, 0, 0]}
+  left:  {position: [0.7, 0.0, -0.1], rpy: [0, 0, 0]}
+paddles: robot
+robot:                              # the case-study robot (examples/robot/semi_humanoid.urdf)
+  urdf: ../robot/semi_humanoid.urdf
+  paddles: {right: {frame: right_paddle}, left: {frame: left_paddle}}
+  gaze: {frame: gaze_frame, axis: [1, 0, 0]}
+  locked_joints: [base_x, base_y, base_yaw]
+  initial_guess: {r_shoulder_pitch: -0.1, r_shoulder_roll: -0.3, r_shoulder_yaw: 0.3, r_elbow: -1.45,
+                  l_shoulder_pitch: -0.1, l_shoulder_roll: 0.3, l_shoulder_yaw: -0.3, l_elbow: -1.45, neck_tilt: 0.5}
+  paddle_radius: 0.15
+  interpolation: cubic
+world:                              # the truth differs from the planner's model
+  ball: {drag_scale: 1.2}
+  rebound: {restitution: 0.72}
+sensor: {position_sigma: 0.0, velocity_sigma: 0.0, latency: 0.0, seed: 1}
+output: juggler_output/case1_mismatch

@@ -1,0 +1,30 @@
+# A "shower" (docs/timing.md): the left paddle passes the ball low to the right (apex
+# 0.15 m), the right paddle throws it high back to the left (apex 0.6 m), every throw
+# aimed at the ball's position at the previous impact. The apex heights are the tempo:
+# each interval is free in [0.25, 1.0] s and chosen to meet its apex (the drag-free
+# parabola through that height), within the robot's limits. 100 impacts.
+name: pattern-shower
+ball: {position: [0.25, 0.0, 0.4], velocity: [1.65, -0.2, 0.05]}
+pattern:
+  first_interval: 0.3
+  first_target: [0.0, 0.0, 0.0]
+  impacts: 100
+  throws:
+    - {hand: left, apex: 0.15, interval: free}
+    - {hand: right, apex: 0.6, interval: free}
+timing: {mode: chosen, cost: tempo, range: [0.25, 1.0]}
+rest:
+  right: {position: [0.0, 0.0, -0.1], rpy: [0, 0, 0]}
+  left:  {position: [0.7, 0.0, -0.1], rpy: [0, 0, 0]}
+paddles: robot
+robot:                              # the case-study robot (examples/robot/semi_humanoid.urdf)
+  urdf: ../../robot/semi_humanoid.urdf
+  paddles: {right: {frame: right_paddle}, left: {frame: left_paddle}}
+  gaze: {frame: gaze_frame, axis: [1, 0, 0]}
+  locked_joints: [base_x, base_y, base_yaw]
+  initial_guess: {r_shoulder_pitch: -0.1, r_shoulder_roll: -0.3, r_shoulder_yaw: 0.3, r_elbow: -1.45,
+                  l_shoulder_pitch: -0.1, l_shoulder_roll: 0.3, l_shoulder_yaw: -0.3, l_elbow: -1.45, neck_tilt: 0.5}
+  paddle_radius: 0.15
+  interpolation: cubic
+sensor: {position_sigma: 0.0, velocity_sigma: 0.0, latency: 0.0, seed: 1}
+output: juggler_output/pattern-shower
