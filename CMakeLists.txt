@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(juggler VERSION 0.1.0 LANGUAGES CXX
+project(juggler VERSION 0.2.0 LANGUAGES CXX
         DESCRIPTION "Dual-hand nonprehensile ball juggling: ball model, LM, batting, SE(3) planning, CLIK")
 
 # ---------------------------------------------------------------------------
@@ -87,6 +87,8 @@ target_include_directories(juggler_core ${_vis}
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(juggler_core ${_vis} cxx_std_17)
+set_source_files_properties(src/core/version.cpp PROPERTIES
+  COMPILE_DEFINITIONS JUGGLER_VERSION_STRING="${PROJECT_VERSION}")
 if(JUGGLER_NLS_PLAIN_KERNELS)
   target_compile_definitions(juggler_core ${_vis} JUGGLER_NLS_PLAIN_KERNELS=1)
 endif()

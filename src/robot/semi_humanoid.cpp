@@ -1,11 +1,6 @@
 // The case-study robot's juggling description (see include/juggler/robot/semi_humanoid.h).
 #include "juggler/robot/semi_humanoid.h"
 
-namespace juggler {
-/// Library version (also called by the packaging consumer test).
-const char* version() { return "0.2.0"; }
-}  // namespace juggler
-
 namespace juggler::robot::semi_humanoid {
 
 JugglingRobotDescription description(const std::string& urdf_path, bool with_gaze) {

@@ -4,13 +4,14 @@
 // library or dependency) fails this test.
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include <juggler/batting/impact_solver.h>
 #include <juggler/juggling/juggler.h>
 #include <juggler/robot/urdf_loader.h>
 #include <juggler/sim/scenario.h>
 
-namespace juggler { const char* version(); }
+#include <juggler/core/version.h>
 
 int main() {
   using namespace juggler;
@@ -32,7 +33,10 @@ int main() {
   const sim::SimResult r = sim::run(s);
   std::printf("juggler %s consumer: |v+ - reference| = %.1e, joints %u, %s\n", version(), dv, d.tree.getNrOfJoints(),
               sim::result_line(s.name, r).c_str());
-  return (batting::usable(plan.status) && dv < 1e-6 && d.tree.getNrOfJoints() == 1 &&
+  // The library's version is the package's (jugglerConfigVersion.cmake, passed in by CMake).
+  const bool version_ok = std::strcmp(version(), JUGGLER_PACKAGE_VERSION) == 0;
+  if (!version_ok) std::printf("version() = %s, package version %s\n", version(), JUGGLER_PACKAGE_VERSION);
+  return (version_ok && batting::usable(plan.status) && dv < 1e-6 && d.tree.getNrOfJoints() == 1 &&
           r.status == sim::SimStatus::kOk && r.impact_count == 2 && r.max_error < 1e-6)
              ? 0
              : 1;
