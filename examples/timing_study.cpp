@@ -16,7 +16,9 @@
 //   timing_study [--verbose] [--only case3|baxter|patterns]
 //
 // RESULT lines: `RESULT timing case=3-auto ...`, `RESULT timing robot=baxter impacts=100
-// ...`, `RESULT timing compare=baxter ...`, `RESULT timing pattern=<name> ...`.
+// ...`, `RESULT timing compare=baxter ...` (whole run) and `compare=baxter-settled` (after
+// the start-up, t >= 1.5 s: the first flight from rest is fixed by first_interval, the
+// same in both runs), `RESULT timing pattern=<name> ...`.
 // Baxter's URDF is read from ../shared/data/urdf (the scenarios' relative path); without
 // it the Baxter parts are skipped.
 #include <algorithm>
