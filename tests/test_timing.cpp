@@ -25,35 +25,8 @@
 #include "juggler/robot/feasibility.h"
 #include "juggler/sim/scenario.h"
 
-// malloc counting (NLopt is C: it allocates with malloc, not operator new), as test_clik.
-#if defined(__SANITIZE_ADDRESS__)
-#define JUGGLER_TIMING_NO_MALLOC_COUNT 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define JUGGLER_TIMING_NO_MALLOC_COUNT 1
-#endif
-#endif
-namespace {
-std::atomic<bool> g_count_malloc{false};
-std::atomic<unsigned long> g_mallocs{0};
-}  // namespace
-#ifndef JUGGLER_TIMING_NO_MALLOC_COUNT
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void* malloc(std::size_t n) {
-  if (g_count_malloc.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t n, std::size_t s) {
-  if (g_count_malloc.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(n, s);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  if (g_count_malloc.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-#endif
+// malloc counting (NLopt is C: it allocates with malloc, not operator new).
+#include "malloc_counter.h"
 
 using namespace juggler;
 using ::testing::HasSubstr;
@@ -658,8 +631,8 @@ TEST(ClikBounds, NeverLeavesPositionOrVelocityBounds) {
 // ---- allocations --------------------------------------------------------------------------------
 
 TEST(TimingRealTime, ChoiceAllocatesOnlyInsideNlopt) {
-#ifdef JUGGLER_TIMING_NO_MALLOC_COUNT
-  GTEST_SKIP() << "malloc counting is off under the address sanitizer";
+#ifdef JUGGLER_TEST_ASAN
+  GTEST_SKIP() << "malloc counting is off for this test under the address sanitizer (test_clik covers the hook)";
 #else
   {  // positive control: the counter sees a malloc
     g_mallocs = 0;
