@@ -210,14 +210,10 @@ SimResult Simulator::run(const ball::BallState& initial, Recorder* recorder, con
     res.status = SimStatus::kPlanningFailed;
     res.message = std::string("exception: ") + e.what();
   }
-  if (!res.errors.empty()) {
-    double s = 0.0;
-    for (const double e : res.errors) {
-      s += e;
-      res.max_error = std::max(res.max_error, e);
-    }
-    res.mean_error = s / static_cast<double>(res.errors.size());
-  }
+  // Long runs (issue 14): over every impact, streamed (errors may keep only the last ones).
+  res.mean_error = res.error_windows.mean();
+  res.max_error = res.error_windows.max();
+  if (res.error_windows.non_finite() > 0) res.mean_error = res.max_error = std::numeric_limits<double>::quiet_NaN();
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (recorder) {
     try {
@@ -240,7 +236,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
   const double t_last = L.latest_impact_time(n) + options.time_margin;
   const long max_ticks = static_cast<long>(std::ceil(t_last / dt)) + 1;
   if (options.keep_impacts == 0) res.impacts.reserve(static_cast<std::size_t>(n));
-  res.errors.reserve(static_cast<std::size_t>(n));
+  res.errors.reserve(static_cast<std::size_t>(options.keep_impacts > 0 ? std::min(n, options.keep_impacts) : n));
 
   if (rec) {
     RunInfo info;
@@ -473,6 +469,11 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
       if (o.paddle != o.planned_paddle) ++res.counts.wrong_paddle;
       if (std::abs(o.time - o.planned_time) > options.envelope.timing_error) ++res.counts.timing_impacts;
       if (o.error > options.envelope.target_error) ++res.counts.target_impacts;
+      // Long runs (issue 14, docs/soak.md): every error streamed; the per-impact vectors
+      // bounded by keep_impacts.
+      res.error_windows.add(o.error);
+      if (options.keep_impacts > 0 && static_cast<int>(res.errors.size()) >= options.keep_impacts)
+        res.errors.erase(res.errors.begin());
       res.errors.push_back(o.error);
       res.impact_count = contacts;
       if (options.keep_impacts > 0 && static_cast<int>(res.impacts.size()) >= options.keep_impacts)

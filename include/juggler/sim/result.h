@@ -21,6 +21,7 @@
 #include <juggler/core/status.h>
 #include <juggler/core/types.h>
 #include <juggler/juggling/interval_decision.h>
+#include <juggler/sim/error_windows.h>
 
 namespace juggler::sim {
 
@@ -139,11 +140,19 @@ struct SimResult {
   int impact_count = 0;         ///< impacts that happened
   int drops = 0;                ///< 0 or 1 (a drop ends the run)
   /// The outcomes of the last impacts (all of them unless SimOptions::keep_impacts
-  /// limits the count), oldest first; errors has every impact's error.
+  /// limits the count), oldest first.
   std::vector<ImpactOutcome> impacts;
-  std::vector<double> errors;   ///< m, per impact
-  double mean_error = 0.0;      ///< m, over impacts
-  double max_error = 0.0;       ///< m
+  /// m, per impact, oldest first: the same impacts as `impacts` (all of them, or the last
+  /// SimOptions::keep_impacts). error_windows has every impact's.
+  std::vector<double> errors;
+  double mean_error = 0.0;      ///< m, over every impact (error_windows)
+  double max_error = 0.0;       ///< m, over every impact
+  // ---- Long runs (issue 14, docs/soak.md) ---------------------------------------------
+  /// Every impact's error, streamed (bounded memory however long the run): exact mean and
+  /// max, median / 95th percentile / max per window of 100 impacts, whole-run quantiles.
+  /// A drop ends a run, so impact_count is the number of impacts before the first drop.
+  ErrorWindows error_windows;
+  // --------------------------------------------------------------------------------------
   double sim_time = 0.0;        ///< s simulated
   double wall_time = 0.0;       ///< s of wall clock
   long ticks = 0;

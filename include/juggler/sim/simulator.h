@@ -44,8 +44,8 @@ struct SimOptions {
   double time_margin = 1.0;    ///< s past the last scheduled impact before giving up, > 0
   /// Stop after this many impacts (0: the schedule's count).
   int max_impacts = 0;
-  /// Outcomes kept in SimResult::impacts (the most recent; 0: all). SimResult::errors
-  /// always has every impact.
+  /// Outcomes and errors kept in SimResult::impacts and ::errors (the most recent; 0:
+  /// all); SimResult::error_windows streams every impact's error (docs/soak.md).
   int keep_impacts = 0;
   int log_every = 5;           ///< ticks between trace rows given to the recorder (>= 1); 0 = none
   Envelope envelope;
