@@ -244,4 +244,29 @@ TEST(Soak, KinematicImpactsKeepMemoryPerImpactFlat) {
   EXPECT_LT(w.window(2).p95, 0.05);
 }
 
+// The soak scenario itself (examples/scenarios/soak_alternating_camera.yaml: robot, camera,
+// matched model), its first 200 impacts: no drop, no NaN, each window's 95th percentile
+// inside the envelope's 10 mm target bound (soak_study's 1,000 impacts: 2.65-3.22 mm).
+TEST(Soak, SoakScenarioHoldsItsFirstTwoHundredImpacts) {
+  juggler::sim::Scenario s = juggler::sim::load_scenario(std::string(JUGGLER_SOURCE_DIR) +
+                                                         "/examples/scenarios/soak_alternating_camera.yaml");
+  ASSERT_TRUE(s.camera_sensor);
+  ASSERT_EQ(s.mode, juggler::sim::PaddleMode::kRobot);
+  EXPECT_EQ(s.options.keep_impacts, 100);
+  s.options.max_impacts = 200;
+  s.output_dir.clear();
+  juggler::sim::Simulator simulator = juggler::sim::make_simulator(s);
+  EXPECT_EQ(simulator.loop().total_impacts(), 1000);
+  const juggler::sim::SimResult r = simulator.run(s.initial);
+  ASSERT_EQ(r.impact_count, 200) << r.message;
+  EXPECT_EQ(r.drops, 0);
+  EXPECT_EQ(r.error_windows.non_finite(), 0);
+  ASSERT_EQ(r.error_windows.windows(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_LT(r.error_windows.window(i).p95, s.options.envelope.target_error) << i;
+    EXPECT_LT(r.error_windows.window(i).p50, 0.5 * s.options.envelope.target_error) << i;
+  }
+  EXPECT_EQ(r.impacts.size(), 100u);
+}
+
 }  // namespace
