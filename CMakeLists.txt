@@ -162,3 +162,13 @@ endif()
 if(JUGGLER_BUILD_FUZZERS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
+
+# --- python (issue 15, docs/python.md): the `juggler` Python module --------------------------
+# After the tests (its pytest tests register with ctest). ON by default when Debian's
+# /usr/bin/python3 (with headers) and pybind11 are found; the module's sources are in python/.
+include(python/JugglerPython.cmake)
+option(JUGGLER_BUILD_PYTHON "Build the juggler Python module (pybind11)" ${JUGGLER_PYTHON_FOUND})
+if(JUGGLER_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+# --- end python -------------------------------------------------------------------------------

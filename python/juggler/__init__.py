@@ -1,0 +1,12 @@
+"""juggler: dual-hand nonprehensile ball juggling after Serra et al., IFAC 2017.
+
+Python bindings (pybind11) of the C++ library: the ball (parameters, adaptive
+Dormand-Prince flight, the impact reset map), the per-impact solver and the scenarios.
+World frame, z up (gravity along -z), SI units (m, m/s, rad/s, s, kg); vectors are
+NumPy arrays of shape (3,), rotations (3, 3). Statuses are Python enums with the C++
+sign convention (0 ok, > 0 degraded but usable, < 0 failure). Setup errors raise
+ValueError (C++ std::invalid_argument) or RuntimeError (std::runtime_error) with the
+C++ messages. See docs/python.md.
+"""
+from ._juggler import *  # noqa: F401,F403
+from ._juggler import __version__  # noqa: F401

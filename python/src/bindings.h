@@ -1,0 +1,33 @@
+// Shared helpers of the juggler Python module's translation units (docs/python.md).
+#pragma once
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <juggler/core/status.h>
+
+namespace juggler::python {
+namespace py = pybind11;
+
+/// A status enum of include/juggler/core/status.h as a Python enum: the values, plus
+/// `description` (to_string), `usable`, `is_ok`, `is_degraded` and `is_failure`, the C++
+/// names (KDL sign convention: 0 ok, > 0 degraded but usable, < 0 failure). Not `ok`:
+/// a property of that name would hide the enum value `ok`.
+template <typename E>
+py::enum_<E> status_enum(py::module_& m, const char* name, const char* doc,
+                         std::initializer_list<std::pair<const char*, E>> values) {
+  py::enum_<E> e(m, name, doc);
+  for (const auto& [n, v] : values) e.value(n, v);
+  e.def_property_readonly("description", [](E s) { return std::string(to_string(s)); },
+                          "The C++ status text (to_string).");
+  e.def_property_readonly("usable", [](E s) { return juggler::usable(s); }, "ok or degraded (value >= 0).");
+  e.def_property_readonly("is_ok", [](E s) { return juggler::is_ok(s); }, "value == 0.");
+  e.def_property_readonly("is_degraded", [](E s) { return juggler::is_degraded(s); }, "value > 0: usable, degraded.");
+  e.def_property_readonly("is_failure", [](E s) { return juggler::is_failure(s); }, "value < 0: not to be used.");
+  return e;
+}
+
+void bind_sim(py::module_& m);
+
+}  // namespace juggler::python

@@ -1,0 +1,184 @@
+// The scenarios in the juggler Python module (docs/python.md): load a scenario from YAML
+// (file or text), adjust the few fields run_scenario's flags change, run it with the GIL
+// released and read the results as NumPy arrays. Setup errors are Python exceptions with
+// the C++ messages: std::invalid_argument -> ValueError, std::runtime_error -> RuntimeError
+// (pybind11's standard translation).
+#include "bindings.h"
+
+#include <string>
+#include <vector>
+
+#include <juggler/sim/scenario.h>
+
+namespace juggler::python {
+namespace {
+
+using sim::ImpactOutcome;
+using sim::Scenario;
+using sim::SimResult;
+using sim::SimStatus;
+
+/// One double per impact, as a NumPy array of shape (n,).
+template <typename F>
+py::array_t<double> per_impact(const SimResult& r, F f) {
+  py::array_t<double> a(static_cast<py::ssize_t>(r.impacts.size()));
+  auto v = a.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < r.impacts.size(); ++i) v(i) = f(r.impacts[i]);
+  return a;
+}
+/// One 3-vector per impact, shape (n, 3).
+template <typename F>
+py::array_t<double> per_impact3(const SimResult& r, F f) {
+  py::array_t<double> a({static_cast<py::ssize_t>(r.impacts.size()), py::ssize_t(3)});
+  auto v = a.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < r.impacts.size(); ++i) {
+    const Vec3 x = f(r.impacts[i]);
+    for (int j = 0; j < 3; ++j) v(i, j) = x[j];
+  }
+  return a;
+}
+template <typename F>
+py::array_t<int> per_impact_int(const SimResult& r, F f) {
+  py::array_t<int> a(static_cast<py::ssize_t>(r.impacts.size()));
+  auto v = a.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < r.impacts.size(); ++i) v(i) = f(r.impacts[i]);
+  return a;
+}
+
+}  // namespace
+
+void bind_sim(py::module_& m) {
+  status_enum<SimStatus>(m, "SimStatus", "Outcome of a simulated run (juggler::sim::SimStatus).",
+                         {{"ok", SimStatus::kOk},
+                          {"out_of_envelope", SimStatus::kOutOfEnvelope},
+                          {"dropped", SimStatus::kDropped},
+                          {"planning_failed", SimStatus::kPlanningFailed},
+                          {"robot_failed", SimStatus::kRobotFailed},
+                          {"flight_failed", SimStatus::kFlightFailed},
+                          {"invalid_input", SimStatus::kInvalidInput},
+                          {"infeasible", SimStatus::kInfeasible}});
+  py::enum_<sim::PaddleMode>(m, "PaddleMode", "How the paddles move: kinematic (exactly as planned) or robot (CLIK).")
+      .value("kinematic", sim::PaddleMode::kKinematic)
+      .value("robot", sim::PaddleMode::kRobot);
+  py::enum_<sim::DropReason>(m, "DropReason")
+      .value("none", sim::DropReason::kNone)
+      .value("floor", sim::DropReason::kFloor)
+      .value("missed", sim::DropReason::kMissed);
+  py::enum_<sim::JointInterpolation>(m, "JointInterpolation", "Joint motion between ticks (robot mode).")
+      .value("linear", sim::JointInterpolation::kLinear)
+      .value("cubic", sim::JointInterpolation::kCubic);
+
+  py::class_<Scenario>(m, "Scenario",
+                       "Everything one run needs (include/juggler/sim/scenario.h has the YAML format). Load one "
+                       "with load_scenario or parse_scenario; the fields below are the ones run_scenario's flags "
+                       "change.")
+      .def_readwrite("name", &Scenario::name, "RESULT line and output file names")
+      .def_readwrite("initial", &Scenario::initial, "initial ball state at t = 0 (world frame)")
+      .def_readwrite("mode", &Scenario::mode, "PaddleMode")
+      .def_readwrite("output_dir", &Scenario::output_dir, "run_scenario's output folder (juggler.run writes no files)")
+      .def_property(
+          "interpolation", [](const Scenario& s) { return s.robot_paddles.interpolation; },
+          [](Scenario& s, sim::JointInterpolation i) { s.robot_paddles.interpolation = i; },
+          "robot mode: joint motion between ticks")
+      .def_property(
+          "position_sigma", [](const Scenario& s) { return s.sensor.position_sigma; },
+          [](Scenario& s, double x) { s.sensor.position_sigma = x; }, "state sensor noise, m")
+      .def_property(
+          "velocity_sigma", [](const Scenario& s) { return s.sensor.velocity_sigma; },
+          [](Scenario& s, double x) { s.sensor.velocity_sigma = x; }, "state sensor noise, m/s")
+      .def_property(
+          "urdf",
+          [](const Scenario& s) { return s.robot.parts.empty() ? std::string() : s.robot.parts[0].urdf_path; },
+          [](Scenario& s, const std::string& p) {
+            if (s.robot.parts.empty())
+              throw std::invalid_argument("Scenario.urdf = " + p + ": the scenario has no robot part");
+            s.robot.parts[0].urdf_path = p;
+          },
+          "robot mode: the first part's URDF file")
+      .def_property_readonly("max_impacts", [](const Scenario& s) { return s.options.max_impacts; })
+      .def("validate", &Scenario::validate, "Raises ValueError naming the bad field.");
+
+  m.def("load_scenario", &sim::load_scenario, py::arg("path"),
+        "Parse a scenario file. RuntimeError naming the file and the bad key; ValueError from the values' "
+        "validation (the C++ messages).");
+  m.def("parse_scenario", &sim::parse_scenario, py::arg("yaml_text"), py::arg("base_dir") = ".",
+        py::arg("origin") = "<string>", "The same from YAML text; relative paths resolve against base_dir.");
+
+  py::class_<SimResult>(m, "SimResult",
+                        "Outcome of a run. Per-impact arrays cover SimResult.impacts (every impact unless the "
+                        "scenario's simulator.keep_impacts limits them), oldest first; world frame, SI units.")
+      .def_readonly("status", &SimResult::status)
+      .def_readonly("mode", &SimResult::mode)
+      .def_readonly("drop", &SimResult::drop)
+      .def_readonly("message", &SimResult::message, "what ended the run, in words")
+      .def_readonly("scheduled_impacts", &SimResult::scheduled_impacts)
+      .def_readonly("impact_count", &SimResult::impact_count, "impacts that happened")
+      .def_readonly("drops", &SimResult::drops)
+      .def_readonly("mean_error", &SimResult::mean_error, "m, over every impact")
+      .def_readonly("max_error", &SimResult::max_error, "m, over every impact")
+      .def_readonly("sim_time", &SimResult::sim_time, "s simulated")
+      .def_readonly("wall_time", &SimResult::wall_time, "s of wall clock")
+      .def_readonly("ticks", &SimResult::ticks)
+      .def_readonly("max_tracking_error", &SimResult::max_tracking_error, "m (robot mode)")
+      .def_readonly("replans", &SimResult::replans)
+      .def_property_readonly(
+          "errors",
+          [](const SimResult& r) {
+            py::array_t<double> a(static_cast<py::ssize_t>(r.errors.size()));
+            std::copy(r.errors.begin(), r.errors.end(), a.mutable_data());
+            return a;
+          },
+          "m per impact: |actual - expected impact point| (docs/model.md section 7)")
+      .def_property_readonly("impact_index", [](const SimResult& r) {
+        return per_impact_int(r, [](const ImpactOutcome& i) { return i.index; }); }, "1-based")
+      .def_property_readonly("impact_paddle", [](const SimResult& r) {
+        return per_impact_int(r, [](const ImpactOutcome& i) { return i.paddle; }); }, "0 right, 1 left")
+      .def_property_readonly("impact_planned_paddle", [](const SimResult& r) {
+        return per_impact_int(r, [](const ImpactOutcome& i) { return i.planned_paddle; }); })
+      .def_property_readonly("impact_time", [](const SimResult& r) {
+        return per_impact(r, [](const ImpactOutcome& i) { return i.time; }); }, "s, the contact instant")
+      .def_property_readonly("impact_planned_time", [](const SimResult& r) {
+        return per_impact(r, [](const ImpactOutcome& i) { return i.planned_time; }); }, "s")
+      .def_property_readonly("impact_error", [](const SimResult& r) {
+        return per_impact(r, [](const ImpactOutcome& i) { return i.error; }); }, "m")
+      .def_property_readonly("impact_plan_error", [](const SimResult& r) {
+        return per_impact(r, [](const ImpactOutcome& i) { return i.plan_error; }); }, "m")
+      .def_property_readonly("impact_paddle_speed", [](const SimResult& r) {
+        return per_impact(r, [](const ImpactOutcome& i) { return i.paddle_speed; }); }, "m/s")
+      .def_property_readonly("impact_planned_paddle_speed", [](const SimResult& r) {
+        return per_impact(r, [](const ImpactOutcome& i) { return i.planned_paddle_speed; }); }, "m/s")
+      .def_property_readonly("impact_point", [](const SimResult& r) {
+        return per_impact3(r, [](const ImpactOutcome& i) { return i.point; }); }, "(n, 3) m, ball centre at contact")
+      .def_property_readonly("impact_planned_point", [](const SimResult& r) {
+        return per_impact3(r, [](const ImpactOutcome& i) { return i.planned_point; }); }, "(n, 3) m")
+      .def_property_readonly("impact_expected", [](const SimResult& r) {
+        return per_impact3(r, [](const ImpactOutcome& i) { return i.expected; }); }, "(n, 3) m")
+      .def_property_readonly("impact_target", [](const SimResult& r) {
+        return per_impact3(r, [](const ImpactOutcome& i) { return i.target; }); }, "(n, 3) m")
+      .def_property_readonly("impact_v_minus", [](const SimResult& r) {
+        return per_impact3(r, [](const ImpactOutcome& i) { return i.v_minus; }); }, "(n, 3) m/s")
+      .def_property_readonly("impact_v_plus", [](const SimResult& r) {
+        return per_impact3(r, [](const ImpactOutcome& i) { return i.v_plus; }); }, "(n, 3) m/s")
+      .def("result_line", [](const SimResult& r, const std::string& name) { return sim::result_line(name, r); },
+           py::arg("name"), "The RESULT line run_scenario prints.");
+
+  m.def(
+      "run",
+      [](const Scenario& s) {
+        SimResult r;
+        {
+          py::gil_scoped_release nogil;
+          r = sim::run(s);
+        }
+        return r;
+      },
+      py::arg("scenario"),
+      "Assemble the scenario's simulator and run it from scenario.initial (no traces are written). "
+      "Setup errors raise (ValueError / RuntimeError with the C++ messages); the run itself reports through "
+      "SimResult.status. Releases the GIL.");
+  m.def("result_line", &sim::result_line, py::arg("name"), py::arg("result"), "The RESULT line run_scenario prints.");
+  m.def("data_file", &sim::data_file, py::arg("relative"),
+        "A shipped data file (e.g. 'scenarios/case1.yaml'): RuntimeError listing the places searched.");
+}
+
+}  // namespace juggler::python
