@@ -8,6 +8,7 @@ endif()
 
 set(JUGGLER_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/juggler)
 # Two translation units compiled in parallel: the ball and impact solver, the scenarios.
+# pybind11's defaults (LTO, stripped): no slower to build than NO_EXTRAS here (measured).
 pybind11_add_module(juggler_python MODULE src/module.cpp src/sim_bindings.cpp)
 target_link_libraries(juggler_python PRIVATE juggler::juggler)
 target_compile_options(juggler_python PRIVATE ${JUGGLER_WARNING_FLAGS})

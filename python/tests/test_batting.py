@@ -56,8 +56,9 @@ def test_bad_solver_input():
 
 
 def test_solve_releases_the_gil():
-    # Two threads, one solver each: the same plan as the serial one (the GIL is released
-    # in solve; a failure to release would still pass, so also check work got done).
+    # Two threads, one solver each, solving while the GIL is released: their plans equal
+    # the serial one bit for bit (no shared state between solvers). This checks the
+    # threaded use, not the release itself (a held GIL would also pass).
     results = [None, None]
 
     def work(k):

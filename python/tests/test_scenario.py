@@ -100,12 +100,16 @@ def test_bad_scenarios_raise_the_cpp_messages(run_scenario_exe, tmp_path):
     assert "missing.yaml" in str(e.value)
 
 
-def test_nan_initial_state_is_a_status():
+def test_nan_initial_state_raises_the_cpp_message():
     s = j.parse_scenario("name: t\nball: {position: [0.25, 0, 0.4], velocity: [1.65, -0.2, 0.05]}\n"
                          "schedule: {intervals: [0.3, 0.5], rule: previous_impact, first_target: [0, 0, 0]}\n"
                          "paddles: kinematic\n")
     r = j.run(s)
     assert r.status == j.SimStatus.ok and r.impact_count == 2 and r.max_error < 1e-6
     s.initial = j.BallState([math.nan, 0, 0.4], [1.65, -0.2, 0.05])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError) as e:
         j.run(s)
+    assert "the initial position, velocity and spin must be finite" in str(e.value)
+    with pytest.raises(ValueError) as e2:
+        s.validate()
+    assert str(e2.value) == str(e.value)
