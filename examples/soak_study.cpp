@@ -2,13 +2,19 @@
 //
 //   soak_study [--impacts N] [--previous-impacts M] [--kinematic]
 //
+// (N above the scenario's 1,000 repeats the pattern for longer: --kinematic --impacts
+// 10000 is the 10,000-impact check of memory and time per impact, docs/soak.md.)
+//
 // 1. The soak: examples/scenarios/soak_alternating_camera.yaml, the alternating pattern
 //    with fixed targets near the two rest positions, the robot in the loop, the camera of
 //    case1_camera.yaml, the world matching the planner's model, N impacts (default 1000).
 //    The resident memory (/proc/self/statm) is read when impact 100 and impact N happen.
-//    Prints the error windows of 100 impacts (median, 95th percentile, max) and
+//    Prints the error windows of 100 impacts (median, 95th percentile, max, the thread's
+//    CPU time per impact) and
 //      RESULT soak impacts=1000 drops=0 nan=0 p50_error_mm=.. p95_error_mm=.. max_error_mm=..
-//             worst_window_p95_mm=.. rss_growth_kb=.. rss_at_100_kb=.. max_drift_mm=.. status=.. wall_s=..
+//             worst_window_p95_mm=.. rss_growth_kb=.. rss_at_100_kb=.. max_drift_mm=..
+//             time_per_impact_ratio=<last window's CPU time per impact / impacts 101-200's>
+//             status=.. wall_s=..
 //    (p50 / p95 over the whole run: sim::ErrorWindows::quantile, within 1.2 % of the order
 //    statistic; max exact; rss_growth_kb = RSS after impact N minus RSS after impact 100;
 //    max_drift_mm as in 2. below).
@@ -22,12 +28,15 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include <juggler/sim/recorder.h>
 #include <juggler/sim/scenario.h>
@@ -47,16 +56,35 @@ long rss_kb() {
   return resident * (sysconf(_SC_PAGESIZE) / 1024);
 }
 
+/// This thread's CPU time (s).
+double cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 /// Reads the RSS at two impacts; tracks the impact points' drift from the hitting
 /// paddle's rest position. Keeps nothing per impact.
 class SoakProbe final : public sim::Recorder {
  public:
   SoakProbe(int first, int last, const std::array<planning::MotionState, 2>& rest, bool print_drift)
-      : first_(first), last_(last), rest_(rest), print_drift_(print_drift) {}
+      : first_(first), last_(last), rest_(rest), print_drift_(print_drift) {
+    stamps.reserve(static_cast<std::size_t>(last / 100 + 2));
+  }
+  /// CPU time per impact (ms) over window i (impacts 100 i + 1 .. 100 (i + 1)); -1 unknown.
+  double ms_per_impact(std::size_t i) const {
+    if (i + 1 >= stamps.size()) return -1.0;
+    return 1e3 * (stamps[i + 1] - stamps[i]) / 100.0;
+  }
   long rss_first = -1, rss_last = -1;
+  /// The thread's CPU time (s) at every 100th impact (reserved up front: nothing grows
+  /// during the run). CPU time, not wall time: the machine's other load leaves it alone.
+  std::vector<double> stamps;
+  void begin(const sim::RunInfo&) override { stamps.assign(1, cpu_s()); }
   double max_drift = 0.0, final_drift = 0.0;
   void row(const sim::TraceRow&) override {}
   void impact(const sim::ImpactOutcome& o) override {
+    if (o.index % 100 == 0 && stamps.size() < stamps.capacity()) stamps.push_back(cpu_s());
     if (o.index == first_) rss_first = rss_kb();
     if (o.index == last_) rss_last = rss_kb();
     if (o.index >= 2 && (o.paddle == 0 || o.paddle == 1)) {  // impact 1 is where the initial state goes
@@ -104,6 +132,11 @@ int main(int argc, char** argv) {
     // ---- 1. The soak ---------------------------------------------------------------
     sim::Scenario s = sim::load_scenario(sim::data_file("scenarios/soak_alternating_camera.yaml"));
     s.options.max_impacts = impacts;
+    if (s.loop.schedule.pattern && s.loop.schedule.pattern->impact_count() < impacts) {  // a longer soak
+      juggling::Pattern longer = *s.loop.schedule.pattern;
+      longer.impacts = impacts;
+      s.loop.schedule.pattern = std::make_shared<const juggling::Pattern>(longer);
+    }
     if (kinematic) s.mode = sim::PaddleMode::kKinematic;
     s.output_dir.clear();
     sim::Simulator simulator = sim::make_simulator(s);
@@ -118,20 +151,28 @@ int main(int argc, char** argv) {
     const sim::SimResult r = simulator.run(s.initial, &probe, s.name);
     const sim::ErrorWindows& w = r.error_windows;
     std::printf("  %s\n", r.message.c_str());
-    std::printf("  window   impacts        p50 mm   p95 mm   max mm\n");
+    std::printf("  window   impacts        p50 mm   p95 mm   max mm   cpu ms/impact\n");
+    const std::size_t first_kept = static_cast<std::size_t>(w.dropped_windows());
     for (std::size_t i = 0; i < w.windows(); ++i) {
       const sim::ErrorWindow& x = w.window(i);
-      std::printf("  %6zu  %5ld-%-5ld  %8.3f %8.3f %8.3f\n", i + 1, x.first, x.first + x.count - 1, 1e3 * x.p50,
-                  1e3 * x.p95, 1e3 * x.max);
+      std::printf("  %6zu  %5ld-%-5ld  %8.3f %8.3f %8.3f   %8.2f\n", first_kept + i + 1, x.first, x.first + x.count - 1,
+                  1e3 * x.p50, 1e3 * x.p95, 1e3 * x.max, probe.ms_per_impact(first_kept + i));
     }
     std::printf("  kept: %zu impacts' outcomes, %zu errors (SimOptions::keep_impacts = %d)\n", r.impacts.size(),
                 r.errors.size(), s.options.keep_impacts);
+    // CPU time per impact of the last full window over that of impacts 101-200 (after the
+    // start-up): 1 when the time per impact stays flat.
+    const std::size_t last_window = static_cast<std::size_t>(r.impact_count / 100) - 1;
+    const double t2 = probe.ms_per_impact(1), tl = probe.ms_per_impact(last_window);
+    const double time_ratio = t2 > 0 && tl > 0 ? tl / t2 : -1.0;
     const long growth = probe.rss_first >= 0 && probe.rss_last >= 0 ? probe.rss_last - probe.rss_first : -1;
     std::printf(
         "RESULT soak impacts=%d drops=%d nan=%ld p50_error_mm=%.3f p95_error_mm=%.3f max_error_mm=%.3f "
-        "worst_window_p95_mm=%.3f rss_growth_kb=%ld rss_at_100_kb=%ld max_drift_mm=%.1f status=%s wall_s=%.1f\n",
+        "worst_window_p95_mm=%.3f rss_growth_kb=%ld rss_at_100_kb=%ld max_drift_mm=%.1f time_per_impact_ratio=%.2f "
+        "status=%s wall_s=%.1f\n",
         r.impact_count, r.drops, w.non_finite(), 1e3 * w.quantile(0.5), 1e3 * w.quantile(0.95), 1e3 * w.max(),
-        1e3 * w.worst().p95, growth, probe.rss_first, 1e3 * probe.max_drift, sim::to_string(r.status), r.wall_time);
+        1e3 * w.worst().p95, growth, probe.rss_first, 1e3 * probe.max_drift, time_ratio, sim::to_string(r.status),
+        r.wall_time);
     std::fflush(stdout);
 
     // ---- 2. Case 1's previous-impact rule, for as long as it survives ---------------
