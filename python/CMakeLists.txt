@@ -7,9 +7,10 @@ if(NOT JUGGLER_PYTHON_FOUND)
 endif()
 
 set(JUGGLER_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/juggler)
-# Two translation units compiled in parallel: the ball and impact solver, the scenarios.
+# Three translation units compiled in parallel: the ball and impact solver, the scenarios,
+# the robot kinematics.
 # pybind11's defaults (LTO, stripped): no slower to build than NO_EXTRAS here (measured).
-pybind11_add_module(juggler_python MODULE src/module.cpp src/sim_bindings.cpp)
+pybind11_add_module(juggler_python MODULE src/module.cpp src/sim_bindings.cpp src/robot_bindings.cpp)
 target_link_libraries(juggler_python PRIVATE juggler::juggler)
 target_compile_options(juggler_python PRIVATE ${JUGGLER_WARNING_FLAGS})
 set_target_properties(juggler_python PROPERTIES
@@ -32,7 +33,8 @@ if(JUGGLER_BUILD_TESTS)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest, numpy"
                   RESULT_VARIABLE _juggler_pytest_rc OUTPUT_QUIET ERROR_QUIET)
   set(_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python"
-           "JUGGLER_SOURCE_DIR=${CMAKE_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
+           "JUGGLER_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
+           "JUGGLER_SHARED_DIR=${CMAKE_SOURCE_DIR}/../shared" "PYTHONDONTWRITEBYTECODE=1")
   if(TARGET run_scenario)
     list(APPEND _env "JUGGLER_RUN_SCENARIO=$<TARGET_FILE:run_scenario>")
   endif()

@@ -376,4 +376,5 @@ PYBIND11_MODULE(_juggler, m) {
   jp::bind_ball(m);
   jp::bind_batting(m);
   jp::bind_sim(m);
+  jp::bind_robot(m);
 }
