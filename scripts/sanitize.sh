@@ -56,8 +56,9 @@ if [ "$subset" = 1 ]; then
     [ -f "$root/tests/$t.cpp" ] && tests="$tests $t"
   done
   echo "sanitize.sh: building$tests"
-  # shellcheck disable=SC2086
-  cmake --build "$dir" -j"$jobs" --target $tests
+  # One aggregate target (tests/CMakeLists.txt: juggler_sanitize_subset, the same list):
+  # Makefiles build a list of --target goals one after the other, this in parallel.
+  cmake --build "$dir" -j"$jobs" --target juggler_sanitize_subset
   built=$(date +%s)
   failed=""
   for t in $tests; do
