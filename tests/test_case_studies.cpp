@@ -47,9 +47,9 @@ TEST(CaseStudies, Case2RobotInTheLoop) {
   EXPECT_LE(r.mean_error, 1e-3);
   EXPECT_LE(r.max_error, 3e-3);
   // The first flight (0.3 s) asks the left paddle for 0.3 m: the torso and neck joints
-  // reach their velocity limits and the paddle lags the reference by up to ~16 mm
-  // mid-flight, then meets the ball on time. The status says so (out of the 1 mm
-  // tracking envelope), and every impact is on time, on target, by the planned paddle.
+  // reach their velocity limits; CLIK saturates them and the other joints meet the task
+  // (docs/timing.md). Whatever the envelope counts, the status says so, and every impact
+  // is on time, on target, by the planned paddle.
   EXPECT_EQ(r.status, r.counts.total() > 0 ? sim::SimStatus::kOutOfEnvelope : sim::SimStatus::kOk);
   EXPECT_EQ(r.counts.target_impacts, 0);
   EXPECT_EQ(r.counts.timing_impacts, 0);
