@@ -7,10 +7,10 @@
 #
 #   build-dir   default build-asan (relative to the repository root)
 #   --subset    only the tests of the code that reads untrusted input or runs on the
-#               real-time path: the URDF loader, CLIK, the simulator, the scenarios, the
-#               juggling loop, the impact solver, Levenberg-Marquardt and the fuzz corpus
-#               replay (the README's test command runs this mode; ~10 min on 2 cores from
-#               scratch, see docs/bad_input.md). Without it: every test program and ctest.
+#               real-time path: the URDF loader, CLIK, the simulator (with the juggling
+#               loop and its LM), the scenarios, the impact solver and the fuzz corpus
+#               replay (the README's test command runs this mode; about 15 min on 2 cores
+#               from scratch, see docs/bad_input.md). Without it: every test program and ctest.
 #   --jobs N    parallel build jobs (default 2)
 #
 # Suppressions: none. LeakSanitizer runs with ASAN_OPTIONS=detect_leaks=1 and no
@@ -51,8 +51,7 @@ cmake -S "$root" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 start=$(date +%s)
 if [ "$subset" = 1 ]; then
   tests=""
-  for t in test_urdf test_clik test_sim test_scenario test_case_studies test_juggling test_batting test_nls \
-           test_fuzz_replay; do
+  for t in test_urdf test_clik test_sim test_scenario test_batting test_fuzz_replay; do
     [ -f "$root/tests/$t.cpp" ] && tests="$tests $t"
   done
   echo "sanitize.sh: building$tests"

@@ -40,8 +40,7 @@ endforeach()
 # The tests scripts/sanitize.sh --subset runs (docs/bad_input.md): one target, so that
 # Makefiles build the programs in parallel (a list of --target goals is built one after
 # the other).
-set(JUGGLER_SANITIZE_SUBSET test_urdf test_clik test_sim test_scenario test_case_studies test_juggling
-    test_batting test_nls test_fuzz_replay)
+set(JUGGLER_SANITIZE_SUBSET test_urdf test_clik test_sim test_scenario test_batting test_fuzz_replay)
 add_custom_target(juggler_sanitize_subset)
 foreach(t ${JUGGLER_SANITIZE_SUBSET})
   if(TARGET ${t})
