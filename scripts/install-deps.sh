@@ -9,7 +9,8 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libeigen3-dev libnlopt-dev libnlopt-cxx-dev liborocos-kdl-dev liburdfdom-dev \
   libgtest-dev libgmock-dev libbenchmark-dev libboost-dev libceres-dev \
   libyaml-cpp-dev gnuplot-nox python3-scipy \
-  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest >/dev/null
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest \
+  python3-distributed python3-tqdm python3-matplotlib >/dev/null
 
 # --- viewer (issue 16, docs/replay.md) ----------------------------------------------------
 # Debian's chromium for the browser test of the replay page; node with its own npm (the
