@@ -5,22 +5,29 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cstddef>
+#include <string>
+
 #include <juggler/core/status.h>
 
 namespace juggler::python {
 namespace py = pybind11;
 
-/// A status enum of include/juggler/core/status.h as a Python enum: the values, plus
-/// `description` (to_string), `usable`, `is_ok`, `is_degraded` and `is_failure`, the C++
-/// names (KDL sign convention: 0 ok, > 0 degraded but usable, < 0 failure). Not `ok`:
-/// a property of that name would hide the enum value `ok`.
-template <typename E>
-py::enum_<E> status_enum(py::module_& m, const char* name, const char* doc,
-                         std::initializer_list<std::pair<const char*, E>> values) {
+/// A status enum of include/juggler/core/status.h as a Python enum, from the enum's
+/// StatusName table (values and texts) and the Python names, one per table row in the
+/// table's order (the C++ names without the k prefix, in snake case; the counts must
+/// match at compile time). Adds `description` (the table's text, as to_string),
+/// `usable`, `is_ok`, `is_degraded` and `is_failure` (KDL sign convention: 0 ok, > 0
+/// degraded but usable, < 0 failure). Not `ok`: a property of that name would hide the
+/// enum value `ok`.
+template <typename E, std::size_t N>
+py::enum_<E> status_enum(py::module_& m, const char* name, const char* doc, const StatusName<E> (&table)[N],
+                         const char* const (&names)[N]) {
   py::enum_<E> e(m, name, doc);
-  for (const auto& [n, v] : values) e.value(n, v);
-  e.def_property_readonly("description", [](E s) { return std::string(to_string(s)); },
-                          "The C++ status text (to_string).");
+  for (std::size_t i = 0; i < N; ++i) e.value(names[i], table[i].value, table[i].text);
+  e.def_property_readonly(
+      "description", [&table](E s) { return std::string(status_name(table, s)); },
+      "The C++ status text (to_string).");
   e.def_property_readonly("usable", [](E s) { return juggler::usable(s); }, "ok or degraded (value >= 0).");
   e.def_property_readonly("is_ok", [](E s) { return juggler::is_ok(s); }, "value == 0.");
   e.def_property_readonly("is_degraded", [](E s) { return juggler::is_degraded(s); }, "value > 0: usable, degraded.");
@@ -30,5 +37,6 @@ py::enum_<E> status_enum(py::module_& m, const char* name, const char* doc,
 
 void bind_sim(py::module_& m);
 void bind_robot(py::module_& m);
+void bind_nls(py::module_& m);
 
 }  // namespace juggler::python

@@ -31,22 +31,10 @@ using batting::ImpactStatus;
 using Solver = batting::ImpactSolver<>;
 
 void bind_ball(py::module_& m) {
-  status_enum<FlightStatus>(m, "FlightStatus", "Outcome of a flight integration (juggler::ball::FlightStatus).",
-                            {{"ok", FlightStatus::ok},
-                             {"event", FlightStatus::event},
-                             {"zero_duration", FlightStatus::zero_duration},
-                             {"invalid_state", FlightStatus::invalid_state},
-                             {"invalid_duration", FlightStatus::invalid_duration},
-                             {"invalid_options", FlightStatus::invalid_options},
-                             {"invalid_model", FlightStatus::invalid_model},
-                             {"step_size_underflow", FlightStatus::step_size_underflow},
-                             {"max_steps_exceeded", FlightStatus::max_steps_exceeded},
-                             {"non_finite", FlightStatus::non_finite}});
-  status_enum<ReboundStatus>(m, "ReboundStatus", "Outcome of the inverse reset map (juggler::ball::ReboundStatus).",
-                             {{"ok", ReboundStatus::ok},
-                              {"least_squares", ReboundStatus::least_squares},
-                              {"not_approaching", ReboundStatus::not_approaching},
-                              {"invalid_input", ReboundStatus::invalid_input}});
+  status_enum(m, "FlightStatus", "Outcome of a flight integration (juggler::ball::FlightStatus).", ball::kFlightStatusNames,
+              {"ok", "event", "zero_duration", "invalid_state", "invalid_duration", "invalid_options", "invalid_model", "step_size_underflow", "max_steps_exceeded", "non_finite"});
+  status_enum(m, "ReboundStatus", "Outcome of the inverse reset map (juggler::ball::ReboundStatus).", ball::kReboundStatusNames,
+              {"ok", "least_squares", "not_approaching", "invalid_input"});
   py::enum_<ball::ErrorNorm>(m, "ErrorNorm", "Error norm of the step-size control.")
       .value("rms", ball::ErrorNorm::rms)
       .value("max", ball::ErrorNorm::max);
@@ -258,22 +246,8 @@ void bind_ball(py::module_& m) {
 }
 
 void bind_batting(py::module_& m) {
-  status_enum<ImpactStatus>(m, "ImpactStatus", "Outcome of the per-impact computation (juggler::batting::ImpactStatus).",
-                            {{"ok", ImpactStatus::kOk},
-                             {"not_converged", ImpactStatus::kNotConverged},
-                             {"invalid_measurement", ImpactStatus::kInvalidMeasurement},
-                             {"invalid_interval", ImpactStatus::kInvalidInterval},
-                             {"invalid_target", ImpactStatus::kInvalidTarget},
-                             {"unphysical_throw", ImpactStatus::kUnphysicalThrow},
-                             {"no_normal", ImpactStatus::kNoNormal},
-                             {"orientation_out_of_range", ImpactStatus::kOrientationOutOfRange},
-                             {"paddle_too_fast", ImpactStatus::kPaddleTooFast},
-                             {"not_approaching", ImpactStatus::kNotApproaching},
-                             {"prediction_failed", ImpactStatus::kPredictionFailed},
-                             {"throw_failed", ImpactStatus::kThrowFailed},
-                             {"orientation_failed", ImpactStatus::kOrientationFailed},
-                             {"invalid_options", ImpactStatus::kInvalidOptions},
-                             {"work_limit", ImpactStatus::kWorkLimit}});
+  status_enum(m, "ImpactStatus", "Outcome of the per-impact computation (juggler::batting::ImpactStatus).", batting::kImpactStatusNames,
+              {"ok", "not_converged", "invalid_measurement", "invalid_interval", "invalid_target", "unphysical_throw", "no_normal", "orientation_out_of_range", "paddle_too_fast", "not_approaching", "prediction_failed", "throw_failed", "orientation_failed", "invalid_options", "work_limit"});
   py::enum_<batting::PredictionMethod>(m, "PredictionMethod")
       .value("least_squares", batting::PredictionMethod::kLeastSquares)
       .value("forward", batting::PredictionMethod::kForward);
@@ -377,4 +351,5 @@ PYBIND11_MODULE(_juggler, m) {
   jp::bind_batting(m);
   jp::bind_sim(m);
   jp::bind_robot(m);
+  jp::bind_nls(m);
 }

@@ -48,15 +48,8 @@ py::array_t<int> per_impact_int(const SimResult& r, F f) {
 }  // namespace
 
 void bind_sim(py::module_& m) {
-  status_enum<SimStatus>(m, "SimStatus", "Outcome of a simulated run (juggler::sim::SimStatus).",
-                         {{"ok", SimStatus::kOk},
-                          {"out_of_envelope", SimStatus::kOutOfEnvelope},
-                          {"dropped", SimStatus::kDropped},
-                          {"planning_failed", SimStatus::kPlanningFailed},
-                          {"robot_failed", SimStatus::kRobotFailed},
-                          {"flight_failed", SimStatus::kFlightFailed},
-                          {"invalid_input", SimStatus::kInvalidInput},
-                          {"infeasible", SimStatus::kInfeasible}});
+  status_enum(m, "SimStatus", "Outcome of a simulated run (juggler::sim::SimStatus).", sim::kSimStatusNames,
+              {"ok", "out_of_envelope", "dropped", "planning_failed", "robot_failed", "flight_failed", "invalid_input", "infeasible"});
   py::enum_<sim::PaddleMode>(m, "PaddleMode", "How the paddles move: kinematic (exactly as planned) or robot (CLIK).")
       .value("kinematic", sim::PaddleMode::kKinematic)
       .value("robot", sim::PaddleMode::kRobot);
