@@ -652,6 +652,11 @@ EstimatorStatus check_prior(const SpinPrior& prior) {
 }
 }  // namespace
 
+EstimatorStatus BallEstimator::set_model(const ball::FlightModel<>& model) {
+  if (!model.valid()) return EstimatorStatus::kNonFiniteInput;
+  impl_->o.model = model;  // problem.model points at it: the next fit uses it
+  return EstimatorStatus::kOk;
+}
 EstimatorStatus BallEstimator::set_spin_prior(const SpinPrior& prior) {
   const EstimatorStatus st = check_prior(prior);
   if (is_ok(st)) impl_->set_prior(prior);

@@ -46,6 +46,11 @@ void Scenario::validate() const {
     robot_paddles.validate();
   }
   if (camera_sensor) camera.validate();  // perception (issue 12)
+  if (camera.identification.enabled) {  // online identification (issue 14): the racket's (k_p, e)
+    if (!camera_sensor) v.fail("sensor.identification", "needs the camera sensor (sensor: {kind: camera})");
+    if (planner.rebound.matrices)
+      v.fail("sensor.identification", "identifies the elastic racket's (k_p, e): planner.rebound must be {k_p, restitution}");
+  }
   else sensor.validate();
   options.validate();
   // The interval choice and the feasibility check (docs/timing.md).
@@ -135,6 +140,10 @@ std::unique_ptr<BallSensor> make_sensor(const Scenario& s) {
   if (s.camera_sensor) {  // perception (issue 12): the estimator believes the planner's ball
     CameraSensorOptions o = s.camera;
     o.estimator.model = ball::make_flight_model(s.planner.ball);
+    // the identification's nominal model: the planner's ball and racket (docs/identification.md)
+    o.planner_ball = s.planner.ball;
+    o.planner_k_p = s.planner.rebound.k_p;
+    o.planner_restitution = s.planner.rebound.restitution;
     return std::make_unique<CameraSensor>(o);
   }
   return std::make_unique<StateSensor>(s.sensor);

@@ -24,6 +24,7 @@ void CameraSensorOptions::validate() const {
             spin_prior_sigma, "a standard deviation in (0, 1000] rad/s");
   v.require(std::isfinite(impact_window) && impact_window > 0 && impact_window <= 1, "impact_window", impact_window,
             "a window in (0, 1] s");
+  if (identification.enabled) identification.validate();
 }
 
 CameraSensor::CameraSensor(const CameraSensorOptions& options)
@@ -41,6 +42,10 @@ CameraSensor::CameraSensor(const CameraSensorOptions& options)
   frames_.resize(in_flight);
   labels_.resize(in_flight + static_cast<std::size_t>(estimation::kMaxPendingFrames) + 8);
   current_prior_ = options_.estimator.default_spin_prior;
+  initial_model_ = options_.estimator.model;
+  if (options_.identification.enabled)
+    identifier_.emplace(options_.identification, options_.planner_ball, options_.planner_k_p,
+                        options_.planner_restitution, options_.estimator.model.gravity);
   reset(0.0, ball::BallState());
 }
 
@@ -73,6 +78,14 @@ void CameraSensor::reset(double t0, const ball::BallState& initial) {
   next_prior_set_ = false;
   true_impacts_ = 0;
   stats_ = CameraSensorStats();
+  coming_paddle_valid_ = false;
+  model_update_ = false;
+  if (identifier_) {
+    identifier_->reset(t0, initial.w);
+    // the estimator starts from its own model again
+    options_.estimator.model = initial_model_;
+    (void)estimator_.set_model(initial_model_);
+  }
 }
 
 void CameraSensor::observe(const SensorView& view) {
@@ -110,6 +123,16 @@ void CameraSensor::on_impact(int j, double t, const ball::BallState& after) {
 void CameraSensor::on_plan(const juggling::ImpactRecord& record) {
   coming_index_ = record.index;
   coming_time_ = record.planned_time;
+  if (identifier_ && record.index == flight_ + 1) {
+    // the paddle at the coming impact as planned: the contact point's velocity
+    const batting::ImpactPlan& pl = record.plan;
+    const Vec3 contact = pl.p_imp - options_.planner_ball.radius * pl.normal;
+    coming_paddle_.world_R_paddle = pl.world_R_paddle;
+    coming_paddle_.world_v_contact = pl.world_v_paddle + pl.world_w_paddle.cross(contact - pl.world_p_paddle);
+    coming_paddle_.w_minus = pl.w_minus;
+    coming_paddle_.w_plus = pl.w_plus;
+    coming_paddle_valid_ = true;
+  }
   if (record.index != flight_ + 1 || !record.plan.w_plus.allFinite()) return;
   // the spin after the coming impact, as the plan predicts it: the next window's prior
   next_prior_.mean = record.plan.w_plus;
@@ -142,6 +165,7 @@ void CameraSensor::process(const CameraFrame& f) {
     ++stats_.frames_rejected;
     return;
   }
+  if (identifier_) identifier_->add_frame(f.t_exposure, f.world_p, f.covariance);
   if (s == estimation::EstimatorStatus::kNewWindow) {
     before_valid_ = last_fit_valid_;
     if (before_valid_) before_break_ = last_fit_;
@@ -211,6 +235,18 @@ void CameraSensor::on_break() {
   ++stats_.detected_impacts;
   t_impact_ = t_i;
   t_impact_sd_ = sd_i;
+  if (identifier_) {
+    // the flight that ended, the impact before it; the planner's model within the safeguards
+    estimation::PaddleAtImpact paddle = coming_paddle_;
+    if (!coming_paddle_valid_) paddle.world_R_paddle(0, 0) = kNaN;  // unknown: the impact is not used
+    identifier_->end_flight(t_i, paddle);
+    coming_paddle_valid_ = false;
+    if (options_.identification.update_model && identifier_->take_update(updated_flight_, updated_rebound_)) {
+      // the estimator fits the next frames with the new model; the loop takes it at its next report
+      if (usable(estimator_.set_model(updated_flight_))) options_.estimator.model = updated_flight_;
+      model_update_ = true;
+    }
+  }
   reported_ = false;
   reported_fit_ = -1;
   current_prior_ = next_prior_set_ ? next_prior_ : options_.estimator.default_spin_prior;
@@ -249,6 +285,18 @@ void CameraSensor::maybe_report(double t_deliver) {
   if (t_deliver - last_report_t_ < options_.replan_period - 1e-9) return;
   push(BallReport::Kind::kEstimate, t_deliver);
   ++stats_.estimate_reports;
+}
+
+bool CameraSensor::take_model_update(ball::FlightModel<>& flight, ball::ReboundModel& rebound) {
+  if (!model_update_) return false;
+  model_update_ = false;
+  flight = updated_flight_;
+  rebound = updated_rebound_;
+  return true;
+}
+
+const estimation::ModelEstimate* CameraSensor::identification() const {
+  return identifier_ ? &identifier_->estimate() : nullptr;
 }
 
 bool CameraSensor::truth_at(double t, ball::BallState& x) const {

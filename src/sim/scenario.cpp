@@ -444,12 +444,48 @@ std::uint64_t get_seed(const Ctx& c, const YAML::Node& n, const std::string& key
   }
 }
 
+// `sensor.identification` (docs/identification.md): the online identification's options.
+void parse_identification(const Ctx& c, const YAML::Node& n, estimation::IdentificationOptions& o) {
+  const std::string at = "sensor.identification";
+  if (n.IsScalar()) {  // identification: true / false
+    o.enabled = get_bool(c, n, at);
+    return;
+  }
+  check_keys(c, n, at.c_str(),
+             {"enabled", "update_model", "window_flights", "window_impacts", "min_flights", "min_impacts",
+              "max_relative_sd", "max_change", "drag_bounds", "lift_bounds", "restitution_bounds",
+              "tangential_bounds", "min_flight_frames", "impact_margin", "loss_scale", "max_step"});
+  o.enabled = true;
+  if (n["enabled"]) o.enabled = get_bool(c, n["enabled"], at + ".enabled");
+  if (n["update_model"]) o.update_model = get_bool(c, n["update_model"], at + ".update_model");
+  for (const auto& [k, v] : {std::pair<const char*, int*>{"window_flights", &o.window_flights},
+                             {"window_impacts", &o.window_impacts},
+                             {"min_flights", &o.min_flights},
+                             {"min_impacts", &o.min_impacts},
+                             {"min_flight_frames", &o.min_flight_frames}})
+    if (n[k]) *v = get_int(c, n[k], at + "." + k, "expected an integer");
+  for (const auto& [k, v] : {std::pair<const char*, double*>{"max_relative_sd", &o.max_relative_sd},
+                             {"max_change", &o.max_change},
+                             {"impact_margin", &o.impact_margin},
+                             {"loss_scale", &o.loss_scale},
+                             {"max_step", &o.max_step}})
+    if (n[k]) *v = get_double(c, n[k], at + "." + k);
+  for (const auto& [k, v] : {std::pair<const char*, std::array<double, 2>*>{"drag_bounds", &o.drag_bounds},
+                             {"lift_bounds", &o.lift_bounds},
+                             {"restitution_bounds", &o.restitution_bounds},
+                             {"tangential_bounds", &o.tangential_bounds}})
+    if (const YAML::Node b = n[k]) {
+      if (!b.IsSequence() || b.size() != 2) c.fail(at + "." + k, "expected [lo, hi]");
+      *v = {get_double(c, b[0], at + "." + k), get_double(c, b[1], at + "." + k)};
+    }
+}
+
 void parse_camera_sensor(const Ctx& c, const YAML::Node& n, CameraSensorOptions& o) {
   check_keys(c, n, "sensor",
              {"kind", "frame_rate", "latency", "noise_sigma", "drop_probability", "burst_probability",
               "mean_burst_length", "outlier_probability", "outlier_radius", "occlusion_distance",
               "occlude_line_of_sight", "field_of_view", "fov", "pose", "seed", "replan", "replan_period",
-              "plan_delay", "spin_prior_sigma", "impact_window", "estimator"});
+              "plan_delay", "spin_prior_sigma", "impact_window", "estimator", "identification"});
   CameraOptions& cam = o.camera;
   auto num = [&](const char* k, double& v) {
     if (n[k]) v = get_double(c, n[k], std::string("sensor.") + k);
@@ -490,6 +526,7 @@ void parse_camera_sensor(const Ctx& c, const YAML::Node& n, CameraSensorOptions&
   num("plan_delay", o.plan_delay);
   num("spin_prior_sigma", o.spin_prior_sigma);
   num("impact_window", o.impact_window);
+  if (n["identification"]) parse_identification(c, n["identification"], o.identification);
   if (const YAML::Node e = n["estimator"]) {
     check_keys(c, e, "sensor.estimator",
                {"max_frames", "min_frames", "max_step", "loss", "loss_scale", "gate", "break_frames",

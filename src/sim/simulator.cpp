@@ -316,6 +316,14 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
     }
     BallReport report;
     while (sensor->poll(t0 + 1e-12, report)) {
+      {  // online identification (issue 14): the planner's model changed
+        ball::FlightModel<> flight;
+        ball::ReboundModel rebound;
+        if (sensor->take_model_update(flight, rebound)) {
+          if (L.update_model(flight, rebound)) ++res.model_updates;
+          else ++res.model_updates_refused;
+        }
+      }
       planning::MotionSample before[2];  // perception (issue 12): the references before a plan change
       for (int p = 0; p < 2; ++p) L.reference(p, t0, before[p]);
       if (report.kind == BallReport::Kind::kAfterImpact) {
@@ -460,6 +468,10 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
         // No plan for this contact (the ball came back unplanned): it has no expectation.
         o.planned_paddle = -1;
         o.error = 0.0;
+      }
+      if (const estimation::ModelEstimate* id = sensor->identification()) {
+        o.identifying = res.identifying = true;
+        o.identification = res.identification = *id;
       }
       if (contacts > 1 && !res.impacts.empty()) {
         const ImpactOutcome& prev = res.impacts.back();

@@ -358,6 +358,20 @@ class ImpactSolver {
   }
 
   const ImpactOptions& options() const { return options_; }
+  /// Replaces the flight model and the rubber the solver plans with, between solves (the
+  /// online identification's update, estimation/identification.h). False (nothing
+  /// changes) for a flight model that is not valid. The fast-path declarations are
+  /// probed again, as at setup.
+  bool set_model(const Model& model, const Rebound& rebound) {
+    if (!model.valid()) return false;
+    model_ = model;
+    rebound_ = rebound;
+    rebound2_ = rebound.template cast<Jet<double, 2>>();
+    rebound3_ = rebound.template cast<Jet<double, 3>>();
+    mirror_law_ = mirror_law_applies(rebound_);
+    symmetric_ = symmetric_about_normal(rebound_);
+    return true;
+  }
   const Model& model() const { return model_; }
   const Rebound& rebound() const { return rebound_; }
   const ball::BallParams& ball() const { return ball_; }

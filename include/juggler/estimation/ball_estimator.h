@@ -194,6 +194,10 @@ class BallEstimator {
   const BallEstimate& estimate() const;
   bool has_estimate() const;
 
+  /// The flight model of the fits from the next one on (online identification,
+  /// estimation/identification.h). kNonFiniteInput for a model that is not valid (nothing
+  /// changes); no allocation, no throw.
+  EstimatorStatus set_model(const ball::FlightModel<>& model);
   /// The spin prior of the current window (used from the next fit; refit() to apply now).
   /// kNonFiniteInput / kInvalidCovariance for a bad prior (nothing changes); no throw.
   EstimatorStatus set_spin_prior(const SpinPrior& prior);

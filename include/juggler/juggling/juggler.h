@@ -35,6 +35,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -143,6 +144,13 @@ class BasicJuggler final : public Loop {
 
   planning::PlanStatus reference(int k, double t, planning::MotionSample& out) const override {
     return trajectories_[static_cast<std::size_t>(k)].sample(t, out);
+  }
+
+  /// The default solver's model (constant coefficients, constant matrices) is replaceable;
+  /// another solver type keeps its own (false).
+  bool update_model(const ball::FlightModel<>& flight, const ball::ReboundModel& rebound) override {
+    if constexpr (std::is_same_v<Solver, batting::ImpactSolver<>>) return solver_.set_model(flight, rebound);
+    else return Loop::update_model(flight, rebound);
   }
 
  private:

@@ -13,6 +13,8 @@
 #include <string>
 #include <type_traits>
 
+#include <juggler/ball/aerodynamics.h>
+#include <juggler/ball/rebound.h>
 #include <juggler/ball/state.h>
 #include <juggler/batting/impact_plan.h>
 #include <juggler/core/status.h>
@@ -121,6 +123,14 @@ class Loop {
   /// The latest time impact j can be planned for (t = 0 at the start): the schedule's time,
   /// later when the loop chooses its intervals.
   virtual double latest_impact_time(int j) const { return config().schedule.latest_impact_time(j); }
+  /// Replaces the planner's model of the ball's flight (constant coefficients) and of the
+  /// rubber (online identification, docs/identification.md), from the next plan on. False
+  /// when this loop's impact solver has another model type (nothing changes).
+  virtual bool update_model(const ball::FlightModel<>& flight, const ball::ReboundModel& rebound) {
+    (void)flight;
+    (void)rebound;
+    return false;
+  }
 };
 
 }  // namespace juggler::juggling

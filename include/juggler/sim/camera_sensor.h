@@ -48,10 +48,12 @@
 // sized at construction) and never throw.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <juggler/core/types.h>
 #include <juggler/estimation/ball_estimator.h>
+#include <juggler/estimation/identification.h>
 #include <juggler/sim/camera.h>
 #include <juggler/sim/sensor.h>
 
@@ -69,6 +71,14 @@ struct CameraSensorOptions {
   /// frames see the spin only to ~2-4 rad/s (docs/perception.md, "Spin").
   double spin_prior_sigma = 0.5;
   double impact_window = 0.1;     ///< s, in (0, 1]: a break this close to the planned impact is that impact
+  /// Online identification of drag, lift, restitution and tangential gain from the frames
+  /// and the detected impacts (docs/identification.md); off unless identification.enabled.
+  estimation::IdentificationOptions identification;
+  /// The identification's nominal model: the planner's ball and elastic racket
+  /// (sim::make_sensor sets them from the scenario's planner).
+  ball::BallParams planner_ball;
+  double planner_k_p = 1.9e-3;
+  double planner_restitution = 0.8;
   /// Throws std::invalid_argument "CameraSensorOptions.<field> = <value>: expected ...".
   void validate() const;
 };
@@ -102,6 +112,8 @@ class CameraSensor final : public BallSensor {
   void on_impact(int j, double t, const ball::BallState& after) override;
   void on_plan(const juggling::ImpactRecord& record) override;
   bool poll(double t_now, BallReport& out) override;
+  bool take_model_update(ball::FlightModel<>& flight, ball::ReboundModel& rebound) override;
+  const estimation::ModelEstimate* identification() const override;
 
   const CameraSensorOptions& options() const { return options_; }
   const CameraSensorStats& stats() const { return stats_; }
@@ -161,6 +173,14 @@ class CameraSensor final : public BallSensor {
   // labels of the true impacts (time of impact j at j % size)
   std::array<double, 8> true_impact_time_{};
   std::array<ball::BallState, 8> true_after_{};  // label: the true state right after impact j
+  // online identification (docs/identification.md)
+  std::optional<estimation::ModelIdentifier> identifier_;
+  estimation::PaddleAtImpact coming_paddle_;   // the loop's plan of the coming impact
+  bool coming_paddle_valid_ = false;
+  bool model_update_ = false;                  // a planner model the loop has not taken yet
+  ball::FlightModel<> initial_model_;          // the estimator's model at construction
+  ball::FlightModel<> updated_flight_;
+  ball::ReboundModel updated_rebound_;
   int true_impacts_ = 0;
   CameraSensorStats stats_;
 };

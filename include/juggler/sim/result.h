@@ -20,6 +20,7 @@
 
 #include <juggler/core/status.h>
 #include <juggler/core/types.h>
+#include <juggler/estimation/identification.h>
 #include <juggler/juggling/interval_decision.h>
 #include <juggler/sim/error_windows.h>
 
@@ -129,6 +130,10 @@ struct ImpactOutcome {
   double first_estimate_position_error = 0.0;  ///< m: the estimate of the flight's first plan
   double first_estimate_velocity_error = 0.0;  ///< m/s
   double accel_jump = 0.0;               ///< m/s^2: largest reference acceleration jump at this impact's re-plans
+  // Online identification (issue 14, docs/identification.md): the estimates and the
+  // planner's model at this impact (identifying: the sensor identifies).
+  bool identifying = false;
+  estimation::ModelEstimate identification;
 };
 
 struct SimResult {
@@ -170,6 +175,13 @@ struct SimResult {
   double max_accel_jump = 0.0;          ///< m/s^2, linear, at a re-plan during a flight (kEstimate)
   double max_angular_accel_jump = 0.0;  ///< rad/s^2, angular, at a re-plan during a flight
   double max_plan_accel_jump = 0.0;     ///< m/s^2, linear, at the first plan of a flight (kAfterImpact)
+  // Online identification (issue 14, docs/identification.md): the estimates at the end of
+  // the run, and how often the planner's model changed (refused: the loop's solver has
+  // another model type).
+  bool identifying = false;
+  estimation::ModelEstimate identification;
+  int model_updates = 0;
+  int model_updates_refused = 0;
 
   bool completed() const { return usable(status); }
 };

@@ -19,6 +19,7 @@
 
 #include <juggler/ball/state.h>
 #include <juggler/core/types.h>
+#include <juggler/estimation/identification.h>
 #include <juggler/sim/camera.h>  // PaddleDisk
 
 namespace juggler::juggling {
@@ -66,6 +67,15 @@ class BallSensor {
   /// impact time, the spin after it: CameraSensor's next spin prior). Called after
   /// start() and after every usable on_impact_state() and replan().
   virtual void on_plan(const juggling::ImpactRecord& record) { (void)record; }
+  /// Online identification (docs/identification.md): the planner's model when the sensor's
+  /// identification changed it since the last call (true), else false.
+  virtual bool take_model_update(ball::FlightModel<>& flight, ball::ReboundModel& rebound) {
+    (void)flight;
+    (void)rebound;
+    return false;
+  }
+  /// The identification's estimates, or nullptr when the sensor identifies nothing.
+  virtual const estimation::ModelEstimate* identification() const { return nullptr; }
 };
 
 struct StateSensorOptions {
