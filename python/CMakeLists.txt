@@ -11,7 +11,7 @@ set(JUGGLER_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/juggler)
 # the robot kinematics.
 # pybind11's defaults (LTO, stripped): no slower to build than NO_EXTRAS here (measured).
 pybind11_add_module(juggler_python MODULE src/module.cpp src/sim_bindings.cpp src/robot_bindings.cpp
-                    src/nls_bindings.cpp)
+                    src/nls_bindings.cpp src/planning_bindings.cpp)
 target_link_libraries(juggler_python PRIVATE juggler::juggler)
 target_compile_options(juggler_python PRIVATE ${JUGGLER_WARNING_FLAGS})
 set_target_properties(juggler_python PROPERTIES

@@ -38,5 +38,6 @@ py::enum_<E> status_enum(py::module_& m, const char* name, const char* doc, cons
 void bind_sim(py::module_& m);
 void bind_robot(py::module_& m);
 void bind_nls(py::module_& m);
+void bind_planning(py::module_& m);
 
 }  // namespace juggler::python

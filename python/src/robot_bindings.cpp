@@ -2,7 +2,8 @@
 // compiled kinematics (robot/robot_model.h), forward kinematics and frame Jacobians with
 // NumPy arrays. Frames are the URDF links; poses are in the URDF root frame ("world" of
 // the model), 4x4 homogeneous matrices (m); Jacobians are geometric, world frame, rows
-// (v; w). CLIK and the juggling robot are not bound yet.
+// (v; w). CLIK (robot/clik.h): steps and solves on a loaded robot, targets in the root
+// frame. The juggling robot is built by the scenarios (sim_bindings.cpp).
 #include "bindings.h"
 
 #include <cmath>
@@ -10,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <juggler/robot/clik.h>
+#include <juggler/robot/juggling_robot.h>  // attach_frame
 #include <juggler/robot/robot_model.h>
 #include <juggler/robot/urdf_loader.h>
 
@@ -19,14 +22,37 @@ namespace {
 using robot::MatX;
 using robot::VecX;
 
+/// A 4x4 homogeneous matrix as an isometry, checked (finite, rotation block orthonormal
+/// with det +1 to 1e-9, last row 0 0 0 1).
+robot::Iso3 iso_of(const Eigen::Matrix4d& T, const char* what) {
+  const Mat3 R = T.topLeftCorner<3, 3>();
+  const bool ok = T.allFinite() && (R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-9 &&
+                  std::abs(R.determinant() - 1.0) <= 3e-9 && T.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 0.0);
+  if (!ok)
+    throw std::invalid_argument(std::string(what) +
+                                ": expected a finite 4x4 homogeneous transform (rotation block orthonormal, "
+                                "det +1; last row 0 0 0 1)");
+  robot::Iso3 iso = robot::Iso3::Identity();
+  iso.linear() = R;
+  iso.translation() = T.topRightCorner<3, 1>();
+  return iso;
+}
+
 /// A model and its kinematics workspace (one per Python object: not thread-safe).
 class Robot {
  public:
   explicit Robot(const robot::RobotDescription& d)
-      : name_(d.name), model_(std::make_unique<robot::RobotModel>(d)), data_(*model_) {}
+      : description_(d), model_(std::make_shared<robot::RobotModel>(d)), data_(*model_) {}
 
-  const std::string& name() const { return name_; }
+  const std::string& name() const { return description_.name; }
   const robot::RobotModel& model() const { return *model_; }
+  std::shared_ptr<const robot::RobotModel> model_ptr() const { return model_; }
+  /// A copy of this robot with the fixed frame `name` on `link` at link_T_frame.
+  Robot with_frame(const std::string& name, const std::string& link, const Eigen::Matrix4d& T) const {
+    robot::RobotDescription d = description_;
+    robot::attach_frame(d, name, link, iso_of(T, "Robot.with_frame link_T_frame"));
+    return Robot(d);
+  }
 
   std::vector<std::string> joint_names() const {
     std::vector<std::string> n;
@@ -68,9 +94,70 @@ class Robot {
     robot::forward_kinematics(*model_, data_, q);
   }
 
-  std::string name_;
-  std::unique_ptr<robot::RobotModel> model_;
+  robot::RobotDescription description_;
+  std::shared_ptr<const robot::RobotModel> model_;
   robot::KinematicsData data_;
+};
+
+
+robot::PoseTarget pose_target(const Vec3& p, const Mat3& R, const Vec3& v, const Vec3& w) {
+  robot::PoseTarget t;
+  t.world_p = p;
+  t.world_q = Quat(R);
+  t.world_v = v;
+  t.world_w = w;
+  return t;
+}
+
+/// CLIK on a Robot's model (shared: the Robot may go away), with its own workspace.
+class PyClik {
+ public:
+  PyClik(const Robot& r, const std::vector<std::string>& end_effectors, const std::string& gaze_frame,
+         const Vec3& gaze_axis, const robot::ClikOptions& options)
+      : clik_(r.model_ptr(), robot::ClikFrames{end_effectors, gaze_frame, gaze_axis}, options),
+        q_next_(r.model().nq()) {}
+
+  robot::ClikResult step(const VecX& q, const std::vector<robot::PoseTarget>& targets, const py::object& gaze,
+                         VecX& q_next) {
+    check_count(targets);
+    const robot::GazeTarget g = gaze_of(gaze);
+    if (q.size() != clik_.model().nq()) q_next_.resize(q.size());
+    robot::ClikResult res;
+    {
+      py::gil_scoped_release nogil;
+      res = clik_.step(q, targets.data(), g, q_next_);
+    }
+    q_next = q_next_;
+    return res;
+  }
+  robot::ClikResult solve(VecX& q, const std::vector<robot::PoseTarget>& targets, const py::object& gaze,
+                          int max_steps, double ptol, double otol) {
+    check_count(targets);
+    if (q.size() != clik_.model().nq())
+      throw std::invalid_argument("Clik.solve q has " + std::to_string(q.size()) + " entries: expected nq = " +
+                                  std::to_string(clik_.model().nq()));
+    if (max_steps < 1) throw std::invalid_argument("Clik.solve max_steps = " + std::to_string(max_steps) + ": expected >= 1");
+    const robot::GazeTarget g = gaze_of(gaze);
+    py::gil_scoped_release nogil;
+    return clik_.solve(q, targets.data(), g, max_steps, ptol, otol);
+  }
+  const robot::Clik& clik() const { return clik_; }
+
+ private:
+  void check_count(const std::vector<robot::PoseTarget>& t) const {
+    if (static_cast<int>(t.size()) != clik_.num_end_effectors())
+      throw std::invalid_argument("Clik targets has " + std::to_string(t.size()) + " entries: expected one per end "
+                                  "effector (" + std::to_string(clik_.num_end_effectors()) + ")");
+  }
+  static robot::GazeTarget gaze_of(const py::object& gaze) {
+    robot::GazeTarget g;
+    if (gaze.is_none()) return g;
+    g.active = true;
+    g.world_p = gaze.cast<Vec3>();
+    return g;
+  }
+  robot::Clik clik_;
+  VecX q_next_;
 };
 
 }  // namespace
@@ -106,7 +193,88 @@ void bind_robot(py::module_& m) {
            py::arg("fold_mimic") = true,
            "Geometric Jacobian (6 x nq, root frame, rows v then w) of a point fixed in the frame (point: "
            "frame coordinates, m; default its origin). fold_mimic: mimic joints' columns added to their "
-           "masters'.");
+           "masters'.")
+      .def("with_frame", &Robot::with_frame, py::arg("name"), py::arg("link"), py::arg("link_T_frame"),
+           "A new Robot with the fixed frame `name` attached to `link` at link_T_frame (4x4, m): a paddle on "
+           "a hand without editing the URDF. ValueError for an unknown link, a taken name or a bad transform.");
+
+  status_enum(m, "ClikStatus", "Outcome of a CLIK step (juggler::robot::ClikStatus).", robot::kClikStatusNames,
+              {"ok", "velocity_limited", "joint_limit_slowed", "near_singular", "secondary_limited",
+               "joint_saturated", "invalid_input", "numerical_failure"});
+  py::class_<robot::ClikOptions>(m, "ClikOptions", "Options of CLIK (robot/clik.h, docs/model.md section 6).")
+      .def(py::init<>())
+      .def_readwrite("dt", &robot::ClikOptions::dt, "integration step, s, (0, 0.1]")
+      .def_readwrite("gain_position", &robot::ClikOptions::gain_position, "K of the position rows, 1/s, (0, 2/dt)")
+      .def_readwrite("gain_orientation", &robot::ClikOptions::gain_orientation, "1/s, (0, 4/dt)")
+      .def_readwrite("damping", &robot::ClikOptions::damping, "lambda_max of the adaptive damping, >= 0")
+      .def_readwrite("singular_threshold", &robot::ClikOptions::singular_threshold, "> 0")
+      .def_readwrite("locked_joints", &robot::ClikOptions::locked_joints, "joint names given weight 0")
+      .def_readwrite("joint_weights", &robot::ClikOptions::joint_weights, "[(joint, weight >= 0)]")
+      .def_readwrite("null_space_gain", &robot::ClikOptions::null_space_gain, "mid-range gradient gain, 1/s")
+      .def_readwrite("limit_buffer", &robot::ClikOptions::limit_buffer, "fraction of each range, [0, 0.5)")
+      .def_readwrite("respect_velocity_limits", &robot::ClikOptions::respect_velocity_limits)
+      .def_readwrite("respect_position_limits", &robot::ClikOptions::respect_position_limits)
+      .def_readwrite("max_saturations", &robot::ClikOptions::max_saturations, "[0, 32]")
+      .def_readwrite("velocity_limit_fraction", &robot::ClikOptions::velocity_limit_fraction, "(0, 1]")
+      .def_readwrite("gaze_gain", &robot::ClikOptions::gaze_gain, "1/s")
+      .def("validate", &robot::ClikOptions::validate, "Raises ValueError naming the bad field.");
+  py::class_<robot::PoseTarget>(m, "PoseTarget",
+                                "Desired pose and twist of an end effector, root frame: position (m), rotation "
+                                "root_R_frame (3x3), velocity (m/s), angular_velocity (rad/s).")
+      .def(py::init(&pose_target), py::arg("position"), py::arg("rotation") = Mat3::Identity(),
+           py::arg("velocity") = Vec3::Zero(), py::arg("angular_velocity") = Vec3::Zero())
+      .def_readwrite("position", &robot::PoseTarget::world_p)
+      .def_property_readonly("rotation", [](const robot::PoseTarget& t) { return Mat3(t.world_q.toRotationMatrix()); })
+      .def_readwrite("velocity", &robot::PoseTarget::world_v)
+      .def_readwrite("angular_velocity", &robot::PoseTarget::world_w);
+  py::class_<robot::ClikResult>(m, "ClikResult", "Outcome of a CLIK step or solve; errors at the input q.")
+      .def_readonly("status", &robot::ClikResult::status)
+      .def_readonly("iterations", &robot::ClikResult::iterations, "steps taken")
+      .def_readonly("max_position_error", &robot::ClikResult::max_position_error, "m")
+      .def_readonly("max_orientation_error", &robot::ClikResult::max_orientation_error, "rad")
+      .def_readonly("gaze_error", &robot::ClikResult::gaze_error, "rad")
+      .def_readonly("min_singular_value", &robot::ClikResult::min_singular_value)
+      .def_readonly("damping", &robot::ClikResult::damping)
+      .def_readonly("velocity_scale", &robot::ClikResult::velocity_scale)
+      .def_readonly("saturated_joints", &robot::ClikResult::saturated_joints)
+      .def_readonly("time_us", &robot::ClikResult::time_us, "microseconds");
+  py::class_<PyClik>(m, "Clik",
+                     "Closed-loop inverse kinematics (robot/clik.h): qdot = W^1/2 Jw# (v_d + K e) + gaze + null "
+                     "space, q_next = q + dt qdot, within the joint limits. Targets in the robot's root frame. Not "
+                     "thread-safe: one per thread.")
+      .def(py::init<const Robot&, const std::vector<std::string>&, const std::string&, const Vec3&,
+                    const robot::ClikOptions&>(),
+           py::arg("robot"), py::arg("end_effectors"), py::arg("gaze_frame") = "",
+           py::arg("gaze_axis") = Vec3::UnitZ(), py::arg("options") = robot::ClikOptions(),
+           "end_effectors: 1..4 frame names; gaze_frame '' for none (gaze_axis: optical axis in that frame). "
+           "ValueError on an unknown frame or joint, or bad options.")
+      .def(
+          "step",
+          [](PyClik& c, const VecX& q, const std::vector<robot::PoseTarget>& targets, const py::object& gaze) {
+            VecX q_next;
+            const robot::ClikResult r = c.step(q, targets, gaze, q_next);
+            return py::make_tuple(q_next, r);
+          },
+          py::arg("q"), py::arg("targets"), py::arg("gaze") = py::none(),
+          "One step from q: returns (q_next, ClikResult). gaze: a point (m) the gaze frame looks at, or None. "
+          "Bad q gives status invalid_input and q_next = q; ValueError for a wrong number of targets. "
+          "Releases the GIL.")
+      .def(
+          "solve",
+          [](PyClik& c, VecX q, const std::vector<robot::PoseTarget>& targets, const py::object& gaze,
+             int max_steps, double ptol, double otol) {
+            const robot::ClikResult r = c.solve(q, targets, gaze, max_steps, ptol, otol);
+            return py::make_tuple(q, r);
+          },
+          py::arg("q"), py::arg("targets"), py::arg("gaze") = py::none(), py::arg("max_steps") = 20000,
+          py::arg("position_tol") = 1e-10, py::arg("orientation_tol") = 1e-10,
+          "Repeated steps towards fixed targets until every error is below the tolerances (m, rad) or "
+          "max_steps: returns (q, ClikResult) (iterations = steps; errors at the last step's input). "
+          "Releases the GIL.")
+      .def_property_readonly("qdot", [](const PyClik& c) { return VecX(c.clik().qdot()); },
+                             "joint velocity of the last step (rad/s or m/s)")
+      .def_property_readonly("weights", [](const PyClik& c) { return VecX(c.clik().weights()); },
+                             "joint weights (0 = locked)");
 }
 
 }  // namespace juggler::python
