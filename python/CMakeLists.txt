@@ -18,7 +18,7 @@ set_target_properties(juggler_python PROPERTIES
   OUTPUT_NAME _juggler
   LIBRARY_OUTPUT_DIRECTORY ${JUGGLER_PYTHON_PACKAGE_DIR})
 
-set(_py_sources __init__.py run.py)
+set(_py_sources __init__.py run.py scenario.py)
 foreach(f ${_py_sources})
   configure_file(juggler/${f} ${JUGGLER_PYTHON_PACKAGE_DIR}/${f} COPYONLY)
 endforeach()
@@ -28,7 +28,7 @@ set(JUGGLER_PYTHON_INSTALL_DIR
     "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where the juggler Python package is installed, relative to the prefix")
 install(TARGETS juggler_python LIBRARY DESTINATION ${JUGGLER_PYTHON_INSTALL_DIR}/juggler COMPONENT python)
-install(FILES juggler/__init__.py juggler/run.py DESTINATION ${JUGGLER_PYTHON_INSTALL_DIR}/juggler COMPONENT python)
+install(FILES juggler/__init__.py juggler/run.py juggler/scenario.py DESTINATION ${JUGGLER_PYTHON_INSTALL_DIR}/juggler COMPONENT python)
 
 if(JUGGLER_BUILD_TESTS)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest, numpy"

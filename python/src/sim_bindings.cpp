@@ -5,6 +5,7 @@
 // (pybind11's standard translation).
 #include "bindings.h"
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,21 @@ py::array_t<int> per_impact_int(const SimResult& r, F f) {
   for (std::size_t i = 0; i < r.impacts.size(); ++i) v(i) = f(r.impacts[i]);
   return a;
 }
+
+/// Impacts of a running simulation, read from Python while C++ runs (the progress bar).
+struct RunProgress {
+  std::atomic<long> impacts{0};
+};
+/// A recorder that only counts impacts (trace rows are dropped).
+class ProgressRecorder final : public sim::Recorder {
+ public:
+  explicit ProgressRecorder(RunProgress& p) : p_(p) {}
+  void row(const sim::TraceRow&) override {}
+  void impact(const ImpactOutcome&) override { p_.impacts.fetch_add(1, std::memory_order_relaxed); }
+
+ private:
+  RunProgress& p_;
+};
 
 }  // namespace
 
@@ -89,6 +105,13 @@ void bind_sim(py::module_& m) {
           },
           "robot mode: the first part's URDF file")
       .def_property_readonly("max_impacts", [](const Scenario& s) { return s.options.max_impacts; })
+      .def_property_readonly(
+          "scheduled_impacts",
+          [](const Scenario& s) {
+            const int n = s.loop.schedule.impacts();
+            return s.options.max_impacts > 0 && (n <= 0 || s.options.max_impacts < n) ? s.options.max_impacts : n;
+          },
+          "impacts the schedule or pattern asks for (capped by simulator.max_impacts; 0: until stopped)")
       .def("validate", &Scenario::validate, "Raises ValueError naming the bad field.");
 
   m.def("load_scenario", &sim::load_scenario, py::arg("path"),
@@ -169,6 +192,23 @@ void bind_sim(py::module_& m) {
       "Assemble the scenario's simulator and run it from scenario.initial (no traces are written). "
       "Setup errors raise (ValueError / RuntimeError with the C++ messages); the run itself reports through "
       "SimResult.status. Releases the GIL.");
+  py::class_<RunProgress>(m, "RunProgress", "Impact counter of a running run_with_progress (thread-safe).")
+      .def(py::init<>())
+      .def_property_readonly("impacts", [](const RunProgress& p) { return p.impacts.load(); });
+  m.def(
+      "run_with_progress",
+      [](const Scenario& s, RunProgress& p) {
+        ProgressRecorder rec(p);
+        SimResult r;
+        {
+          py::gil_scoped_release nogil;
+          r = sim::run(s, &rec);
+        }
+        return r;
+      },
+      py::arg("scenario"), py::arg("progress"),
+      "As run, counting impacts into progress.impacts as they happen (read it from another thread). "
+      "Releases the GIL.");
   m.def("result_line", &sim::result_line, py::arg("name"), py::arg("result"), "The RESULT line run_scenario prints.");
   m.def("data_file", &sim::data_file, py::arg("relative"),
         "A shipped data file (e.g. 'scenarios/case1.yaml'): RuntimeError listing the places searched.");
