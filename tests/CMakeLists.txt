@@ -15,6 +15,7 @@ set(JUGGLER_TEST_TARGETS
   test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim test_perception=juggler::sim
   test_timing=juggler::sim  # issue 13: the interval choice, the preview, patterns (docs/timing.md)
   test_soak=juggler::sim    # issue 14: long runs, streamed error windows (docs/soak.md)
+  test_sweep=juggler::sim   # issue 14: Monte-Carlo sweeps (docs/sweep.md)
   test_examples=juggler_example_support)
 foreach(src ${JUGGLER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)

@@ -107,8 +107,9 @@ struct SweepRow {
   double wall_s = 0.0;         ///< the only field that differs between two runs of a sweep
 };
 
-/// The CSV's and the Python table's columns, in order (the parameter columns are named by
-/// their paths; a relative parameter adds <path>_factor).
+/// The CSV's and the Python table's columns, in order: sample, sensor_seed, then per
+/// parameter <path> (the value used) and <path>_draw (the drawn number: the factor of a
+/// relative parameter, the value itself otherwise), then the run's figures (docs/sweep.md).
 std::vector<std::string> sweep_columns(const SweepSpec& spec);
 /// The row's fields as text, in the order of sweep_columns (numbers with up to 17 digits).
 std::vector<std::string> sweep_fields(const SweepRow& row);
