@@ -61,4 +61,11 @@ if(JUGGLER_BUILD_TESTS)
     set_tests_properties(python_bindings PROPERTIES SKIP_RETURN_CODE 77)
   endif()
   set_tests_properties(python_bindings PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 120)
+  if(_juggler_pytest_rc EQUAL 0)
+    # The calling overhead of one impact plan, Python vs a C++ loop (benchmarks/bench_python.py:
+    # RESULT pyplan, ratio <= 2 or the test fails); ~1 s with these batch sizes.
+    add_test(NAME python_bench_pyplan
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/benchmarks/bench_python.py --n 500 --repeats 5)
+    set_tests_properties(python_bench_pyplan PROPERTIES ENVIRONMENT "${_env}" TIMEOUT 60)
+  endif()
 endif()

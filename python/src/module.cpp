@@ -5,6 +5,7 @@
 // shape (3,), rotations (3, 3).
 #include "bindings.h"
 
+#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -329,7 +330,24 @@ void bind_batting(py::module_& m) {
           },
           py::arg("measured"), py::arg("dt_in"), py::arg("dt_out"), py::arg("target"),
           "Plan the impact of a ball measured now (world frame) that flies dt_in (s) to the impact, then "
-          "dt_out (s) to the target (m). Never raises: bad input gives plan.status. Releases the GIL.");
+          "dt_out (s) to the target (m). Never raises: bad input gives plan.status. Releases the GIL.")
+      .def(
+          "time_solves",
+          [](Solver& s, const BallState& measured, double dt_in, double dt_out, const Vec3& target, int n) {
+            if (n < 1 || n > 100000000)
+              throw std::invalid_argument("ImpactSolver.time_solves n = " + std::to_string(n) + ": expected [1, 1e8]");
+            ImpactPlan plan;
+            py::gil_scoped_release nogil;
+            const auto t0 = std::chrono::steady_clock::now();
+            for (int i = 0; i < n; ++i) s.solve(measured, dt_in, dt_out, target, plan);
+            const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            if (!usable(plan.status))
+              throw std::runtime_error(std::string("ImpactSolver.time_solves: the plan failed: ") + to_string(plan.status));
+            return total;
+          },
+          py::arg("measured"), py::arg("dt_in"), py::arg("dt_out"), py::arg("target"), py::arg("n"),
+          "Benchmark helper (benchmarks/bench_python.py): n solves of the same inputs in a C++ loop; returns "
+          "the total wall time (s). RuntimeError if the plan is not usable. Releases the GIL.");
   m.def(
       "make_default_impact_solver",
       [](const ImpactOptions& o, const BallParams& b) { return batting::make_default_impact_solver(o, b); },
