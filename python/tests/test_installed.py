@@ -20,3 +20,19 @@ def test_installed_module_imports_from_the_prefix(tmp_path):
     assert out.returncode == 0, out.stderr
     path, dv = out.stdout.split()
     assert path.startswith(site) and float(dv) < 1e-6
+
+
+def test_installed_module_runs_the_baxter_example(source_dir, tmp_path):
+    """examples/python/baxter_case1.py as written, from the repository root, on the installed module."""
+    site = os.environ.get("JUGGLER_PYTHON_PREFIX_SITE")
+    if not site:
+        pytest.skip("run by ctest after the install step")
+    if not (source_dir.parent / "shared" / "data" / "urdf" / "baxter.urdf").exists():
+        pytest.skip("../shared/data/urdf/baxter.urdf is not there")
+    env = dict(os.environ, PYTHONPATH=site)
+    out = subprocess.run([sys.executable, "examples/python/baxter_case1.py", "--out", str(tmp_path / "b.png")],
+                         capture_output=True, text=True, env=env, cwd=source_dir, timeout=120)
+    assert out.returncode == 0, out.stdout + out.stderr
+    result = [l for l in out.stdout.splitlines() if l.startswith("RESULT baxter_case1 ")]
+    assert len(result) == 1 and " impacts=10 " in result[0] and " status=ok " in result[0], out.stdout
+    assert (tmp_path / "b.png").stat().st_size > 5000

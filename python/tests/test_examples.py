@@ -1,0 +1,29 @@
+"""The Python examples of examples/python/, run as written from the repository root."""
+import os
+import subprocess
+import sys
+
+import pytest
+
+import juggler as j
+
+
+def result_line_of(text):
+    lines = [l for l in text.splitlines() if l.startswith("RESULT ")]
+    assert len(lines) == 1, text
+    return lines[0]
+
+
+def test_baxter_case1_example_equals_the_yaml_scenario(source_dir, tmp_path):
+    if not (source_dir.parent / "shared" / "data" / "urdf" / "baxter.urdf").exists():
+        pytest.skip("../shared/data/urdf/baxter.urdf is not there")
+    png = tmp_path / "baxter_case1.png"
+    p = subprocess.run([sys.executable, "examples/python/baxter_case1.py", "--out", str(png)], cwd=source_dir,
+                       capture_output=True, text=True, timeout=120, env=dict(os.environ))
+    assert p.returncode == 0, p.stdout + p.stderr
+    # the scenario built in Python (paddles attached from Python) is the YAML twin's
+    s = j.load_scenario(str(source_dir / "examples" / "scenarios" / "baxter_case1.yaml"))
+    r = j.run(s, progress=False)
+    assert r.status == j.SimStatus.ok and r.impact_count == 10
+    assert result_line_of(p.stdout) == j.result_line(s.name, r)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
