@@ -16,6 +16,7 @@ set(JUGGLER_TEST_TARGETS
   test_timing=juggler::sim  # issue 13: the interval choice, the preview, patterns (docs/timing.md)
   test_soak=juggler::sim    # issue 14: long runs, streamed error windows (docs/soak.md)
   test_sweep=juggler::sim   # issue 14: Monte-Carlo sweeps (docs/sweep.md)
+  test_identification=juggler::estimation  # issue 14: online identification (docs/identification.md)
   test_examples=juggler_example_support)
 foreach(src ${JUGGLER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)

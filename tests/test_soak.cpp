@@ -270,3 +270,84 @@ TEST(Soak, SoakScenarioHoldsItsFirstTwoHundredImpacts) {
 }
 
 }  // namespace
+
+// Model mismatch and online identification (docs/identification.md): the soak's pattern in
+// a world with 20 % more drag and restitution 0.72 (planner: 0.8), kinematic paddles, the
+// camera and the estimator, 150 impacts.
+TEST(Mismatch, IdentificationRecoversTheModelAndTheAccuracy) {
+  juggler::sim::Scenario s = juggler::sim::load_scenario(std::string(JUGGLER_SOURCE_DIR) +
+                                                         "/examples/scenarios/soak_mismatch_camera.yaml");
+  ASSERT_TRUE(s.camera.identification.enabled);
+  const double kd_true = s.world.ball.kd(), e_true = s.world.rebound[0].restitution;
+  EXPECT_NEAR(kd_true, 1.2 * s.planner.ball.kd(), 1e-12);
+  EXPECT_EQ(e_true, 0.72);
+  s.mode = juggler::sim::PaddleMode::kKinematic;
+  s.options.max_impacts = 150;
+  s.output_dir.clear();
+  const auto errors_after = [](const juggler::sim::SimResult& r, int first) {
+    std::vector<double> e;
+    for (const auto& o : r.impacts)
+      if (o.index >= first) e.push_back(o.error);
+    std::sort(e.begin(), e.end());
+    return e;
+  };
+  {  // identification off: the planner's model stays wrong, every throw misses by ~0.13 m
+    juggler::sim::Scenario off = s;
+    off.camera.identification.enabled = false;
+    const juggler::sim::SimResult r = juggler::sim::make_simulator(off).run(off.initial);
+    ASSERT_EQ(r.impact_count, 150) << r.message;
+    EXPECT_FALSE(r.identifying);
+    const std::vector<double> e = errors_after(r, 101);
+    ASSERT_EQ(e.size(), 50u);
+    EXPECT_GT(e[e.size() / 2], 0.05);  // median error of impacts 101-150 above 50 mm
+  }
+  const juggler::sim::SimResult r = juggler::sim::make_simulator(s).run(s.initial);
+  ASSERT_EQ(r.impact_count, 150) << r.message;
+  EXPECT_EQ(r.drops, 0);
+  ASSERT_TRUE(r.identifying);
+  const juggler::estimation::ModelEstimate& id = r.identification;
+  EXPECT_TRUE(id.drag.identified);
+  EXPECT_TRUE(id.restitution.identified);
+  EXPECT_FALSE(id.lift.identified);  // spin-free juggling: held
+  EXPECT_LT(std::abs(id.drag.value / kd_true - 1.0), 0.03) << id.drag.value;
+  EXPECT_LT(std::abs(id.restitution.value / e_true - 1.0), 0.03) << id.restitution.value;
+  EXPECT_LT(std::abs(id.model_kd / kd_true - 1.0), 0.03);
+  EXPECT_LT(std::abs(id.model_e / e_true - 1.0), 0.03);
+  EXPECT_GT(r.model_updates, 0);
+  EXPECT_EQ(r.model_updates_refused, 0);
+  // the accuracy is back: impacts 101-150 within the target envelope (10 mm), as matched
+  const std::vector<double> e = errors_after(r, 101);
+  ASSERT_EQ(e.size(), 50u);
+  EXPECT_LT(e[47], s.options.envelope.target_error);  // the 95th percentile of 50
+  // per impact: the estimates as they were then
+  ASSERT_FALSE(r.impacts.empty());
+  EXPECT_TRUE(r.impacts.back().identifying);
+  EXPECT_EQ(r.impacts.back().identification.model_kd, id.model_kd);
+}
+
+TEST(Mismatch, IdentificationNeedsTheCameraAndTheRacket) {
+  const std::string base = std::string(JUGGLER_SOURCE_DIR) + "/examples/scenarios";
+  const std::string yaml = R"(
+name: bad_identification
+ball: {position: [0.25, 0.0, 0.4], velocity: [1.65, -0.2, 0.05]}
+schedule: {intervals: [0.3, 0.5], rule: previous_impact, first_target: [0, 0, 0]}
+paddles: kinematic
+sensor: {position_sigma: 0.0, identification: true}
+)";
+  try {
+    (void)juggler::sim::parse_scenario(yaml, base);
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("sensor"), std::string::npos) << e.what();
+  }
+  std::string camera = yaml;
+  camera.replace(camera.find("sensor: {position_sigma: 0.0, identification: true}"),
+                 std::string("sensor: {position_sigma: 0.0, identification: true}").size(),
+                 "sensor: {kind: camera, identification: {window_flights: 4, min_flights: 9}}");
+  try {
+    (void)juggler::sim::parse_scenario(camera, base);
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("min_flights"), std::string::npos) << e.what();
+  }
+}

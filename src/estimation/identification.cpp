@@ -200,6 +200,7 @@ struct ModelIdentifier::Impl {
   double kd0, kl0, kp0, e0, gravity;
   ModelEstimate est;
   bool changed = false;
+  bool lift_observable = false;  // the flights show the Magnus force: fit k_l from now on
 
   std::vector<Frame> frames;  // the current flight's (capacity kMaxFlightFrames)
   int count = 0;
@@ -257,6 +258,7 @@ struct ModelIdentifier::Impl {
     est.model_e = e0;
     est.model_kp = kp0;
     changed = false;
+    lift_observable = false;
     count = 0;
     t_start = t0;
     w_flight = w0.allFinite() ? w0 : Vec3::Zero();
@@ -309,7 +311,7 @@ struct ModelIdentifier::Impl {
     fd.kl_fixed = est.model_kl;
     fd.gravity = gravity;
     fd.max_step = o.max_step;
-    fd.fit_lift = est.lift.identified && kl0 > 0;
+    fd.fit_lift = lift_observable && kl0 > 0;
     const FlightResidual residual{&fd};
     const int np = residual.NumParameters();
     nls::LevenbergMarquardt<FlightResidual>::ParameterVector x(np), lo(np), hi(np);
@@ -475,9 +477,10 @@ struct ModelIdentifier::Impl {
                   lift_value.count};
     } else {
       const double sd = info > 0 ? 1.0 / std::sqrt(info) : kInf;
-      // the evidence would suffice: the next flights are fitted with k_l free
-      est.lift = {est.model_kl, sd, false, lift_info_count};
-      if (lift_info_count >= o.min_flights && sd <= o.max_relative_sd * kl0) est.lift.identified = true;
+      // the evidence would suffice: the next flights are fitted with k_l free (and k_l is
+      // identified once min_flights of them agree within the rule)
+      est.lift = {est.model_kl, sd, false, 0};
+      if (lift_info_count >= o.min_flights && sd <= o.max_relative_sd * kl0) lift_observable = true;
     }
     // restitution and tangential gain, over the window of impacts
     if (impact_count > 0) {

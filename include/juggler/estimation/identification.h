@@ -21,7 +21,8 @@
 //    window_flights flights are pooled by inverse variance (scaled up by their scatter
 //    when it exceeds their sd). Lift: its evidence is the Fisher information of k_l given
 //    the 7 fitted parameters (the k_l column of the Jacobian projected off the others): in
-//    spin-free juggling it is ~0, and k_l is held.
+//    spin-free juggling it is ~0, and k_l is held. Once the window's information would
+//    give k_l within the rule, the later flights fit k_l too (8 parameters), pooled as k_d.
 //  - Each impact, once the flights on both sides of it are fitted: the incoming velocity
 //    (the earlier flight's fit at the impact time), the outgoing one (the later flight's),
 //    the paddle's planned rotation and contact velocity, the planned incoming spin. The
