@@ -15,7 +15,7 @@ endforeach()
 
 # Installed: the scenario runner and the case studies, with the robot and the scenarios
 # whose robot the project ships (share/juggler/), found without the source tree.
-install(TARGETS run_scenario case_studies RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS run_scenario case_studies juggler_sweep RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES robot/semi_humanoid.urdf DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/robot)
 file(GLOB JUGGLER_SHIPPED_SCENARIOS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/case*.yaml)
 install(FILES ${JUGGLER_SHIPPED_SCENARIOS} DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/scenarios)

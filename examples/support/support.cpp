@@ -103,15 +103,19 @@ bool write_figures(const std::string& dir, const std::string& name, bool joints,
        << "' using 1:i with lines title columnheader(i) noenhanced\n"
        << "unset output\n";
   }
+  return run_gnuplot(script, gp.str(), why);
+}
+
+bool run_gnuplot(const std::string& script_path, const std::string& script, std::string* why) {
   {
-    std::ofstream s(script);
+    std::ofstream s(script_path);
     if (!s) {
-      if (why) *why = "cannot write " + script;
+      if (why) *why = "cannot write " + script_path;
       return false;
     }
-    s << gp.str();
+    s << script;
   }
-  const std::string cmd = "gnuplot '" + script + "' > /dev/null 2>&1";
+  const std::string cmd = "gnuplot '" + script_path + "' > /dev/null 2>&1";
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
     if (why) *why = "gnuplot failed (exit " + std::to_string(rc) + "); install Debian gnuplot-nox";

@@ -31,6 +31,11 @@ struct Args {
 /// speeds and (for a hit that came early, paper timing) by how much; then the summary.
 void print_impacts(std::FILE* out, const std::string& name, const sim::SimResult& r);
 
+/// Writes a gnuplot script to `script_path` and runs gnuplot on it (the figures of every
+/// program). False (with the reason in `why`) when the file cannot be written or gnuplot
+/// is missing or fails.
+bool run_gnuplot(const std::string& script_path, const std::string& script, std::string* why = nullptr);
+
 /// The PNG figures (paths, errors per impact, joints) drawn by gnuplot from the CSV files
 /// of run `name` in `dir`. False (with the reason in `why`) when gnuplot is missing or fails.
 bool write_figures(const std::string& dir, const std::string& name, bool joints, std::string* why = nullptr);

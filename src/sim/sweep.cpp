@@ -57,6 +57,13 @@ std::string number_text(double v) {
   return buf;
 }
 
+/// Six significant digits, for people.
+std::string short_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
 bool parse_number(const std::string& s, double& out) {
   if (s.empty() || std::isspace(static_cast<unsigned char>(s.front())) || std::isspace(static_cast<unsigned char>(s.back())))
     return false;
@@ -846,13 +853,13 @@ std::string envelope_text(const SweepSummary& s) {
   for (const SweepParameterSummary& p : s.parameters) {
     o << "  " << p.path << ": ";
     if (!p.envelope_found) {
-      o << "no envelope (no sample survived " << s.survive << " impacts; drawn in [" << number_text(p.min) << ", "
-        << number_text(p.max) << "])\n";
+      o << "no envelope (no sample survived " << s.survive << " impacts; drawn in [" << short_text(p.min) << ", "
+        << short_text(p.max) << "])\n";
       continue;
     }
-    o << "every sample with a value in [" << number_text(p.envelope_lo) << ", " << number_text(p.envelope_hi)
+    o << "every sample with a value in [" << short_text(p.envelope_lo) << ", " << short_text(p.envelope_hi)
       << "] survived " << s.survive << " impacts, whatever the other parameters (" << p.envelope_samples
-      << " samples; drawn in [" << number_text(p.min) << ", " << number_text(p.max) << "]"
+      << " samples; drawn in [" << short_text(p.min) << ", " << short_text(p.max) << "]"
       << (p.envelope_is_full ? ": the whole range" : "") << ")\n";
   }
   return o.str();
