@@ -240,6 +240,37 @@ TEST(Sweep, DrawsLieInTheirBoundsAndRelativeOnesScaleTheScenariosValue) {
   EXPECT_NE(a[0], b[0]);
 }
 
+TEST(Sweep, RelativeListsScaleEveryElementAndAbsentBlocksAreCreated) {
+  // A camera whose noise is a list, an empty world: {} block, no planner block.
+  std::string yaml = kShort;
+  yaml.replace(yaml.find("sensor:"), yaml.find("simulator:") - yaml.find("sensor:"),
+               "sensor: {kind: camera, noise_sigma: [0.001, 0.002, 0.004], seed: 5}\nworld: {}\n");
+  SweepSpec spec = short_spec({"sensor.noise_sigma=scale:0.5:2", "world.rebound.left.restitution=scale:0.9:1.1",
+                               "planner.ball.drag_coefficient=uniform:0.4:0.5"}, 3);
+  spec.scenario_yaml = yaml;
+  ASSERT_NO_THROW(spec.validate());
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> v, d;
+    const sim::Scenario s = sim::sweep_sample_scenario(spec, k, &v, &d);
+    ASSERT_TRUE(s.camera_sensor);
+    EXPECT_EQ(s.camera.camera.noise_sigma.x(), 0.001 * d[0]);
+    EXPECT_EQ(s.camera.camera.noise_sigma.y(), 0.002 * d[0]);
+    EXPECT_EQ(s.camera.camera.noise_sigma.z(), 0.004 * d[0]);
+    EXPECT_EQ(v[0], 0.001 * d[0]);  // a list's value column: its first element
+    EXPECT_EQ(s.world.rebound[1].restitution, 0.8 * d[1]);  // the left paddle only
+    EXPECT_EQ(s.world.rebound[0].restitution, 0.8);
+    EXPECT_EQ(s.planner.ball.drag_coefficient, d[2]);
+    EXPECT_EQ(s.world.ball.drag_coefficient, d[2]);  // the world copies the planner's ball
+  }
+  // Relative noise of a camera that does not set it: the camera's default (1 mm) times the factor.
+  yaml.replace(yaml.find("noise_sigma: [0.001, 0.002, 0.004], "), std::strlen("noise_sigma: [0.001, 0.002, 0.004], "), "");
+  spec.scenario_yaml = yaml;
+  std::vector<double> v, d;
+  const sim::Scenario s = sim::sweep_sample_scenario(spec, 0, &v, &d);
+  EXPECT_EQ(s.camera.camera.noise_sigma.z(), 1e-3 * d[0]);
+  EXPECT_EQ(v[0], 1e-3 * d[0]);
+}
+
 TEST(Sweep, GridsAreAFullFactorialFirstParameterFastest) {
   const SweepSpec spec =
       short_spec({"world.paddle_delay=grid:0,0.001", "world.ball.drag_scale=uniform:0.9:1.1", "world.floor_height=grid:-0.6,-0.7,-0.8"}, 12);
