@@ -170,7 +170,8 @@ int main(int argc, char** argv) {
     } else if (a == "--quiet") {
       quiet = true;
     } else if (a.rfind("--", 0) == 0 || !spec.scenario_path.empty()) {
-      std::fprintf(stderr, "juggler_sweep: unknown option '%s'\n", a.c_str());
+      if (a.rfind("--", 0) == 0) std::fprintf(stderr, "juggler_sweep: unknown option '%s'\n", a.c_str());
+      else std::fprintf(stderr, "juggler_sweep: '%s': one scenario file only (got %s already)\n", a.c_str(), spec.scenario_path.c_str());
       usage();
       return 2;
     } else {
