@@ -1,24 +1,26 @@
 # The `juggler` Python module (issue 15, docs/python.md): pybind11 bindings of the ball,
 # the impact solver and the scenarios, laid out as a package in <build>/python/juggler
 # (import it with PYTHONPATH=<build>/python) and installed beside the C++ package.
+# (The .py files are copied at configure time: re-run cmake after editing them.)
 if(NOT JUGGLER_PYTHON_FOUND)
   message(FATAL_ERROR "juggler: JUGGLER_BUILD_PYTHON needs Python 3 (headers) and pybind11. "
                       "On Debian 12: apt-get install python3-dev pybind11-dev python3-numpy")
 endif()
 
 set(JUGGLER_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/juggler)
-# Three translation units compiled in parallel: the ball and impact solver, the scenarios,
-# the robot kinematics.
+# One translation unit per area, compiled in parallel: the ball and impact solver, the
+# scenarios, the robot (kinematics, CLIK), least squares, the SE(3) planner, the sweep.
 # pybind11's defaults (LTO, stripped): no slower to build than NO_EXTRAS here (measured).
 pybind11_add_module(juggler_python MODULE src/module.cpp src/sim_bindings.cpp src/robot_bindings.cpp
-                    src/nls_bindings.cpp src/planning_bindings.cpp)
+                    src/nls_bindings.cpp src/planning_bindings.cpp
+                    src/sweep_bindings.cpp)
 target_link_libraries(juggler_python PRIVATE juggler::juggler)
 target_compile_options(juggler_python PRIVATE ${JUGGLER_WARNING_FLAGS})
 set_target_properties(juggler_python PROPERTIES
   OUTPUT_NAME _juggler
   LIBRARY_OUTPUT_DIRECTORY ${JUGGLER_PYTHON_PACKAGE_DIR})
 
-set(_py_sources __init__.py run.py scenario.py)
+set(_py_sources __init__.py run.py scenario.py sweep.py)
 foreach(f ${_py_sources})
   configure_file(juggler/${f} ${JUGGLER_PYTHON_PACKAGE_DIR}/${f} COPYONLY)
 endforeach()
@@ -28,7 +30,7 @@ set(JUGGLER_PYTHON_INSTALL_DIR
     "${CMAKE_INSTALL_LIBDIR}/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where the juggler Python package is installed, relative to the prefix")
 install(TARGETS juggler_python LIBRARY DESTINATION ${JUGGLER_PYTHON_INSTALL_DIR}/juggler COMPONENT python)
-install(FILES juggler/__init__.py juggler/run.py juggler/scenario.py DESTINATION ${JUGGLER_PYTHON_INSTALL_DIR}/juggler COMPONENT python)
+install(FILES juggler/__init__.py juggler/run.py juggler/scenario.py juggler/sweep.py DESTINATION ${JUGGLER_PYTHON_INSTALL_DIR}/juggler COMPONENT python)
 
 if(JUGGLER_BUILD_TESTS)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest, numpy"

@@ -11,3 +11,4 @@ C++ messages. See docs/python.md.
 from ._juggler import *  # noqa: F401,F403
 from ._juggler import __version__  # noqa: F401
 from .scenario import impact_table, paddle_mount, run, scenario_from_dict, scenario_yaml  # noqa: F401,E402
+from .sweep import sweep, sweep_serial  # noqa: F401,E402

@@ -39,5 +39,6 @@ void bind_sim(py::module_& m);
 void bind_robot(py::module_& m);
 void bind_nls(py::module_& m);
 void bind_planning(py::module_& m);
+void bind_sweep(py::module_& m);
 
 }  // namespace juggler::python

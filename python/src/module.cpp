@@ -371,4 +371,5 @@ PYBIND11_MODULE(_juggler, m) {
   jp::bind_robot(m);
   jp::bind_nls(m);
   jp::bind_planning(m);
+  jp::bind_sweep(m);
 }
