@@ -376,6 +376,14 @@ TEST(Sweep, ASampleWhoseSetupThrowsGivesASetupErrorRow) {
     }
   }
   EXPECT_GT(errors, 0);
+  // A spec run_sweep would refuse, given to run_sweep_sample: a row, not a crash.
+  SweepSpec empty_grid = spec;
+  empty_grid.vary[0].kind = SweepParameter::kGrid;
+  empty_grid.vary[0].values.clear();
+  const SweepRow bad = sim::run_sweep_sample(empty_grid, 0);
+  EXPECT_EQ(bad.status, "setup_error");
+  EXPECT_NE(bad.message.find("values: empty"), std::string::npos) << bad.message;
+  EXPECT_EQ(sim::run_sweep_sample(spec, -1).status, "setup_error");
   const sim::SweepSummary sum = sim::summarize_sweep(spec, rows);
   EXPECT_EQ(sum.setup_errors, errors);
   EXPECT_LE(sum.survived, 8 - errors);

@@ -640,6 +640,7 @@ std::vector<std::string> sweep_fields(const SweepRow& row) {
 Scenario sweep_sample_scenario(const SweepSpec& spec, int sample, std::vector<double>* values, std::vector<double>* draws,
                                std::uint64_t* sensor_seed) {
   if (sample < 0) throw std::invalid_argument("sweep sample = " + std::to_string(sample) + ": expected an index >= 0");
+  for (const SweepParameter& p : spec.vary) p.validate();  // (an empty grid would divide by zero below)
   const std::vector<double> d = draws_of(spec, sample);
   const std::uint64_t seed = counter_hash(spec.seed, static_cast<std::uint64_t>(sample), kSensorStream);
   if (draws) *draws = d;
