@@ -394,7 +394,7 @@ int scheduled_impacts(const Scenario& s) {
 double to_mm(double m) { return 1e3 * m; }
 
 /// The one place a run becomes a row (add a column here, in SweepRow and in record()).
-void fill_row(SweepRow& row, const SimResult& r) {
+void fill_row(SweepRow& row, const SimResult& r, const Scenario& s) {
   const ErrorWindows& w = r.error_windows;
   row.status = to_string(r.status);
   row.message = r.message;
@@ -409,6 +409,17 @@ void fill_row(SweepRow& row, const SimResult& r) {
   row.non_finite_errors = w.non_finite();
   row.envelope_exits = r.counts.total();
   row.sim_time_s = r.sim_time;
+  // online identification (docs/identification.md): the estimates against the sample's truth
+  row.identifying = r.identifying ? 1 : 0;
+  row.model_updates = r.model_updates;
+  if (r.identifying) {
+    const estimation::ModelEstimate& e = r.identification;
+    const double e_true = 0.5 * (s.world.rebound[0].restitution + s.world.rebound[1].restitution);
+    row.kd_identified = e.drag.identified ? 1 : 0;
+    row.e_identified = e.restitution.identified ? 1 : 0;
+    row.kd_error_pct = 100.0 * (e.drag.value / s.world.ball.kd() - 1.0);
+    row.e_error_pct = 100.0 * (e.restitution.value / e_true - 1.0);
+  }
 }
 
 struct Field {
@@ -443,6 +454,12 @@ std::vector<Field> record(const SweepRow& r, const std::vector<SweepParameter>* 
   integer("non_finite_errors", r.non_finite_errors);
   integer("envelope_exits", r.envelope_exits);
   num("sim_time_s", r.sim_time_s);
+  integer("identifying", r.identifying);
+  integer("kd_identified", r.kd_identified);
+  integer("e_identified", r.e_identified);
+  num("kd_error_pct", r.kd_error_pct);
+  num("e_error_pct", r.e_error_pct);
+  integer("model_updates", r.model_updates);
   num("wall_s", r.wall_s);
   text("message", r.message);
   return f;
@@ -671,7 +688,7 @@ SweepRow run_sweep_sample(const SweepSpec& spec, int sample) {
     row.scheduled_impacts = scheduled_impacts(s);
     Simulator simulator = make_simulator(s);
     running = true;
-    fill_row(row, simulator.run(s.initial));
+    fill_row(row, simulator.run(s.initial), s);
   } catch (const std::exception& e) {
     row.status = running ? "run_error" : "setup_error";
     row.message = e.what();

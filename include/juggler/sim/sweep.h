@@ -36,6 +36,7 @@
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -104,6 +105,12 @@ struct SweepRow {
   long non_finite_errors = 0;
   long envelope_exits = 0;     ///< SimResult::counts.total()
   double sim_time_s = 0.0;
+  // Online identification (docs/identification.md): 1 when the sample identifies; the
+  // identified k_d and e against the sample's world (in %, NaN when not identifying).
+  int identifying = 0, kd_identified = 0, e_identified = 0;
+  double kd_error_pct = std::numeric_limits<double>::quiet_NaN();
+  double e_error_pct = std::numeric_limits<double>::quiet_NaN();
+  int model_updates = 0;       ///< changes of the planner's model
   double wall_s = 0.0;         ///< the only field that differs between two runs of a sweep
 };
 
