@@ -1,7 +1,10 @@
 """juggler: dual-hand nonprehensile ball juggling after Serra et al., IFAC 2017.
 
 Python bindings (pybind11) of the C++ library: the ball (parameters, adaptive
-Dormand-Prince flight, the impact reset map), the per-impact solver and the scenarios.
+Dormand-Prince flight, the impact reset map), the per-impact solver, least squares on
+Python residuals (least_squares), the SE(3) segment planner, the robot (kinematics,
+CLIK), the scenarios (YAML or dicts, run with a progress bar, results as arrays) and
+Monte-Carlo sweeps on dask.distributed (sweep).
 World frame, z up (gravity along -z), SI units (m, m/s, rad/s, s, kg); vectors are
 NumPy arrays of shape (3,), rotations (3, 3). Statuses are Python enums with the C++
 sign convention (0 ok, > 0 degraded but usable, < 0 failure). Setup errors raise

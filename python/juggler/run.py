@@ -2,7 +2,8 @@
 
     python3 -m juggler.run FILE.yaml [--kinematic] [--linear] [--noise] [--out DIR] [--urdf FILE]
 
-Prints the run's message and ends with the same RESULT line as run_scenario. Exit
+Prints the run's message and ends with the same RESULT line as run_scenario (a progress
+bar of impacts on stderr when it is a terminal). Exit
 status: 0 completed within the envelope, 1 completed outside it or failed, 2 bad
 arguments or setup error (the C++ message on stderr). Not mirrored yet: the per-impact
 table, the CSV traces, the gnuplot figures and the replay page (run_scenario writes

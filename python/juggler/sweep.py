@@ -119,7 +119,7 @@ def sweep(scenario, vary=(), samples=10, seed=1, client=None, impacts=0, kinemat
     process workers on this machine and closes it afterwards; a dask.distributed.Client or a
     scheduler address ('tcp://host:8786') runs on that cluster (workers need this module
     and the files the scenario names). Tasks are batches of batch_size sample indices
-    (default: about 4 batches per worker thread).
+    (default: about 8 batches per worker thread).
     progress: a tqdm bar of finished samples (None: when stderr is a terminal).
 
     Returns a NumPy structured array with the C++ sweep's columns (SweepSpec.columns(),
@@ -143,7 +143,7 @@ def sweep(scenario, vary=(), samples=10, seed=1, client=None, impacts=0, kinemat
             client = Client(client)
             own.append(client)
         threads = sum(client.nthreads().values()) or 1
-        size = batch_size or max(1, math.ceil(spec.samples / (4 * threads)))
+        size = batch_size or max(1, math.ceil(spec.samples / (8 * threads)))
         futures = client.map(run_batch, [desc] * len(batches(spec.samples, size)), batches(spec.samples, size),
                              pure=False)
         if progress is None:

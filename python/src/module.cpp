@@ -32,9 +32,12 @@ using batting::ImpactStatus;
 using Solver = batting::ImpactSolver<>;
 
 void bind_ball(py::module_& m) {
-  status_enum(m, "FlightStatus", "Outcome of a flight integration (juggler::ball::FlightStatus).", ball::kFlightStatusNames,
-              {"ok", "event", "zero_duration", "invalid_state", "invalid_duration", "invalid_options", "invalid_model", "step_size_underflow", "max_steps_exceeded", "non_finite"});
-  status_enum(m, "ReboundStatus", "Outcome of the inverse reset map (juggler::ball::ReboundStatus).", ball::kReboundStatusNames,
+  status_enum(m, "FlightStatus", "Outcome of a flight integration (juggler::ball::FlightStatus).",
+              ball::kFlightStatusNames,
+              {"ok", "event", "zero_duration", "invalid_state", "invalid_duration", "invalid_options",
+               "invalid_model", "step_size_underflow", "max_steps_exceeded", "non_finite"});
+  status_enum(m, "ReboundStatus", "Outcome of the inverse reset map (juggler::ball::ReboundStatus).",
+              ball::kReboundStatusNames,
               {"ok", "least_squares", "not_approaching", "invalid_input"});
   py::enum_<ball::ErrorNorm>(m, "ErrorNorm", "Error norm of the step-size control.")
       .value("rms", ball::ErrorNorm::rms)
@@ -247,8 +250,12 @@ void bind_ball(py::module_& m) {
 }
 
 void bind_batting(py::module_& m) {
-  status_enum(m, "ImpactStatus", "Outcome of the per-impact computation (juggler::batting::ImpactStatus).", batting::kImpactStatusNames,
-              {"ok", "not_converged", "invalid_measurement", "invalid_interval", "invalid_target", "unphysical_throw", "no_normal", "orientation_out_of_range", "paddle_too_fast", "not_approaching", "prediction_failed", "throw_failed", "orientation_failed", "invalid_options", "work_limit"});
+  status_enum(m, "ImpactStatus", "Outcome of the per-impact computation (juggler::batting::ImpactStatus).",
+              batting::kImpactStatusNames,
+              {"ok", "not_converged", "invalid_measurement", "invalid_interval", "invalid_target",
+               "unphysical_throw", "no_normal", "orientation_out_of_range", "paddle_too_fast",
+               "not_approaching", "prediction_failed", "throw_failed", "orientation_failed", "invalid_options",
+               "work_limit"});
   py::enum_<batting::PredictionMethod>(m, "PredictionMethod")
       .value("least_squares", batting::PredictionMethod::kLeastSquares)
       .value("forward", batting::PredictionMethod::kForward);

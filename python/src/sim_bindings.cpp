@@ -64,8 +64,10 @@ class ProgressRecorder final : public sim::Recorder {
 }  // namespace
 
 void bind_sim(py::module_& m) {
-  status_enum(m, "SimStatus", "Outcome of a simulated run (juggler::sim::SimStatus).", sim::kSimStatusNames,
-              {"ok", "out_of_envelope", "dropped", "planning_failed", "robot_failed", "flight_failed", "invalid_input", "infeasible"});
+  status_enum(m, "SimStatus", "Outcome of a simulated run (juggler::sim::SimStatus).",
+              sim::kSimStatusNames,
+              {"ok", "out_of_envelope", "dropped", "planning_failed", "robot_failed", "flight_failed",
+               "invalid_input", "infeasible"});
   py::enum_<sim::PaddleMode>(m, "PaddleMode", "How the paddles move: kinematic (exactly as planned) or robot (CLIK).")
       .value("kinematic", sim::PaddleMode::kKinematic)
       .value("robot", sim::PaddleMode::kRobot);
