@@ -61,7 +61,8 @@ def main(argv=None):
         cluster.close()
 
     equal = table.dtype == serial.dtype and all(
-        np.array_equal(table[n], serial[n]) for n in table.dtype.names if n != "wall_s")
+        np.array_equal(table[n], serial[n], equal_nan=table[n].dtype.kind == "f")  # NaN: a figure not computed
+        for n in table.dtype.names if n != "wall_s")
     if a.csv:
         with open(a.csv, "w") as f:
             f.write(",".join(table.dtype.names) + "\n")

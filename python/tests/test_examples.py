@@ -27,3 +27,14 @@ def test_baxter_case1_example_equals_the_yaml_scenario(source_dir, tmp_path):
     assert r.status == j.SimStatus.ok and r.impact_count == 10
     assert result_line_of(p.stdout) == j.result_line(s.name, r)
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
+
+
+def test_dask_sweep_example_runs_as_written(source_dir):
+    """examples/python/dask_sweep.py at a tiny size (its 200-sample figure is in docs/python.md)."""
+    p = subprocess.run([sys.executable, "examples/python/dask_sweep.py", "--samples", "6", "--impacts", "4"],
+                       cwd=source_dir, capture_output=True, text=True, timeout=120, env=dict(os.environ))
+    assert p.returncode == 0, p.stdout + p.stderr
+    line = result_line_of(p.stdout)
+    assert line.startswith("RESULT dask samples=6 workers=2 ratio=") and line.endswith(" equal=1"), line
+    fields = dict(kv.split("=") for kv in line.split()[2:])
+    assert float(fields["ratio"]) > 0 and float(fields["startup_s"]) > 0
