@@ -17,11 +17,13 @@ import numpy as np
 from . import _juggler
 from .scenario import scenario_yaml
 
-# Column types (sim/sweep.h, SweepRow): the integers and the text; every other column
-# (the varied values and draws, the errors, the times) is float64. A column the C++
-# sweep adds later and that does not parse as a number becomes text.
+# Column types (sim/sweep.h, SweepRow; the integer() and text() fields of record() in
+# src/sim/sweep.cpp): the integers and the text; every other column (the varied values
+# and draws, the errors, the times) is float64. A column the C++ sweep adds later is
+# float64 if every row parses as a number, else text.
 _INTEGER = {"sample": "i8", "sensor_seed": "u8", "impacts": "i8", "scheduled_impacts": "i8", "drops": "i8",
-            "non_finite_errors": "i8", "envelope_exits": "i8"}
+            "non_finite_errors": "i8", "envelope_exits": "i8", "identifying": "i8", "kd_identified": "i8",
+            "e_identified": "i8", "model_updates": "i8"}
 _TEXT = {"status", "drop_reason", "message"}
 
 
