@@ -26,6 +26,7 @@ import time
 import numpy as np
 
 import juggler
+from juggler.sweep import write_csv
 
 SCENARIO = pathlib.Path(__file__).resolve().parents[1] / "scenarios" / "soak_alternating_camera.yaml"
 VARY = ["world.rebound.restitution=scale:0.97:1.03", "world.ball.drag_scale=uniform:0.9:1.1"]
@@ -64,10 +65,7 @@ def main(argv=None):
         np.array_equal(table[n], serial[n], equal_nan=table[n].dtype.kind == "f")  # NaN: a figure not computed
         for n in table.dtype.names if n != "wall_s")
     if a.csv:
-        with open(a.csv, "w") as f:
-            f.write(",".join(table.dtype.names) + "\n")
-            for row in table:
-                f.write(",".join(repr(v) if isinstance(v, str) else str(v) for v in row.tolist()) + "\n")
+        write_csv(table, a.csv)
     ok = table["status"] == "ok"
     print(f"serial {serial_s:.2f} s, dask {dask_s:.2f} s on {a.workers} workers (start-up {startup_s:.2f} s); "
           f"{ok.sum()}/{len(table)} samples ok, median p95 error {np.median(table['p95_error_mm']):.3f} mm, "

@@ -98,6 +98,19 @@ def table(columns, rows):
     return t
 
 
+def write_csv(table, path):
+    """A sweep table as CSV: a header of the columns, text fields quoted (as the C++
+    write_sweep_csv), numbers with 17 significant digits."""
+    def cell(v):
+        if isinstance(v, str):
+            return '"' + v.replace('"', '""') + '"'
+        return repr(float(v)) if isinstance(v, float) else str(v)
+    with open(path, "w") as f:
+        f.write(",".join(table.dtype.names) + "\n")
+        for row in table.tolist():
+            f.write(",".join(cell(v) for v in row) + "\n")
+
+
 def batches(samples, size):
     return [list(range(i, min(i + size, samples))) for i in range(0, samples, size)]
 
