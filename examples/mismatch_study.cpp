@@ -70,12 +70,7 @@ struct Run {
 };
 
 Run run(sim::Scenario s, int impacts, bool kinematic, const char* label) {
-  s.options.max_impacts = impacts;
-  if (s.loop.schedule.pattern && s.loop.schedule.pattern->impact_count() < impacts) {
-    juggling::Pattern longer = *s.loop.schedule.pattern;
-    longer.impacts = impacts;
-    s.loop.schedule.pattern = std::make_shared<const juggling::Pattern>(longer);
-  }
+  sim::set_impacts(s, impacts);
   if (kinematic) s.mode = sim::PaddleMode::kKinematic;
   s.output_dir.clear();
   sim::Simulator simulator = sim::make_simulator(s);

@@ -131,12 +131,7 @@ int main(int argc, char** argv) {
   try {
     // ---- 1. The soak ---------------------------------------------------------------
     sim::Scenario s = sim::load_scenario(sim::data_file("scenarios/soak_alternating_camera.yaml"));
-    s.options.max_impacts = impacts;
-    if (s.loop.schedule.pattern && s.loop.schedule.pattern->impact_count() < impacts) {  // a longer soak
-      juggling::Pattern longer = *s.loop.schedule.pattern;
-      longer.impacts = impacts;
-      s.loop.schedule.pattern = std::make_shared<const juggling::Pattern>(longer);
-    }
+    sim::set_impacts(s, impacts);  // a longer soak repeats the pattern
     if (kinematic) s.mode = sim::PaddleMode::kKinematic;
     s.output_dir.clear();
     sim::Simulator simulator = sim::make_simulator(s);
@@ -177,7 +172,7 @@ int main(int argc, char** argv) {
 
     // ---- 2. Case 1's previous-impact rule, for as long as it survives ---------------
     sim::Scenario c = sim::load_scenario(sim::data_file("scenarios/case1_camera.yaml"));
-    c.loop.schedule.intervals.resize(static_cast<std::size_t>(previous_impacts), c.loop.schedule.intervals.back());
+    sim::set_impacts(c, previous_impacts);
     c.options.keep_impacts = 100;
     if (kinematic) c.mode = sim::PaddleMode::kKinematic;
     c.output_dir.clear();

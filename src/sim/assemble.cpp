@@ -136,6 +136,26 @@ std::unique_ptr<PaddleSource> make_paddles(const Scenario& s, std::shared_ptr<co
   return std::make_unique<RobotPaddles>(std::move(robot), s.robot_paddles);
 }
 
+void set_impacts(Scenario& s, int impacts) {
+  if (impacts <= 0) return;
+  juggling::Schedule& sch = s.loop.schedule;
+  if (sch.pattern) {
+    if (sch.pattern->impacts != juggling::kUntilStopped && sch.pattern->impact_count() < impacts) {
+      juggling::Pattern longer = *sch.pattern;
+      longer.impacts = impacts;
+      sch.pattern = std::make_shared<const juggling::Pattern>(longer);
+    }
+  } else if (static_cast<int>(sch.intervals.size()) < impacts) {
+    if (sch.rule != juggling::TargetRule::kPreviousImpact || sch.intervals.empty())
+      throw std::invalid_argument("impacts = " + std::to_string(impacts) + ": the scenario's schedule has " +
+                                  std::to_string(sch.intervals.size()) +
+                                  " impacts and explicit targets (only a pattern or a previous-impact schedule is "
+                                  "stretched)");
+    sch.intervals.resize(static_cast<std::size_t>(impacts), sch.intervals.back());
+  }
+  s.options.max_impacts = impacts;
+}
+
 std::unique_ptr<BallSensor> make_sensor(const Scenario& s) {
   if (s.camera_sensor) {  // perception (issue 12): the estimator believes the planner's ball
     CameraSensorOptions o = s.camera;

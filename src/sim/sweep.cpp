@@ -367,23 +367,11 @@ Scenario apply_draws(const SweepSpec& spec, const Source& src, const std::vector
 /// The impact count of spec.impacts (0: the scenario's), stretching a pattern or a
 /// previous-impact schedule that has fewer.
 void apply_impacts(Scenario& s, int impacts) {
-  if (impacts <= 0) return;
-  juggling::Schedule& sch = s.loop.schedule;
-  if (sch.pattern) {
-    if (sch.pattern->impacts != juggling::kUntilStopped && sch.pattern->impact_count() < impacts) {
-      juggling::Pattern longer = *sch.pattern;
-      longer.impacts = impacts;
-      sch.pattern = std::make_shared<const juggling::Pattern>(longer);
-    }
-  } else if (static_cast<int>(sch.intervals.size()) < impacts) {
-    if (sch.rule != juggling::TargetRule::kPreviousImpact || sch.intervals.empty())
-      throw std::invalid_argument("SweepSpec.impacts = " + std::to_string(impacts) + ": the scenario's schedule has " +
-                                  std::to_string(sch.intervals.size()) +
-                                  " impacts and explicit targets (only a pattern or a previous-impact schedule is "
-                                  "stretched)");
-    sch.intervals.resize(static_cast<std::size_t>(impacts), sch.intervals.back());
+  try {
+    set_impacts(s, impacts);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("SweepSpec.") + e.what());
   }
-  s.options.max_impacts = impacts;
 }
 
 int scheduled_impacts(const Scenario& s) {

@@ -192,6 +192,11 @@ Scenario load_scenario(const std::string& path);
 /// The same from YAML text; relative paths resolve against base_dir.
 Scenario parse_scenario(const std::string& yaml_text, const std::string& base_dir = ".",
                         const std::string& origin = "<string>");
+/// A run of `impacts` impacts (long runs, docs/soak.md): a pattern with fewer repeats for
+/// longer, a previous-impact schedule repeats its last interval; SimOptions::max_impacts
+/// stops the run there. Throws std::invalid_argument "impacts = N: ..." for an explicit
+/// target list that is shorter (it is not stretched). impacts <= 0: no change.
+void set_impacts(Scenario& s, int impacts);
 
 // ---- assembly -------------------------------------------------------------------------
 /// The world of the scenario (its truth).
