@@ -70,7 +70,7 @@ def main(argv=None):
     print(f"serial {serial_s:.2f} s, dask {dask_s:.2f} s on {a.workers} workers (start-up {startup_s:.2f} s); "
           f"{ok.sum()}/{len(table)} samples ok, median p95 error {np.median(table['p95_error_mm']):.3f} mm, "
           f"mean sample wall time {np.mean(serial['wall_s']):.3f} s serial, {np.mean(table['wall_s']):.3f} s on the "
-          f"workers (above serial: the cores are shared with other processes)")
+          f"workers")
     print(f"RESULT dask samples={a.samples} workers={a.workers} ratio={dask_s / serial_s:.3f} "
           f"startup_s={startup_s:.2f} equal={int(equal)}")
     return 0 if equal else 1
