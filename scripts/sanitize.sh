@@ -43,9 +43,10 @@ export LDFLAGS="-fsanitize=address,undefined"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_init_order=1:detect_stack_use_after_return=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 
-# RelWithDebInfo with its flags replaced: -O1 -g, assertions on.
+# RelWithDebInfo with its flags replaced: -O1 -g1 (line tables: the reports name files and
+# lines; full -g took 735 s instead of 481 s to build the subset), assertions on.
 cmake -S "$root" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
   -DJUGGLER_BUILD_BENCHMARKS=OFF -DJUGGLER_BUILD_EXAMPLES=OFF -DJUGGLER_BUILD_FUZZERS=OFF >/dev/null
 
 start=$(date +%s)
