@@ -50,14 +50,12 @@ class Probe final : public sim::Recorder {
                   e.tangential.identified ? "identified" : "held", e.model_kd, e.model_e, 1e3 * o.error);
     }
   }
-  /// The 95th percentile (linear interpolation between order statistics, numpy's default).
+  /// The exact 95th percentile (type 7, as the error windows: sim::ErrorWindows).
   double p95() const {
     if (errors.empty()) return std::nan("");
     std::vector<double> x = errors;
     std::sort(x.begin(), x.end());
-    const double h = 0.95 * static_cast<double>(x.size() - 1);
-    const std::size_t i = static_cast<std::size_t>(h);
-    return i + 1 < x.size() ? x[i] + (h - static_cast<double>(i)) * (x[i + 1] - x[i]) : x[i];
+    return sim::ErrorWindows::sorted_quantile(x.data(), x.size(), 0.95);
   }
 
  private:

@@ -319,10 +319,18 @@ TEST(Mismatch, IdentificationRecoversTheModelAndTheAccuracy) {
   const std::vector<double> e = errors_after(r, 101);
   ASSERT_EQ(e.size(), 50u);
   EXPECT_LT(e[47], s.options.envelope.target_error);  // the 95th percentile of 50
-  // per impact: the estimates as they were then
-  ASSERT_FALSE(r.impacts.empty());
-  EXPECT_TRUE(r.impacts.back().identifying);
-  EXPECT_EQ(r.impacts.back().identification.model_kd, id.model_kd);
+  // per impact: the estimates as they were then. The kept outcomes are impacts 51-150
+  // (keep_impacts 100): the model has moved off the nominal well before impact 51, and
+  // the evidence behind the estimates grows to the window (20 flights).
+  ASSERT_EQ(r.impacts.size(), 100u);
+  EXPECT_TRUE(r.impacts.front().identifying);
+  EXPECT_GT(r.impacts.front().identification.model_kd, 1.1 * s.planner.ball.kd());
+  EXPECT_EQ(r.impacts.back().identification.drag.evidence, 20);
+  // one flight ended (fitted or skipped) per detected impact between the two outcomes
+  const auto& first = r.impacts.front().identification;
+  const auto& last = r.impacts.back().identification;
+  EXPECT_EQ(last.flights_fitted + last.flights_skipped - first.flights_fitted - first.flights_skipped, 99);
+  EXPECT_GT(last.impacts_fitted, first.impacts_fitted);
 }
 
 TEST(Mismatch, IdentificationNeedsTheCameraAndTheRacket) {

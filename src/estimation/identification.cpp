@@ -208,12 +208,11 @@ struct ModelIdentifier::Impl {
   Vec3 w_flight = Vec3::Zero();
   bool have_previous = false; // an impact whose incoming velocity is known
   ImpactDatum pending;        // that impact (v+ still missing)
-  double pending_var = 0.0;
+  Mat3 pending_cov = Mat3::Identity();  // its incoming velocity's covariance
   bool pending_valid = false;
 
   Ring drag, lift_value;      // per-flight k_d (and k_l when fitted)
-  std::array<double, kMaxIdentificationWindow> lift_info{};  // per-flight Fisher information of k_l
-  int lift_info_count = 0, lift_info_next = 0;
+  Ring lift_info;             // per-flight Fisher information of k_l (value; var unused)
   std::vector<ImpactDatum> impacts;  // ring of window_impacts
   int impact_count = 0, impact_next = 0;
 
@@ -243,7 +242,7 @@ struct ModelIdentifier::Impl {
     impacts.resize(static_cast<std::size_t>(o.window_impacts));
     r0.resize(3 * kMaxFlightFrames);
     r1.resize(3 * kMaxFlightFrames);
-    drag.size = lift_value.size = o.window_flights;
+    drag.size = lift_value.size = lift_info.size = o.window_flights;
     reset(0.0, Vec3::Zero());
   }
 
@@ -264,7 +263,7 @@ struct ModelIdentifier::Impl {
     w_flight = w0.allFinite() ? w0 : Vec3::Zero();
     have_previous = pending_valid = false;
     drag.count = drag.next = lift_value.count = lift_value.next = 0;
-    lift_info_count = lift_info_next = 0;
+    lift_info.count = lift_info.next = 0;
     impact_count = impact_next = 0;
   }
 
@@ -416,14 +415,13 @@ struct ModelIdentifier::Impl {
       ++est.flights_fitted;
       drag.push(kd, kd_var);
       if (fd.fit_lift && kl_var > 0 && std::isfinite(kl_var)) lift_value.push(kl, kl_var);
-      lift_info[static_cast<std::size_t>(lift_info_next)] = lift_information;
-      lift_info_next = (lift_info_next + 1) % o.window_flights;
-      lift_info_count = std::min(lift_info_count + 1, o.window_flights);
+      lift_info.push(lift_information, 0.0);
       // the impact that started this flight: its outgoing velocity is now known
       if (pending_valid && have_previous) {
         ImpactDatum& d = pending;
         d.v_plus = v_a;
-        // covariance of v+ - A v-: the two fits are independent
+        // covariance of v+ - A v-, A = dv+/dv- of the nominal racket (the two fits are
+        // independent)
         const Mat3 A = d.R * Vec3(1.0 - kp0 / ball.mass, 1.0 - kp0 / ball.mass, -e0).asDiagonal() * d.R.transpose();
         const Mat3 S = cov_a + A * pending_cov * A.transpose() + Mat3::Identity() * 1e-12;
         const Eigen::LLT<Mat3> llt(0.5 * (S + S.transpose()));
@@ -469,7 +467,7 @@ struct ModelIdentifier::Impl {
     // lift: its evidence from the information of the window's flights, its value from the
     // flights fitted with it free (once identified)
     double info = 0.0;
-    for (int i = 0; i < lift_info_count; ++i) info += lift_info[static_cast<std::size_t>(i)];
+    for (int i = 0; i < lift_info.count; ++i) info += lift_info.value[static_cast<std::size_t>(i)];
     if (lift_value.count > 0) {
       double m, sd;
       pool(lift_value.value.data(), lift_value.var.data(), lift_value.count, m, sd);
@@ -480,7 +478,7 @@ struct ModelIdentifier::Impl {
       // the evidence would suffice: the next flights are fitted with k_l free (and k_l is
       // identified once min_flights of them agree within the rule)
       est.lift = {est.model_kl, sd, false, 0};
-      if (lift_info_count >= o.min_flights && sd <= o.max_relative_sd * kl0) lift_observable = true;
+      if (lift_info.count >= o.min_flights && sd <= o.max_relative_sd * kl0) lift_observable = true;
     }
     // restitution and tangential gain, over the window of impacts
     if (impact_count > 0) {
@@ -522,7 +520,6 @@ struct ModelIdentifier::Impl {
     }
   }
 
-  Mat3 pending_cov = Mat3::Identity();
 };
 
 ModelIdentifier::ModelIdentifier(const IdentificationOptions& options, const ball::BallParams& ball, double k_p,
