@@ -1,4 +1,4 @@
-// The NIST StRD problems of ../shared/data/nist (both start points, 42 solves) through
+// The NIST StRD problems of data/nist (both start points, 42 solves) through
 //   ours:        juggler::nls::LevenbergMarquardt, default options, autodiff Jacobian;
 //   ours_plain:  the same with the plain-Eigen column kernels (nls/detail/column_kernels.h,
 //                PlainKernels: no Eigen::internal; what JUGGLER_NLS_PLAIN_KERNELS builds);
@@ -51,7 +51,7 @@ struct Record {
 std::map<std::string, std::map<std::string, Record>> g_records;
 
 std::vector<Problem>& problems() {
-  static std::vector<Problem> p = juggler::nist::load_all(std::string(JUGGLER_SHARED_DIR) + "/data/nist");
+  static std::vector<Problem> p = juggler::nist::load_all(std::string(JUGGLER_DATA_DIR) + "/nist");
   return p;
 }
 

@@ -14,8 +14,12 @@ foreach(src ${JUGGLER_EXAMPLE_SOURCES})
 endforeach()
 
 # Installed: the scenario runner and the case studies, with the robot and the scenarios
-# whose robot the project ships (share/juggler/), found without the source tree.
+# (share/juggler/), found without the source tree.
 install(TARGETS run_scenario case_studies juggler_sweep RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(FILES robot/semi_humanoid.urdf DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/robot)
-file(GLOB JUGGLER_SHIPPED_SCENARIOS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/case*.yaml)
+# The robots: the case-study robot and the public URDFs with their licences (robot/README.md).
+install(FILES robot/semi_humanoid.urdf robot/baxter.urdf robot/ur5_robot.urdf robot/panda.urdf
+              robot/pr2.urdf robot/romeo.urdf robot/README.md robot/SHA256SUMS
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/robot)
+install(DIRECTORY robot/licenses DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/robot)
+file(GLOB JUGGLER_SHIPPED_SCENARIOS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.yaml)
 install(FILES ${JUGGLER_SHIPPED_SCENARIOS} DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/scenarios)

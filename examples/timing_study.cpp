@@ -19,8 +19,8 @@
 // ...`, `RESULT timing compare=baxter ...` (whole run) and `compare=baxter-settled` (after
 // the start-up, t >= 1.5 s: the first flight from rest is fixed by first_interval, the
 // same in both runs), `RESULT timing pattern=<name> ...`.
-// Baxter's URDF is read from ../shared/data/urdf (the scenarios' relative path); without
-// it the Baxter parts are skipped.
+// Baxter's URDF is the repository's own (examples/robot/baxter.urdf, the scenarios' relative
+// path); a missing file fails the study, it is never skipped.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -221,7 +221,8 @@ int main(int argc, char** argv) {
     if (only.empty() || only == "baxter") {
       sim::Scenario fixed3 = scenario("scenarios/baxter_case3_fixed.yaml");
       if (!have_urdf(fixed3)) {
-        std::printf("== Baxter: %s missing, skipped\n", fixed3.robot.parts[0].urdf_path.c_str());
+        std::fprintf(stderr, "timing_study: %s missing: the Baxter parts cannot run\n", fixed3.robot.parts[0].urdf_path.c_str());
+        ok = false;
       } else {
         std::printf("\n== Baxter, case 3's intervals fixed: checked before execution\n");
         fixed3.output_dir.clear();

@@ -37,7 +37,7 @@ if(JUGGLER_BUILD_TESTS)
                   RESULT_VARIABLE _juggler_pytest_rc OUTPUT_QUIET ERROR_QUIET)
   set(_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python"
            "JUGGLER_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
-           "JUGGLER_SHARED_DIR=${CMAKE_SOURCE_DIR}/../shared" "PYTHONDONTWRITEBYTECODE=1")
+           "PYTHONDONTWRITEBYTECODE=1")
   if(TARGET run_scenario)
     list(APPEND _env "JUGGLER_RUN_SCENARIO=$<TARGET_FILE:run_scenario>")
   endif()

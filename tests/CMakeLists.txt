@@ -1,10 +1,9 @@
 # One test program per module: tests/test_<module>.cpp. Each links only the narrowest
 # library target that holds its module (the table below; unlisted tests link the whole
-# library) and GoogleTest; the data under ../shared is read in place (never copied).
+# library) and GoogleTest; the data they read is the repository's own (data/, examples/robot/).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-get_filename_component(JUGGLER_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 
 file(GLOB JUGGLER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 set(JUGGLER_TEST_TARGETS
@@ -33,7 +32,8 @@ foreach(src ${JUGGLER_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE ${target} GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${JUGGLER_WARNING_FLAGS})
   target_compile_definitions(${name} PRIVATE
-    JUGGLER_SHARED_DIR="${JUGGLER_SHARED_DIR}"
+    JUGGLER_DATA_DIR="${CMAKE_SOURCE_DIR}/data"
+    JUGGLER_ROBOT_DIR="${CMAKE_SOURCE_DIR}/examples/robot"
     JUGGLER_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     JUGGLER_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
@@ -60,3 +60,13 @@ add_test(NAME packaging
 set_tests_properties(packaging PROPERTIES TIMEOUT 900)
 
 add_subdirectory(browser)  # replay page: writer unit test and browser test (issue 16, docs/replay.md)
+
+# The repository reads nothing outside its own tree (README "Your robot, your ball, your
+# world"): no tracked file names ../shared or a relative path that leaves the repository.
+find_program(JUGGLER_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT JUGGLER_PYTHON3)
+  find_program(JUGGLER_PYTHON3 NAMES python3 REQUIRED)
+endif()
+add_test(NAME no_outside_paths COMMAND ${JUGGLER_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/check_paths.py ${CMAKE_SOURCE_DIR})
+add_test(NAME no_outside_paths_self_test COMMAND ${JUGGLER_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/check_paths.py --self-test)
+set_tests_properties(no_outside_paths PROPERTIES PASS_REGULAR_EXPRESSION "paths: [0-9]+ files, 0 outside")

@@ -157,11 +157,10 @@ TEST(CaseStudies, TwoRunsGiveBitIdenticalCsv) {
 }
 
 TEST(CaseStudies, PublicRobotsJuggleCase1) {
-  // Baxter and two UR5 arms from the public URDFs in ../shared/data/urdf, paddles attached
+  // Baxter and two UR5 arms from the public URDFs in examples/robot, paddles attached
   // by the scenario files: case 1's pattern within the envelope, mean <= 1 mm, max <= 3 mm.
   for (const char* f : {"baxter_case1.yaml", "dual_ur5_case1.yaml"}) {
     const sim::Scenario s = scenario(f);
-    if (!std::filesystem::exists(s.robot.parts.at(0).urdf_path)) GTEST_SKIP() << s.robot.parts[0].urdf_path << " missing";
     const sim::SimResult r = sim::run(s);
     expect_no_drop(r, 10);
     EXPECT_EQ(r.status, sim::SimStatus::kOk) << f << ": " << r.message;

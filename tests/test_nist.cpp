@@ -1,5 +1,5 @@
 // NIST StRD nonlinear regression suite through juggler::nls::LevenbergMarquardt: every
-// problem in ../shared/data/nist from both start points, ONE set of default options.
+// problem in data/nist from both start points, ONE set of default options.
 // Score: LRE = -log10(|x - c| / |c|), minimum over the parameters. The covariance at each
 // solution is scored the same way against the certified standard deviations of the files
 // (NIST's sd = sqrt of the diagonal of s2 (J^T J)^-1, s2 = RSS / (m - n)).
@@ -22,7 +22,7 @@ using juggler::nls::LmOptions;
 using juggler::nls::LmStatus;
 using juggler::nls::LmSummary;
 
-const std::string kDir = std::string(JUGGLER_SHARED_DIR) + "/data/nist";
+const std::string kDir = std::string(JUGGLER_DATA_DIR) + "/nist";
 
 struct Outcome {
   std::string name;

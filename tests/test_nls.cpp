@@ -806,7 +806,7 @@ struct RobustCase {
 // Misra1a with 2 of its 14 points (seeded) moved by 15..30 (150..300 times the residual
 // standard deviation 0.10).
 RobustCase misra_with_outliers() {
-  RobustCase c{juggler::nist::parse_file(std::string(JUGGLER_SHARED_DIR) + "/data/nist/Misra1a.dat", "Misra1a"),
+  RobustCase c{juggler::nist::parse_file(std::string(JUGGLER_DATA_DIR) + "/nist/Misra1a.dat", "Misra1a"),
                {}, {0, 0}};
   c.y = c.p.y;
   std::mt19937 rng(17);

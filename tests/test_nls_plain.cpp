@@ -113,7 +113,7 @@ NistRun nist_solve(const juggler::nist::Problem& p, int start) {
 }
 
 TEST(PlainKernels, NistSuiteAsAccurateAsTheDefault) {
-  const auto problems = juggler::nist::load_all(std::string(JUGGLER_SHARED_DIR) + "/data/nist");
+  const auto problems = juggler::nist::load_all(std::string(JUGGLER_DATA_DIR) + "/nist");
   int solved = 0, converged = 0, count = 0;
   double min_sd = 11;
   for (const auto& p : problems) {

@@ -45,10 +45,6 @@ sim::Scenario scenario(const std::string& relative) {
   return s;
 }
 
-bool have_urdf(const sim::Scenario& s) {
-  return !s.robot.parts.empty() && std::filesystem::exists(s.robot.parts[0].urdf_path);
-}
-
 template <typename F>
 std::string error_of(F&& f) {
   try {
@@ -493,7 +489,6 @@ TEST(FeasibilityPreview, BadInputAndLimitsAreNamedOrReported) {
 
 TEST(TimedLoop, FixedCase3OnBaxterIsReportedBeforeExecutionAndRefusedOnRequest) {
   sim::Scenario s = scenario("scenarios/baxter_case3_fixed.yaml");
-  if (!have_urdf(s)) GTEST_SKIP() << "no Baxter URDF at " << s.robot.parts[0].urdf_path;
   const sim::SimResult kept = sim::run(s);
   // Reported: the plans the preview found beyond the limits are counted, and the robot
   // really could not follow them (its CLIK was velocity-limited: the independent check).
@@ -524,7 +519,6 @@ TEST(TimedLoop, CandidatesPlanTheImpactTheLoopsSolverPlans) {
   // by integration instead of the least-squares inversion): the committed plan is the one
   // the loop's own solver gives at the chosen interval.
   sim::Scenario s = scenario("scenarios/baxter_alternating_free.yaml");
-  if (!have_urdf(s)) s = scenario("scenarios/case3_auto.yaml");
   batting::ImpactSolver<> solver(ball::make_flight_model(s.planner.ball), s.planner.rebound.model(s.planner.ball),
                                  s.planner.ball, s.planner.impact);
   ASSERT_EQ(solver.options().prediction, batting::PredictionMethod::kLeastSquares);
@@ -556,7 +550,6 @@ TEST(TimedLoop, CandidatesPlanTheImpactTheLoopsSolverPlans) {
 
 TEST(TimedLoop, FreeIntervalsOnBaxterStayWithinTheLimits) {
   sim::Scenario s = scenario("scenarios/baxter_alternating_free.yaml");
-  if (!have_urdf(s)) GTEST_SKIP() << "no Baxter URDF";
   juggling::Pattern p = *s.loop.schedule.pattern;
   p.impacts = 20;
   s.loop.schedule.pattern = std::make_shared<const juggling::Pattern>(p);

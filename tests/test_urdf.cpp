@@ -1,5 +1,5 @@
 // URDF -> KDL loader and tree kinematics (issue 6): hand-computed forward kinematics of
-// a toy URDF, the public robot descriptions in ../shared/data/urdf (counts, chains,
+// a toy URDF, the public robot descriptions in examples/robot (counts, chains,
 // mimic, root inertia, forward kinematics against an independent composition of the
 // URDF's joint origins and axes), geometric Jacobians against central differences, and
 // every malformed-file case.
@@ -26,7 +26,7 @@ using ::testing::Not;
 
 namespace {
 
-const std::string kUrdfDir = std::string(JUGGLER_SHARED_DIR) + "/data/urdf/";
+const std::string kUrdfDir = std::string(JUGGLER_ROBOT_DIR) + "/";
 const std::string kShipped = std::string(JUGGLER_SOURCE_DIR) + "/examples/robot/semi_humanoid.urdf";
 
 // A toy robot: a root link with an inertia, revolute, prismatic, continuous, fixed and a

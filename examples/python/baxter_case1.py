@@ -1,7 +1,7 @@
 """Case 1 (docs/model.md section 7) on Rethink Robotics' Baxter, built in Python.
 
-Loads Baxter's public URDF from ../shared/data/urdf (relative to the repository root: not
-shipped), attaches a paddle to each hand from Python (the URDF is not edited), runs the
+Loads Baxter's public URDF from examples/robot (shipped with its licence; the path is
+relative to the repository root), attaches a paddle to each hand from Python (the URDF is not edited), runs the
 ten impacts of case 1 on the robot (CLIK at 1 kHz), plots the error per impact with
 matplotlib and prints the RESULT line (the same as
 `run_scenario examples/scenarios/baxter_case1.yaml`, the YAML twin of this scenario).
@@ -61,12 +61,12 @@ def baxter_case1(urdf):
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--urdf", default="../shared/data/urdf/baxter.urdf", help="Baxter's URDF")
+    p.add_argument("--urdf", default="examples/robot/baxter.urdf", help="Baxter's URDF")
     p.add_argument("--out", default="baxter_case1.png", help="the figure (PNG)")
     a = p.parse_args(argv)
     urdf = pathlib.Path(a.urdf)
     if not urdf.exists():
-        print(f"baxter_case1.py: {urdf} not found (run from the repository root, beside ../shared)", file=sys.stderr)
+        print(f"baxter_case1.py: {urdf} not found (run from the repository root)", file=sys.stderr)
         return 2
 
     # The robot on its own first: the URDF, and a paddle on the right hand.

@@ -1,5 +1,5 @@
-# Case 1's pattern on Rethink Robotics' Baxter, from the public URDF in ../shared/data/urdf
-# (not shipped: this scenario runs from the source tree). Two paddles attached to the hands
+# Case 1's pattern on Rethink Robotics' Baxter, from its public URDF in
+# examples/robot (shipped, with its licence: examples/robot/README.md). Two paddles attached to the hands
 # by the scenario (the URDF is not edited): each paddle's surface is 5 cm beyond the hand
 # frame, its normal opposite to the hand's z axis (hand pointing down, paddle facing up).
 # Baxter stands at y = 0.8 m facing -y (the world x axis runs from its right arm to its
@@ -15,7 +15,7 @@ rest:
   left:  {position: [0.7, 0.0, -0.1], rpy: [0, 0, 0]}
 paddles: robot
 robot:
-  urdf: ../../../shared/data/urdf/baxter.urdf
+  urdf: ../robot/baxter.urdf
   position: [0.35, 0.8, -0.2]
   rpy: [0, 0, -1.5707963267948966]
   paddles:

@@ -13,7 +13,7 @@ rest:
   left:  {position: [0.7, 0.0, -0.1], rpy: [0, 0, 0]}
 paddles: robot
 robot:                              # as baxter_case1.yaml: the public URDF, paddles attached to the hands
-  urdf: ../../../shared/data/urdf/baxter.urdf
+  urdf: ../robot/baxter.urdf
   position: [0.35, 0.8, -0.2]
   rpy: [0, 0, -1.5707963267948966]
   paddles:

@@ -1,5 +1,5 @@
 # Case 1's pattern on two Universal Robots UR5 arms side by side, both from the one public
-# URDF in ../shared/data/urdf (not shipped: this scenario runs from the source tree),
+# URDF in examples/robot (shipped, with its licence: examples/robot/README.md),
 # assembled with name prefixes r_ and l_. Each arm's base is 0.3 m behind the world origin
 # and 0.3 m below it, facing -y; a paddle sits 5 cm beyond each tool flange, facing up
 # when the tool points down.
@@ -15,8 +15,8 @@ rest:
 paddles: robot
 robot:
   parts:
-    - {urdf: ../../../shared/data/urdf/ur5_robot.urdf, prefix: r_, position: [-0.1, 0.3, -0.3], rpy: [0, 0, -1.5707963267948966]}
-    - {urdf: ../../../shared/data/urdf/ur5_robot.urdf, prefix: l_, position: [0.8, 0.3, -0.3], rpy: [0, 0, -1.5707963267948966]}
+    - {urdf: ../robot/ur5_robot.urdf, prefix: r_, position: [-0.1, 0.3, -0.3], rpy: [0, 0, -1.5707963267948966]}
+    - {urdf: ../robot/ur5_robot.urdf, prefix: l_, position: [0.8, 0.3, -0.3], rpy: [0, 0, -1.5707963267948966]}
   paddles:
     right: {frame: right_paddle, link: r_tool0, position: [0, 0, 0.05], rpy: [3.141592653589793, 0, 0]}
     left:  {frame: left_paddle, link: l_tool0, position: [0, 0, 0.05], rpy: [3.141592653589793, 0, 0]}

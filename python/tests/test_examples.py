@@ -15,8 +15,6 @@ def result_line_of(text):
 
 
 def test_baxter_case1_example_equals_the_yaml_scenario(source_dir, tmp_path):
-    if not (source_dir.parent / "shared" / "data" / "urdf" / "baxter.urdf").exists():
-        pytest.skip("../shared/data/urdf/baxter.urdf is not there")
     png = tmp_path / "baxter_case1.png"
     p = subprocess.run([sys.executable, "examples/python/baxter_case1.py", "--out", str(png)], cwd=source_dir,
                        capture_output=True, text=True, timeout=120, env=dict(os.environ))

@@ -27,8 +27,6 @@ def test_installed_module_runs_the_baxter_example(source_dir, tmp_path):
     site = os.environ.get("JUGGLER_PYTHON_PREFIX_SITE")
     if not site:
         pytest.skip("run by ctest after the install step")
-    if not (source_dir.parent / "shared" / "data" / "urdf" / "baxter.urdf").exists():
-        pytest.skip("../shared/data/urdf/baxter.urdf is not there")
     env = dict(os.environ, PYTHONPATH=site)
     out = subprocess.run([sys.executable, "examples/python/baxter_case1.py", "--out", str(tmp_path / "b.png")],
                          capture_output=True, text=True, env=env, cwd=source_dir, timeout=120)

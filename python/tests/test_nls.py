@@ -15,12 +15,12 @@ import pytest
 
 import juggler
 
-SHARED = pathlib.Path(os.environ.get("JUGGLER_SHARED_DIR", pathlib.Path(__file__).resolve().parents[3] / "shared"))
+NIST = pathlib.Path(__file__).resolve().parents[2] / "data" / "nist"
 
 
 def read_nist(name):
     """(x, y, start1, start2, certified, certified_sd, certified_rss) of a NIST StRD file."""
-    lines = (SHARED / "data" / "nist" / f"{name}.dat").read_text().splitlines()
+    lines = (NIST / f"{name}.dat").read_text().splitlines()
     start1, start2, cert, sd = [], [], [], []
     rss = None
     data_at = None
@@ -46,8 +46,6 @@ def lre(value, certified):
 
 @pytest.fixture(scope="module")
 def misra1a():
-    if not (SHARED / "data" / "nist" / "Misra1a.dat").exists():
-        pytest.skip("../shared/data/nist is not there")
     return read_nist("Misra1a")
 
 

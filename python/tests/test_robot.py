@@ -9,8 +9,7 @@ import pytest
 
 import juggler as j
 
-SHARED = pathlib.Path(os.environ.get("JUGGLER_SHARED_DIR", pathlib.Path(__file__).resolve().parents[3] / "shared"))
-PANDA = SHARED / "data/urdf/panda.urdf"
+PANDA = pathlib.Path(__file__).resolve().parents[2] / "examples" / "robot" / "panda.urdf"
 
 # Franka Emika's Panda, modified (Craig) DH: (a, d, alpha) per joint, then the flange.
 PANDA_DH = [(0, 0.333, 0), (0, 0, -math.pi / 2), (0, 0.316, math.pi / 2), (0.0825, 0, math.pi / 2),
@@ -31,8 +30,6 @@ def panda_flange(q7):
 
 @pytest.fixture(scope="module")
 def panda():
-    if not PANDA.exists():
-        pytest.skip(f"{PANDA} not found (JUGGLER_SHARED_DIR)")
     return j.Robot.from_urdf_file(str(PANDA))
 
 

@@ -48,12 +48,10 @@ else()
   add_test(NAME browser_replay_synthetic COMMAND replay_synthetic --out ${_out}/synthetic-20min --viewer ${_viewer})
   set(_setup browser_replay_case1 browser_replay_case3_paper browser_replay_synthetic)
   # A public URDF whose package:// meshes are not shipped: the page's fallback shapes.
-  set(_baxter ${JUGGLER_SHARED_DIR}/data/urdf/baxter.urdf)
-  if(EXISTS ${_baxter})
-    add_test(NAME browser_replay_baxter
-             COMMAND replay_synthetic --urdf ${_baxter} --minutes 0.25 --out ${_out}/baxter --viewer ${_viewer})
-    list(APPEND _setup browser_replay_baxter)
-  endif()
+  set(_baxter ${CMAKE_SOURCE_DIR}/examples/robot/baxter.urdf)
+  add_test(NAME browser_replay_baxter
+           COMMAND replay_synthetic --urdf ${_baxter} --minutes 0.25 --out ${_out}/baxter --viewer ${_viewer})
+  list(APPEND _setup browser_replay_baxter)
   # Embedded meshes: a small arm whose STL files ship beside its URDF (one not shipped).
   set(_mesh_arm ${CMAKE_CURRENT_SOURCE_DIR}/data/mesh_arm/mesh_arm.urdf)
   add_test(NAME browser_replay_mesh_arm

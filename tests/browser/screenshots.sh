@@ -12,8 +12,8 @@ out="$build/tests/browser/replays" shots="$(mktemp -d)"
 "$build/examples/replay_case" 1 --out "$out" --viewer "$build/viewer" >/dev/null
 "$build/examples/replay_case" 3 --paper --out "$out" --viewer "$build/viewer" >/dev/null
 "$build/tests/browser/replay_synthetic" --out "$out/synthetic-20min" --viewer "$build/viewer" >/dev/null
-baxter="$root/../shared/data/urdf/baxter.urdf"
-[ -f "$baxter" ] && "$build/tests/browser/replay_synthetic" --urdf "$baxter" --minutes 0.25 --out "$out/baxter" --viewer "$build/viewer" >/dev/null
+baxter="$root/examples/robot/baxter.urdf"
+"$build/tests/browser/replay_synthetic" --urdf "$baxter" --minutes 0.25 --out "$out/baxter" --viewer "$build/viewer" >/dev/null
 mesh="$root/tests/browser/data/mesh_arm/mesh_arm.urdf"
 "$build/tests/browser/replay_synthetic" --urdf "$mesh" --minutes 0.1 --out "$out/mesh_arm" --viewer "$build/viewer" >/dev/null
 node "$root/tests/browser/replay_test.cjs" --replays "$out" --shots "$shots" --viewer-src "$root/viewer" \
