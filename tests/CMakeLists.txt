@@ -62,7 +62,7 @@ set_tests_properties(packaging PROPERTIES TIMEOUT 900)
 add_subdirectory(browser)  # replay page: writer unit test and browser test (issue 16, docs/replay.md)
 
 # The repository reads nothing outside its own tree (README "Your robot, your ball, your
-# world"): no tracked file names ../shared or a relative path that leaves the repository.
+# world"): no tracked file names the sibling data folder or a relative path that leaves it.
 find_program(JUGGLER_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT JUGGLER_PYTHON3)
   find_program(JUGGLER_PYTHON3 NAMES python3 REQUIRED)
