@@ -30,13 +30,18 @@ if(JUGGLER_WARNINGS_AS_ERRORS)
 endif()
 
 # ---------------------------------------------------------------------------
-# Library targets, one per module (docs/architecture.md). A module is compiled when it
-# has sources under src/<dir>/ and header-only (INTERFACE) otherwise:
-#   juggler::core        core/, ball/, nls/, planning/ (Eigen)
-#   juggler::batting     the per-impact computation (core + NLopt)
-#   juggler::robot       URDF -> KDL tree loader, kinematics, CLIK (KDL; urdfdom private)
-#   juggler::estimation  ball-state estimation from camera frames (core)
-#   juggler::juggling    the two-paddle loop, its schedule and collaborators (batting)
+# Library targets, one per module (docs/architecture.md): the build holds the layers. A
+# module is compiled when it has sources under src/<dir>/ and header-only (INTERFACE)
+# otherwise; it links only the modules it may use, and ctest `layers` (scripts/check_layers.py)
+# fails when a module's headers or sources include a module it does not link:
+#   juggler::core        scalar aliases, Jet, SO(3), status and validation (Eigen)
+#   juggler::ball        aerodynamics, reset map, flight integration (core)
+#   juggler::nls         Levenberg-Marquardt, robust losses, covariance (core)
+#   juggler::planning    minimum-acceleration SE(3) segments and trajectories (core)
+#   juggler::batting     the per-impact computation (ball, nls, NLopt)
+#   juggler::robot       URDF -> KDL tree loader, kinematics, CLIK (planning, KDL; urdfdom private)
+#   juggler::estimation  ball-state estimation from camera frames, identification (ball, nls)
+#   juggler::juggling    the two-paddle loop, its schedule and collaborators (batting, planning)
 #   juggler::sim         the simulated world, the closed-loop simulator, scenarios (yaml-cpp private)
 #   juggler::juggler     everything
 # Orocos KDL's config only sets variables (no imported target, and no include path for
@@ -53,9 +58,28 @@ target_include_directories(juggler_kdl SYSTEM INTERFACE ${JUGGLER_KDL_INCLUDE_DI
 target_link_libraries(juggler_kdl INTERFACE ${JUGGLER_KDL_LIBRARY} Eigen3::Eigen)
 
 set(JUGGLER_MODULE_TARGETS "")
+# The layer table (module: the modules it links, directly or not) for ctest `layers`.
+set(JUGGLER_LAYERS_FILE ${CMAKE_CURRENT_BINARY_DIR}/juggler_layers.txt)
+file(WRITE ${JUGGLER_LAYERS_FILE} "")
 # juggler_add_module(<name> DIRS <src subfolders> [DEPS <public>] [PRIVATE_DEPS <private>])
 function(juggler_add_module name)
   cmake_parse_arguments(M "" "" "DIRS;DEPS;PRIVATE_DEPS" ${ARGN})
+  # the modules reachable from this one: its own, and those of every juggler_ dependency
+  set(reach ${M_DIRS})
+  foreach(d ${M_DEPS} ${M_PRIVATE_DEPS})
+    if(d MATCHES "^juggler_(.*)$")
+      set(dep ${CMAKE_MATCH_1})
+      if(DEFINED JUGGLER_REACH_${dep})
+        list(APPEND reach ${JUGGLER_REACH_${dep}})
+      endif()
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES reach)
+  set(JUGGLER_REACH_${name} ${reach} PARENT_SCOPE)
+  string(REPLACE ";" " " reach_text "${reach}")
+  foreach(d ${M_DIRS})
+    file(APPEND ${JUGGLER_LAYERS_FILE} "${d}: ${reach_text}\n")
+  endforeach()
   set(srcs "")
   foreach(d ${M_DIRS})
     file(GLOB s CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${d}/*.cpp)
@@ -76,7 +100,7 @@ function(juggler_add_module name)
   set(JUGGLER_MODULE_TARGETS ${JUGGLER_MODULE_TARGETS} ${t} PARENT_SCOPE)
 endfunction()
 
-juggler_add_module(core DIRS core ball nls planning DEPS Eigen3::Eigen)
+juggler_add_module(core DIRS core DEPS Eigen3::Eigen)
 get_target_property(_core_type juggler_core TYPE)
 if(_core_type STREQUAL "INTERFACE_LIBRARY")
   set(_vis INTERFACE)
@@ -89,13 +113,16 @@ target_include_directories(juggler_core ${_vis}
 target_compile_features(juggler_core ${_vis} cxx_std_17)
 set_source_files_properties(src/core/version.cpp PROPERTIES
   COMPILE_DEFINITIONS JUGGLER_VERSION_STRING="${PROJECT_VERSION}")
+juggler_add_module(ball DIRS ball DEPS juggler_core)
+juggler_add_module(nls DIRS nls DEPS juggler_core)
 if(JUGGLER_NLS_PLAIN_KERNELS)
-  target_compile_definitions(juggler_core ${_vis} JUGGLER_NLS_PLAIN_KERNELS=1)
+  target_compile_definitions(juggler_nls INTERFACE JUGGLER_NLS_PLAIN_KERNELS=1)
 endif()
-juggler_add_module(batting DIRS batting DEPS juggler_core NLopt::nlopt)
-juggler_add_module(robot DIRS robot DEPS juggler_core juggler_kdl PRIVATE_DEPS urdfdom::urdfdom_model)
-juggler_add_module(estimation DIRS estimation DEPS juggler_core)
-juggler_add_module(juggling DIRS juggling DEPS juggler_batting juggler_core)
+juggler_add_module(planning DIRS planning DEPS juggler_core)
+juggler_add_module(batting DIRS batting DEPS juggler_ball juggler_nls NLopt::nlopt)
+juggler_add_module(robot DIRS robot DEPS juggler_planning juggler_kdl PRIVATE_DEPS urdfdom::urdfdom_model)
+juggler_add_module(estimation DIRS estimation DEPS juggler_ball juggler_nls)
+juggler_add_module(juggling DIRS juggling DEPS juggler_batting juggler_planning)
 juggler_add_module(sim DIRS sim DEPS juggler_juggling juggler_robot juggler_estimation PRIVATE_DEPS yaml-cpp)
 # Build trees find the shipped scenarios and robot in the source tree (sim::data_file);
 # installed programs find them under share/juggler.

@@ -7,9 +7,9 @@ include(GoogleTest)
 
 file(GLOB JUGGLER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 set(JUGGLER_TEST_TARGETS
-  test_core=juggler::core test_jet=juggler::core test_so3=juggler::core test_ball=juggler::core
-  test_flight=juggler::core test_nls=juggler::core test_nls_plain=juggler::core test_nist=juggler::core
-  test_planning=juggler::core test_batting=juggler::batting test_urdf=juggler::robot test_clik=juggler::robot
+  test_core=juggler::core test_jet=juggler::core test_so3=juggler::core test_ball=juggler::ball
+  test_flight=juggler::ball test_nls=juggler::nls test_nls_plain=juggler::nls test_nist=juggler::nls
+  test_planning=juggler::planning test_batting=juggler::batting test_urdf=juggler::robot test_clik=juggler::robot
   test_estimation=juggler::estimation test_camera=juggler::sim test_juggling=juggler::juggling
   test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim test_perception=juggler::sim
   test_timing=juggler::sim  # issue 13: the interval choice, the preview, patterns (docs/timing.md)
@@ -69,4 +69,7 @@ if(NOT JUGGLER_PYTHON3)
 endif()
 add_test(NAME no_outside_paths COMMAND ${JUGGLER_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/check_paths.py ${CMAKE_SOURCE_DIR})
 add_test(NAME no_outside_paths_self_test COMMAND ${JUGGLER_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/check_paths.py --self-test)
+# The layers: no module includes one it does not link (the table comes from CMakeLists.txt).
+add_test(NAME layers COMMAND ${JUGGLER_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/check_layers.py ${CMAKE_SOURCE_DIR} ${JUGGLER_LAYERS_FILE})
+set_tests_properties(layers PROPERTIES PASS_REGULAR_EXPRESSION "layers: [0-9]+ modules, [0-9]+ files, 0 offences")
 set_tests_properties(no_outside_paths PROPERTIES PASS_REGULAR_EXPRESSION "paths: [0-9]+ files, 0 outside")
