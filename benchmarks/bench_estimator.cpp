@@ -38,7 +38,11 @@
 #include <ceres/ceres.h>
 #endif
 
+#include "bench_support.h"
+
 namespace {
+using juggler::bench::min_time_us;
+const auto median = juggler::bench::upper_median;  // the upper median, as these figures always were
 using namespace juggler;
 using estimation::BallEstimator;
 
@@ -80,22 +84,6 @@ estimation::EstimatorOptions options() {
 }
 
 Mat3 cov() { return Mat3::Identity() * kSigma * kSigma; }
-
-template <typename F>
-double min_time_us(F&& f, int reps) {
-  double best = 1e300;
-  for (int i = 0; i < reps; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-  }
-  return best;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
 
 #if JUGGLER_HAVE_CERES
 // One flight per parameter point serves every residual block: Window::eval computes

@@ -38,7 +38,11 @@
 #include <ceres/ceres.h>
 #endif
 
+#include "bench_support.h"
+
 namespace {
+using juggler::bench::min_time_us;
+const auto median = juggler::bench::upper_median;  // the upper median, as these figures always were
 using namespace juggler;
 
 const ball::BallState kStart(Vec3(0.25, 0.0, 0.4), Vec3(1.65, -0.2, 0.05));
@@ -200,22 +204,6 @@ double ceres_plan_once(const ball::BallState& x, double dt_in, double dt_out, bo
   return vp.x();
 }
 #endif
-
-template <typename F>
-double min_time_us(F&& f, int reps) {
-  double best = 1e300;
-  for (int i = 0; i < reps; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-  }
-  return best;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
 
 /// The worst solve over hostile but finite inputs (see the header comment); prints the
 /// RESULT impact_worst line for the default solver (empty prefix), a plain line otherwise.

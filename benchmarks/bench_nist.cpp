@@ -39,7 +39,11 @@
 #include <ceres/ceres.h>
 #endif
 
+#include "bench_support.h"
+
 namespace {
+using juggler::bench::thread_cpu_us;
+using juggler::bench::median;
 
 using juggler::nist::Problem;
 
@@ -57,12 +61,6 @@ std::vector<Problem>& problems() {
 
 constexpr int kRounds = 3;         // passes over the whole suite
 constexpr double kMinTime = 0.15;  // s of benchmark time per solve and pass
-
-double thread_cpu_us() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e6 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_nsec);
-}
 
 template <typename Solve>
 void run(benchmark::State& state, const std::string& solver, const Problem& p, int start, Solve&& solve) {
@@ -172,13 +170,6 @@ void bench_ceres(benchmark::State& state, const Problem* p, int start) {
   });
 }
 #endif
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  if (n == 0) return 0;
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 struct Stats {
   int solved6 = 0;

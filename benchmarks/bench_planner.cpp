@@ -29,14 +29,17 @@
 #include <boost/numeric/odeint.hpp>
 #endif
 
-namespace {
+#include "bench_support.h"
 
+namespace {
+const auto median_of = juggler::bench::upper_median;
+
+using juggler::kPi;
 using juggler::Mat3;
 using juggler::Quat;
 using juggler::Vec3;
 using juggler::Vec6;
 using namespace juggler::planning;
-constexpr double kPi = 3.14159265358979323846;
 
 struct Case {
   MotionState a, b;
@@ -315,10 +318,6 @@ Timing per_call(F&& f, int reps, int blocks = 5) {
   std::nth_element(c.begin(), c.begin() + blocks / 2, c.end());
   std::nth_element(w.begin(), w.begin() + blocks / 2, w.end());
   return {c[blocks / 2], w[blocks / 2]};
-}
-double median_of(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 double max_of(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
 

@@ -39,7 +39,11 @@
 #include <juggler/robot/feasibility.h>
 #include <juggler/sim/scenario.h>
 
+#include "bench_support.h"
+
 namespace {
+const auto cpu_us = juggler::bench::thread_cpu_us;
+using juggler::bench::median;
 using namespace juggler;
 
 sim::Scenario load(const std::string& relative) {
@@ -73,14 +77,6 @@ struct Inputs {
   double dt_in = 0.0, dt_out = 0.0;
   Vec3 target = Vec3::Zero();
 };
-
-/// Thread CPU time (us): what the call cost this thread, without the time other
-/// processes held the core (the machine is shared).
-double cpu_us() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e6 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_nsec);
-}
 
 struct Drive {
   std::vector<double> choose_us, plan_us, evaluations;  // per impact, min over repetitions
@@ -141,12 +137,6 @@ Drive drive(const sim::Scenario& s, int impacts, int reps) {
   return out;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 double worst(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 int worst_at(const std::vector<double>& v) {  // the impact planned (entry i: after impact i + 1)
   return v.empty() ? 0 : 2 + static_cast<int>(std::max_element(v.begin(), v.end()) - v.begin());

@@ -22,7 +22,6 @@ using namespace juggler;
 using ::testing::HasSubstr;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 // A camera pose: z (optical axis) along world +x, x along world +y, at (-2, 0, 0.5).
 Eigen::Isometry3d side_camera() {

@@ -18,13 +18,13 @@
 
 namespace {
 
+using juggler::kPi;
 using juggler::Mat3;
 using juggler::Quat;
 using juggler::Vec3;
 using juggler::so3_exp;
 using juggler::so3_log;
 using namespace juggler::planning;
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct Rng {

@@ -13,10 +13,10 @@
 
 namespace {
 
+using juggler::kPi;
 using juggler::Mat3;
 using juggler::Quat;
 using juggler::Vec3;
-constexpr double kPi = 3.14159265358979323846;
 
 const std::vector<double> kAngles = {0.0, 1e-8, 1e-4, 1.0, kPi - 1e-6, kPi};
 

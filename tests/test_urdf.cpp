@@ -133,7 +133,7 @@ VecX random_configuration(const RobotModel& m, std::mt19937& rng) {
   VecX q(m.nq());
   for (int i = 0; i < m.nq(); ++i) {
     double lo = m.lower_limits()[i], hi = m.upper_limits()[i];
-    if (!std::isfinite(lo) || !std::isfinite(hi)) { lo = -M_PI; hi = M_PI; }
+    if (!std::isfinite(lo) || !std::isfinite(hi)) { lo = -kPi; hi = kPi; }
     q[i] = std::uniform_real_distribution<double>(lo, hi)(rng);
   }
   m.apply_mimic(q);
@@ -219,11 +219,11 @@ TEST(UrdfToy, ForwardKinematicsEqualsHandComputedTransforms) {
   const RobotModel m(d);
   KinematicsData data(m);
   VecX q(4);
-  q[d.joint_index("j1")] = M_PI / 2;   // l1 x axis -> world y
+  q[d.joint_index("j1")] = kPi / 2;   // l1 x axis -> world y
   q[d.joint_index("j2")] = 0.25;       // slide along l1 x
-  q[d.joint_index("j3")] = M_PI / 2;   // about l3 z = l2 -y (rpy roll 90 deg)
+  q[d.joint_index("j3")] = kPi / 2;   // about l3 z = l2 -y (rpy roll 90 deg)
   m.apply_mimic(q);
-  EXPECT_DOUBLE_EQ(q[d.joint_index("j5")], -0.5 * M_PI / 2 + 0.1);
+  EXPECT_DOUBLE_EQ(q[d.joint_index("j5")], -0.5 * kPi / 2 + 0.1);
   forward_kinematics(m, data, q);
   // l1: at (0, 0, 1), rotated 90 deg about z.
   Iso3 l1 = pose_of(m, data, "l1");
@@ -243,7 +243,7 @@ TEST(UrdfToy, ForwardKinematicsEqualsHandComputedTransforms) {
   EXPECT_LT((pose_of(m, data, "l3").linear() - R3_hand).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT((pose_of(m, data, "tip").translation() - Vec3(0, 1.25, 1.2)).norm(), 1e-12);
   // finger: 0.1 along l1 y = world -x, rotated by the mimic angle about z.
-  const double a = 0.5 * M_PI + (-0.5 * M_PI / 2 + 0.1);
+  const double a = 0.5 * kPi + (-0.5 * kPi / 2 + 0.1);
   EXPECT_LT((pose_of(m, data, "finger").translation() - Vec3(-0.1, 0, 1)).norm(), 1e-12);
   EXPECT_NEAR(pose_of(m, data, "finger").linear()(0, 0), std::cos(a), 1e-12);
   EXPECT_NEAR(pose_of(m, data, "finger").linear()(1, 0), std::sin(a), 1e-12);
@@ -594,7 +594,7 @@ TEST(UrdfHardening, A10000LinkChainIsRefusedPastTheDepthLimitAndA1000LinkChainLo
   for (int k = 1; k <= 999; ++k) expected += 0.001 * Vec3(std::cos((k - 1) * t), std::sin((k - 1) * t), 0.0);
   // (joint k sits 1 mm along x of link k-1, whose angle is (k-1) t)
   EXPECT_LT((pose_of(m, data, "l999").translation() - expected).norm(), 1e-12);
-  EXPECT_NEAR(Eigen::AngleAxisd(pose_of(m, data, "l999").linear()).angle(), std::fmod(999 * t, 2 * M_PI), 1e-9);
+  EXPECT_NEAR(Eigen::AngleAxisd(pose_of(m, data, "l999").linear()).angle(), std::fmod(999 * t, 2 * kPi), 1e-9);
   UrdfLoadOptions shallow;
   shallow.max_tree_depth = 10;
   EXPECT_THAT(load_error(planar_chain(11), shallow), HasSubstr("11 links deep"));

@@ -11,12 +11,12 @@
 
 #include <juggler/core/validate.h>
 #include <juggler/nls/levenberg_marquardt.h>
+#include <juggler/nls/robust_loss.h>
 
 namespace juggler::estimation {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kPi = 3.14159265358979323846;
 
 // Units of the fit's parameters (window_residual.h): 1 mm, 1 cm/s, 1 rad/s.
 ball::BallVector parameter_scale() {
@@ -125,15 +125,6 @@ struct CachedResidual {
   }
 };
 
-// The loss's rho'(s) at a block's squared norm s: the weight of the block in the
-// Gauss-Newton normal matrix (both losses are concave, so the LM's Triggs correction is
-// this reweighting: nls/robust_loss.h).
-double loss_weight(RobustLossKind kind, double c2, double s2) {
-  if (kind == RobustLossKind::kHuber) return s2 <= c2 ? 1.0 : std::sqrt(c2 / s2);
-  if (kind == RobustLossKind::kCauchy) return 1.0 / (1.0 + s2 / c2);
-  return 1.0;
-}
-
 // The three LM set-ups of fit(): an update's single iteration, the iterations after it
 // (in the previous fit's standard errors: a relative step of 1e-2 of the correction), and
 // a window's first fit (step_tolerance in the units 1 mm, 1 cm/s, 1 rad/s).
@@ -148,9 +139,7 @@ nls::LmOptions lm_options(const EstimatorOptions& o, LmUse use) {
   l.function_tolerance = 1e-10;
   l.gradient_tolerance = 1e-10;
   // the robust loss on each frame's 3-D block (and on the spin prior's block: see docs/estimation.md)
-  l.loss.kind = o.loss == RobustLossKind::kHuber    ? nls::LossKind::kHuber
-                : o.loss == RobustLossKind::kCauchy ? nls::LossKind::kCauchy
-                                                     : nls::LossKind::kTrivial;
+  l.loss.kind = o.loss;
   l.loss.scale = o.loss_scale;
   l.loss_block_size = 3;
   return l;
@@ -172,8 +161,8 @@ void EstimatorOptions::validate() const {
   v.require(min_frames >= 3 && min_frames <= max_frames, "min_frames", min_frames, "an integer in [3, max_frames]");
   v.require(std::isfinite(max_step) && max_step > 0.0 && max_step <= 0.05, "max_step", max_step,
             "a step in (0, 0.05] s");
-  const int l = static_cast<int>(loss);
-  v.require(l >= 0 && l <= 2, "loss", l, "kTrivial, kHuber or kCauchy");
+  v.require(loss == nls::LossKind::kTrivial || loss == nls::LossKind::kHuber || loss == nls::LossKind::kCauchy, "loss",
+            static_cast<int>(loss), "kTrivial, kHuber or kCauchy");
   v.range("loss_scale", loss_scale, 0.5, 100.0, "a scale in [0.5, 100] standard deviations");
   v.range("gate", gate, 3.0, 1e6, "a chi-square threshold in [3, 1e6]");
   v.require(break_frames >= 2 && break_frames <= kMaxPendingFrames, "break_frames", break_frames,
@@ -236,7 +225,7 @@ struct BallEstimator::Impl {
         lm_first(lm_options(options, LmUse::kFirstFit)) {
     for (int k = 3; k <= kMaxPendingFrames; ++k) break_threshold[k] = chi2_upper_quantile(3 * k - 6, o.break_probability);
     first_fit_threshold = chi2_upper_quantile(3 * o.min_frames - 6, o.break_probability);
-    if (o.loss != RobustLossKind::kTrivial) {
+    if (o.loss != nls::LossKind::kTrivial) {
       const double c2 = o.loss_scale * o.loss_scale;
       inlier_chi2_mean = 3.0 * chi2_cdf5(c2) / chi2_cdf3(c2);
     }
@@ -370,17 +359,20 @@ struct BallEstimator::Impl {
     double chi2 = 0.0, chi2_in = 0.0, chi2_all = 0.0;
     int outliers = 0;
     const double c2 = o.loss_scale * o.loss_scale;
+    const nls::RobustLoss loss{o.loss, o.loss_scale};
     jw.resize(m, 9);
     for (int k = 0; k <= n; ++k) {  // frame blocks, then the prior block
       const double s2 = sl->r.segment<3>(3 * k).squaredNorm();
-      const bool inlier = o.loss == RobustLossKind::kTrivial || s2 <= c2;
+      const bool inlier = o.loss == nls::LossKind::kTrivial || s2 <= c2;
       if (k < n) {
         chi2 += s2;
         outliers += inlier ? 0 : 1;
       }
       if (inlier) chi2_in += s2;
       chi2_all += s2;
-      jw.middleRows<3>(3 * k) = std::sqrt(loss_weight(o.loss, c2, s2)) * sl->J.middleRows<3>(3 * k);
+      // the block's weight rho'(s) in the Gauss-Newton normal matrix (the LM's Triggs
+      // correction of a concave loss is this reweighting: nls/robust_loss.h)
+      jw.middleRows<3>(3 * k) = std::sqrt(nls::evaluate(loss, s2).d1) * sl->J.middleRows<3>(3 * k);
     }
     Mat9 N;
     N.noalias() = jw.transpose() * jw;

@@ -132,7 +132,6 @@ bool MinAccelSegment::closed_form(const Vec3& phi, const Vec3& wa, const Vec3& w
   const double va = wa.dot(u), vb = wb.dot(u);
   axis_ = u;
   angle_ = CubicHermite<double>::fit(0.0, va, thf, vb, T_);
-  constexpr double kPi = 3.14159265358979323846;
   if (kPi - th < 1e-12) {  // exactly pi: the rotation by th - 2 pi about u is the same one
     const CubicHermite<double> other = CubicHermite<double>::fit(0.0, va, thf - 2 * kPi, vb, T_);
     if (other.cost(T_) < angle_.cost(T_)) angle_ = other;

@@ -10,7 +10,6 @@
 namespace juggler::sim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 bool finite_pose(const Eigen::Isometry3d& T) {
   return T.matrix().allFinite() &&

@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
       for (int j = 0; j < model.nq(); ++j) {
         const std::string& name = model.joints()[static_cast<std::size_t>(j)].name;
         if (!hands || name.find("shoulder") != std::string::npos || name.find("elbow") != std::string::npos)
-          q[j] += 0.12 * std::sin(2.0 * M_PI * t / period + 0.7 * j);
+          q[j] += 0.12 * std::sin(2.0 * kPi * t / period + 0.7 * j);
       }
       model.apply_mimic(q);
       robot::forward_kinematics(model, kin, q);

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <juggler/core/types.h>
+
 namespace juggler::ball {
 
 struct BallParams {
@@ -42,7 +44,6 @@ struct BallParams {
   }
 
  private:
-  static constexpr double kPi = 3.14159265358979323846;
   static void check(const char* field, double value, bool ok, const char* expected) {
     if (std::isfinite(value) && ok) return;
     std::ostringstream os;

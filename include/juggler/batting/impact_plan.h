@@ -125,8 +125,8 @@ struct ImpactOptions {
   double min_velocity_change = 1e-6;
   /// Allowed ranges (docs/model.md section 3: theta in (-pi, pi], phi in [-pi/2, pi/2]) and the largest
   /// angle between the paddle normal and the world z axis (rad).
-  double theta_min = -M_PI, theta_max = M_PI;
-  double phi_min = -M_PI / 2, phi_max = M_PI / 2;
+  double theta_min = -kPi, theta_max = kPi;
+  double phi_min = -kPi / 2, phi_max = kPi / 2;
   double max_tilt = 1.35;
 
   /// The post-impact spin enters stage 2's flight; stage 2 and the orientation rule are
@@ -179,9 +179,9 @@ struct ImpactOptions {
     if (!fin(max_throw_speed) || max_throw_speed <= 0) return "ImpactOptions.max_throw_speed: expected a finite value > 0 (m/s)";
     if (!fin(max_paddle_speed) || max_paddle_speed <= 0) return "ImpactOptions.max_paddle_speed: expected a finite value > 0 (m/s)";
     if (!fin(min_velocity_change) || min_velocity_change < 0) return "ImpactOptions.min_velocity_change: expected a finite value >= 0 (m/s)";
-    if (!(theta_min >= -M_PI - 1e-12 && theta_min < theta_max && theta_max <= M_PI + 1e-12)) return "ImpactOptions.theta_min/theta_max: expected -pi <= theta_min < theta_max <= pi";
-    if (!(phi_min >= -M_PI / 2 - 1e-12 && phi_min < phi_max && phi_max <= M_PI / 2 + 1e-12)) return "ImpactOptions.phi_min/phi_max: expected -pi/2 <= phi_min < phi_max <= pi/2";
-    if (!(max_tilt > 0 && max_tilt <= M_PI)) return "ImpactOptions.max_tilt: expected (0, pi] rad";
+    if (!(theta_min >= -kPi - 1e-12 && theta_min < theta_max && theta_max <= kPi + 1e-12)) return "ImpactOptions.theta_min/theta_max: expected -pi <= theta_min < theta_max <= pi";
+    if (!(phi_min >= -kPi / 2 - 1e-12 && phi_min < phi_max && phi_max <= kPi / 2 + 1e-12)) return "ImpactOptions.phi_min/phi_max: expected -pi/2 <= phi_min < phi_max <= pi/2";
+    if (!(max_tilt > 0 && max_tilt <= kPi)) return "ImpactOptions.max_tilt: expected (0, pi] rad";
     if (!fin(stage_tolerance) || stage_tolerance <= 0 || !fin(stage_failure) || stage_failure < stage_tolerance)
       return "ImpactOptions.stage_tolerance/stage_failure: expected 0 < stage_tolerance <= stage_failure";
     if (max_spin_iterations < 1 || max_spin_iterations > 1000) return "ImpactOptions.max_spin_iterations: expected [1, 1000]";

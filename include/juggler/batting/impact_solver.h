@@ -739,7 +739,7 @@ class ImpactSolver {
     } else {
       theta = std::atan2(std::sin(theta), std::cos(theta));
     }
-    if (theta <= -M_PI) theta = M_PI;
+    if (theta <= -kPi) theta = kPi;
     plan.theta = theta;
     plan.phi = phi;
     plan.world_R_paddle = paddle_rotation(theta, phi);

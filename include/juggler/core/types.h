@@ -20,6 +20,9 @@ using Mat3 = Mat3T<double>;
 using Mat6 = Mat6T<double>;
 using Quat = QuatT<double>;
 
+/// pi, the one definition of the library (M_PI is not standard C++).
+inline constexpr double kPi = 3.14159265358979323846;
+
 /// Standard gravity magnitude (m/s^2); gravity acts along -z of the world frame.
 inline constexpr double kGravity = 9.81;
 

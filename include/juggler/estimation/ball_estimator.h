@@ -50,6 +50,7 @@
 #include <juggler/core/status.h>
 #include <juggler/core/types.h>
 #include <juggler/estimation/window_residual.h>
+#include <juggler/nls/lm_options.h>
 
 namespace juggler::estimation {
 
@@ -97,10 +98,10 @@ using juggler::is_failure;
 using juggler::is_ok;
 using juggler::usable;
 
-/// Robust loss on each frame's whitened 3-D residual r (s = |r|^2, c = loss_scale), as
-/// SciPy's least_squares: Huber rho = s (s <= c^2), 2 c sqrt(s) - c^2 beyond; Cauchy
-/// rho = c^2 log(1 + s / c^2).
-enum class RobustLossKind : int { kTrivial = 0, kHuber = 1, kCauchy = 2 };
+/// The robust loss on each frame's whitened 3-D residual r (s = |r|^2, c = loss_scale) is
+/// the solver's own nls::LossKind (nls/lm_options.h, as SciPy's least_squares); the
+/// estimator takes kTrivial, kHuber or kCauchy. The old name stays as an alias.
+using RobustLossKind = nls::LossKind;
 
 /// How the covariance is scaled by the fit.
 enum class CovarianceScaling : int {
@@ -121,7 +122,7 @@ struct EstimatorOptions {
   int max_frames = kMaxWindowFrames;  ///< in [min_frames, kMaxWindowFrames]: the window keeps the newest
   int min_frames = 3;                 ///< in [3, max_frames]: frames of the first fit of a window
   double max_step = 0.005;            ///< s, in (0, 0.05]: integration step bound (one step per frame at 200 Hz)
-  RobustLossKind loss = RobustLossKind::kHuber;
+  nls::LossKind loss = nls::LossKind::kHuber;  ///< kTrivial, kHuber or kCauchy
   double loss_scale = 3.0;            ///< in [0.5, 100]: in standard deviations of a frame's 3-D residual
   double gate = 16.27;                ///< in [3, 1e6]: innovation chi-square (3 dof) beyond which a frame is suspect (16.27: p = 1e-3)
   int break_frames = 3;               ///< in [2, kMaxPendingFrames]: consecutive suspects that make a break
