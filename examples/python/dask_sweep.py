@@ -55,7 +55,7 @@ def main(argv=None):
     startup_s = time.perf_counter() - t0
     try:
         t0 = time.perf_counter()
-        table = juggler.sweep(SCENARIO, client=client, **kw)
+        table = juggler.dask_sweep(SCENARIO, client=client, **kw)
         dask_s = time.perf_counter() - t0
     finally:
         client.close()

@@ -1,4 +1,9 @@
-"""Monte-Carlo sweeps on Dask (issue 15, docs/python.md): juggler.sweep.
+"""Monte-Carlo sweeps on Dask (docs/python.md): the module juggler.sweep.
+
+`juggler.dask_sweep(...)` (this module's dask_sweep) runs a sweep on dask.distributed;
+`sweep_serial(...)` the same in this process; `write_csv(table, path)` writes a table.
+Calling the module itself, `juggler.sweep(...)`, is the old name of dask_sweep: it still
+works for one release and warns (DeprecationWarning).
 
 The unit of work is the C++ run_sweep_sample (include/juggler/sim/sweep.h): one sample's
 row is a function of (spec, sample index) only, so the table is the same whatever the
@@ -11,6 +16,9 @@ import functools
 import math
 import os
 import pathlib
+import sys
+import types
+import warnings
 
 import numpy as np
 
@@ -121,8 +129,8 @@ def sweep_serial(scenario, vary=(), samples=10, seed=1, impacts=0, kinematic=Fal
     return table(spec.columns(), run_batch(desc, range(spec.samples)))
 
 
-def sweep(scenario, vary=(), samples=10, seed=1, client=None, impacts=0, kinematic=False, batch_size=None,
-          workers=None, progress=None):
+def dask_sweep(scenario, vary=(), samples=10, seed=1, client=None, impacts=0, kinematic=False, batch_size=None,
+               workers=None, progress=None):
     """A Monte-Carlo sweep of `samples` runs of a scenario through dask.distributed.
 
     scenario: a YAML file or a scenario dict (see make_spec); vary: PATH=SPEC strings
@@ -181,3 +189,15 @@ def sweep(scenario, vary=(), samples=10, seed=1, client=None, impacts=0, kinemat
     finally:
         for c in reversed(own):
             c.close()
+
+
+class _CallableModule(types.ModuleType):
+    """juggler.sweep is this module; calling it is the deprecated name of dask_sweep."""
+
+    def __call__(self, *args, **kwargs):
+        warnings.warn("juggler.sweep(...) is deprecated: call juggler.dask_sweep(...) (juggler.sweep is the module)",
+                      DeprecationWarning, stacklevel=2)
+        return dask_sweep(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule

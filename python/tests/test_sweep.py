@@ -51,19 +51,19 @@ def test_dask_local_cluster_of_two_workers_equals_serial(case1_noise, serial):
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
         assert len(client.nthreads()) == 2
-        d = j.sweep(case1_noise, VARY, samples=20, seed=7, kinematic=True, client=client)
+        d = j.dask_sweep(case1_noise, VARY, samples=20, seed=7, kinematic=True, client=client)
         assert_same_table(d, serial)
         # a scheduler address, and batches of 3 (tasks finishing in any order)
-        d3 = j.sweep(case1_noise, VARY, samples=20, seed=7, kinematic=True, client=cluster.scheduler_address,
+        d3 = j.dask_sweep(case1_noise, VARY, samples=20, seed=7, kinematic=True, client=cluster.scheduler_address,
                      batch_size=3)
         assert_same_table(d3, serial)
         # another seed, another table
-        other = j.sweep(case1_noise, VARY, samples=20, seed=8, kinematic=True, client=client)
+        other = j.dask_sweep(case1_noise, VARY, samples=20, seed=8, kinematic=True, client=client)
         assert not np.array_equal(other["world.rebound.restitution_draw"], serial["world.rebound.restitution_draw"])
 
 
 def test_default_starts_its_own_local_cluster(case1_noise, serial):
-    d = j.sweep(case1_noise, VARY, samples=3, seed=7, kinematic=True, workers=1)
+    d = j.dask_sweep(case1_noise, VARY, samples=3, seed=7, kinematic=True, workers=1)
     assert_same_table(d, serial[:3])
 
 
@@ -75,4 +75,18 @@ def test_bad_specs_raise_the_cpp_messages(case1_noise):
     with pytest.raises(RuntimeError, match="no_such.yaml"):
         j.sweep_serial("no_such.yaml", VARY, samples=2)
     with pytest.raises(TypeError, match="expected a YAML file path or a scenario dict"):
-        j.sweep(42)
+        j.dask_sweep(42)
+
+
+def test_sweep_is_the_module_and_calling_it_is_deprecated(case1_noise, serial, tmp_path):
+    """juggler.sweep is the submodule (its write_csv is reachable as documented); calling
+    it still runs dask_sweep for one release, with a DeprecationWarning."""
+    import types
+    assert isinstance(j.sweep, types.ModuleType) and j.sweep.write_csv is not None
+    assert j.sweep.dask_sweep is j.dask_sweep
+    path = tmp_path / "t.csv"
+    j.sweep.write_csv(serial[:2], str(path))
+    assert path.read_text().count("\n") == 3  # header + 2 rows
+    with pytest.warns(DeprecationWarning, match="juggler.dask_sweep"):
+        d = j.sweep(case1_noise, VARY, samples=2, seed=7, kinematic=True, workers=1)
+    assert_same_table(d, serial[:2])

@@ -34,6 +34,17 @@ if(found EQUAL -1)
   message(FATAL_ERROR "packaging: the installed case_studies did not juggle case 1:\n${out}")
 endif()
 
+# A public robot from the prefix alone: the installed Baxter scenario names its URDF by a
+# path relative to itself (../robot/baxter.urdf), which the install keeps.
+execute_process(COMMAND ${prefix}/bin/run_scenario ${prefix}/share/juggler/scenarios/baxter_case1.yaml --no-figures
+                        --out ${rundir}/baxter
+                WORKING_DIRECTORY ${rundir} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(FIND "${out}" "RESULT baxter_case1 impacts=10 " found)
+string(FIND "${out}" " status=ok" found_ok)
+if(NOT rc EQUAL 0 OR found EQUAL -1 OR found_ok EQUAL -1)
+  message(FATAL_ERROR "packaging: the installed run_scenario did not juggle Baxter's case 1 from the prefix (${rc}):\n${out}\n${err}")
+endif()
+
 foreach(mode install buildtree)
   set(bdir ${JUGGLER_WORK_DIR}/consumer-${mode})
   if(mode STREQUAL "install")
