@@ -37,6 +37,7 @@ endif()
 #   juggler::robot       URDF -> KDL tree loader, kinematics, CLIK (KDL; urdfdom private)
 #   juggler::estimation  ball-state estimation from camera frames (core)
 #   juggler::juggling    the two-paddle loop, its schedule and collaborators (batting)
+#   juggler::viz         the output layer: crash-safe files and folders, CSV, numbers, gnuplot
 #   juggler::sim         the simulated world, the closed-loop simulator, scenarios (yaml-cpp private)
 #   juggler::juggler     everything
 # Orocos KDL's config only sets variables (no imported target, and no include path for
@@ -96,7 +97,8 @@ juggler_add_module(batting DIRS batting DEPS juggler_core NLopt::nlopt)
 juggler_add_module(robot DIRS robot DEPS juggler_core juggler_kdl PRIVATE_DEPS urdfdom::urdfdom_model)
 juggler_add_module(estimation DIRS estimation DEPS juggler_core)
 juggler_add_module(juggling DIRS juggling DEPS juggler_batting juggler_core)
-juggler_add_module(sim DIRS sim DEPS juggler_juggling juggler_robot juggler_estimation PRIVATE_DEPS yaml-cpp)
+juggler_add_module(viz DIRS viz DEPS juggler_core)  # output layer: files, folders, CSV, gnuplot (docs/bad_input.md)
+juggler_add_module(sim DIRS sim DEPS juggler_juggling juggler_robot juggler_estimation juggler_viz PRIVATE_DEPS yaml-cpp)
 # Build trees find the shipped scenarios and robot in the source tree (sim::data_file);
 # installed programs find them under share/juggler.
 target_compile_definitions(juggler_sim PRIVATE JUGGLER_SOURCE_EXAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/examples")

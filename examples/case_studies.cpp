@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
     for (const auto& c : cases) {
       sim::Scenario s = sim::load_scenario(sim::data_file(c.file));
       args.apply(s);
-      rows.push_back({s.name, c.paper, examples::run_and_report(s, stdout, args.figures)});
+      rows.push_back({s.name, c.paper, examples::run_and_report(s, stdout, args.report())});
       std::printf("\n");
     }
     std::printf("| case | paddles | impacts | drops | mean error (mm) | max error (mm) | status | paper (mm) |\n");

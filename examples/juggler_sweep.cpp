@@ -3,7 +3,7 @@
 //
 //   juggler_sweep SCENARIO.yaml --vary PATH=SPEC [--vary ...] [--samples N] [--seed S]
 //                 [--threads T] [--impacts N] [--survive N] [--kinematic] [--bins B]
-//                 [--out DIR] [--no-figures] [--quiet]
+//                 [--out DIR] [--allow-outside-output] [--no-figures] [--quiet]
 //
 //   SPEC: uniform:LO:HI, normal:MEAN:SD, grid:V1,V2,..., or relative to the scenario's value:
 //         scale:LO:HI, scale_normal:MEAN:SD, scale_grid:F1,F2,...   (include/juggler/sim/sweep.h)
@@ -23,14 +23,15 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
-#include <filesystem>
-#include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <juggler/sim/sweep.h>
+#include <juggler/viz/output_dir.h>
+#include <juggler/viz/text.h>
 
 #include "support/support.h"
 
@@ -40,7 +41,8 @@ using namespace juggler;
 void usage() {
   std::fprintf(stderr,
                "usage: juggler_sweep SCENARIO.yaml --vary PATH=SPEC [--vary ...] [--samples N] [--seed S] [--threads T]\n"
-               "                     [--impacts N] [--survive N] [--kinematic] [--bins B] [--out DIR] [--no-figures] [--quiet]\n"
+               "                     [--impacts N] [--survive N] [--kinematic] [--bins B] [--out DIR] [--allow-outside-output]\n"
+               "                     [--no-figures] [--quiet]\n"
                "  SPEC: uniform:LO:HI | normal:MEAN:SD | grid:V1,V2,.. | scale:LO:HI | scale_normal:MEAN:SD | scale_grid:F1,F2,..\n");
 }
 
@@ -72,38 +74,41 @@ std::size_t column_of(const std::vector<std::string>& cols, const std::string& n
 
 /// survival.png and one p95_vs_<path>.png per parameter (the samples' p95 errors against
 /// the value, survivors and failures apart, and the bins' survival fraction on the right axis).
-bool draw_figures(const std::filesystem::path& dir, const sim::SweepSpec& spec, const sim::SweepSummary& sum,
-                  std::string* why) {
+/// gnuplot runs in `dir` (the output folder being written): file names relative to it, and
+/// every string through viz::gnuplot_quote (a parameter path cannot become a command).
+bool draw_figures(const std::string& dir, const sim::SweepSpec& spec, const sim::SweepSummary& sum, std::string* why) {
+  const auto q = [](const std::string& x) { return "'" + viz::gnuplot_quote(x) + "'"; };
   const std::vector<std::string> cols = sim::sweep_columns(spec);
   const std::size_t imp = column_of(cols, "impacts"), p95 = column_of(cols, "p95_error_mm");
   std::ostringstream gp;
   gp << "set datafile separator ','\n"
      << "set terminal pngcairo size 900,550 font 'Sans,11'\n"
-     << "set output '" << (dir / "survival.png").string() << "'\n"
+     << "set output 'survival.png'\n"
      << "set title 'Survival: fraction of " << sum.samples << " samples with at least n impacts before the first drop' noenhanced\n"
      << "set xlabel 'impacts n'\nset ylabel 'fraction of samples'\nset grid\nset yrange [0:1.05]\nset key off\n"
-     << "plot '" << (dir / "survival.csv").string() << "' every ::1 using 1:2 with steps lw 2 lc rgb '#1f77b4'\n"
+     << "plot 'survival.csv' every ::1 using 1:2 with steps lw 2 lc rgb '#1f77b4'\n"
      << "unset output\nreset\n";
   for (std::size_t i = 0; i < spec.vary.size(); ++i) {
     const std::string& path = spec.vary[i].path;
     const std::size_t vc = column_of(cols, path);
-    const std::string csv = (dir / "sweep.csv").string(), bins = (dir / ("bins_" + file_key(path) + ".csv")).string();
+    const std::string csv = q("sweep.csv"), bins = q("bins_" + file_key(path) + ".csv");
     gp << "set datafile separator ','\n"
        << "set terminal pngcairo size 900,550 font 'Sans,11'\n"
-       << "set output '" << (dir / ("p95_vs_" + file_key(path) + ".png")).string() << "'\n"
-       << "set title '95th-percentile error against " << path << " (" << sum.samples << " samples)' noenhanced\n"
-       << "set xlabel '" << path << "' noenhanced\nset ylabel 'p95 error (mm)'\nset logscale y\nset grid\n"
+       << "set output " << q("p95_vs_" + file_key(path) + ".png") << "\n"
+       << "set title " << q("95th-percentile error against " + path + " (" + std::to_string(sum.samples) + " samples)")
+       << " noenhanced\n"
+       << "set xlabel " << q(path) << " noenhanced\nset ylabel 'p95 error (mm)'\nset logscale y\nset grid\n"
        << "set y2label 'survived " << sum.survive << " impacts (fraction per bin)'\nset y2range [0:1.05]\nset y2tics\n"
        << "set key outside bottom center horizontal\n"
-       << "plot '" << csv << "' every ::1 using " << vc << ":(column(" << imp << ") >= " << sum.survive << " && column("
+       << "plot " << csv << " every ::1 using " << vc << ":(column(" << imp << ") >= " << sum.survive << " && column("
        << p95 << ") > 0 ? column(" << p95 << ") : 1/0) with points pt 7 ps 0.8 lc rgb '#1f77b4' title 'survived', "
-       << "'" << csv << "' every ::1 using " << vc << ":(column(" << imp << ") < " << sum.survive << " && column(" << p95
+       << csv << " every ::1 using " << vc << ":(column(" << imp << ") < " << sum.survive << " && column(" << p95
        << ") > 0 ? column(" << p95 << ") : 1/0) with points pt 6 ps 1.0 lc rgb '#d62728' title 'did not survive', "
-       << "'" << bins << "' every ::1 using (($1+$2)/2):($3 > 0 ? $5 : 1/0) axes x1y2 with linespoints lw 1.5 pt 5 lc rgb "
+       << bins << " every ::1 using (($1+$2)/2):($3 > 0 ? $5 : 1/0) axes x1y2 with linespoints lw 1.5 pt 5 lc rgb "
           "'#2ca02c' title 'survival per bin'\n"
        << "unset output\nreset\n";
   }
-  return examples::run_gnuplot((dir / "sweep_figures.gp").string(), gp.str(), why);
+  return examples::run_gnuplot(dir, "sweep_figures.gp", gp.str(), why);
 }
 }  // namespace
 
@@ -112,6 +117,7 @@ int main(int argc, char** argv) {
   int threads = 0, bins = 10;
   std::string out = "sweep_output";
   bool figures = true, quiet = false;
+  viz::OutputOptions output;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -163,6 +169,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "juggler_sweep: --out: empty folder name\n");
         return 2;
       }
+    } else if (a == "--allow-outside-output") {
+      output.allow_outside = true;
     } else if (a == "--kinematic") {
       spec.kinematic = true;
     } else if (a == "--no-figures") {
@@ -190,11 +198,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const std::filesystem::path dir(out);
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) {
-    std::fprintf(stderr, "juggler_sweep: --out %s: cannot create the folder (%s)\n", out.c_str(), ec.message().c_str());
+  // The output folder: locked for the sweep, written fresh, swapped in whole at the end
+  // (docs/bad_input.md, "Outputs"): refused before any sample runs when busy or outside.
+  std::unique_ptr<viz::OutputDir> folder;
+  try {
+    folder = std::make_unique<viz::OutputDir>(out, output);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "juggler_sweep: --out: %s\n", e.what());
     return 2;
   }
   std::printf("sweep: %s, %d samples, seed %llu, %d threads, %s impacts%s\n", spec.scenario_path.c_str(), spec.samples,
@@ -222,23 +232,26 @@ int main(int argc, char** argv) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const sim::SweepSummary sum = sim::summarize_sweep(spec, rows, bins);
 
-  const auto write = [&](const std::string& name, const auto& fn) {
-    std::ofstream f(dir / name);
-    fn(f);
-    if (!f) {
-      std::fprintf(stderr, "juggler_sweep: cannot write %s\n", (dir / name).string().c_str());
-      std::exit(2);
+  try {
+    const auto write = [&](const std::string& name, const auto& fn) {
+      std::ostringstream text;
+      fn(text);
+      folder->write_file(name, text.str());
+    };
+    write("sweep.csv", [&](std::ostream& o) { sim::write_sweep_csv(o, spec, rows); });
+    write("survival.csv", [&](std::ostream& o) { sim::write_survival_csv(o, sum); });
+    for (const sim::SweepParameterSummary& p : sum.parameters)
+      write("bins_" + file_key(p.path) + ".csv", [&](std::ostream& o) { sim::write_bins_csv(o, p); });
+    if (figures) {
+      std::string why;
+      if (!draw_figures(folder->staging(), spec, sum, &why)) std::fprintf(stderr, "juggler_sweep: no figures: %s\n", why.c_str());
     }
-  };
-  write("sweep.csv", [&](std::ostream& o) { sim::write_sweep_csv(o, spec, rows); });
-  write("survival.csv", [&](std::ostream& o) { sim::write_survival_csv(o, sum); });
-  for (const sim::SweepParameterSummary& p : sum.parameters)
-    write("bins_" + file_key(p.path) + ".csv", [&](std::ostream& o) { sim::write_bins_csv(o, p); });
-  if (figures) {
-    std::string why;
-    if (!draw_figures(dir, spec, sum, &why)) std::fprintf(stderr, "juggler_sweep: no figures: %s\n", why.c_str());
+    folder->commit();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "juggler_sweep: %s\n", e.what());
+    return 2;
   }
-  std::printf("wrote %s/sweep.csv, survival.csv, bins_*.csv%s\n", out.c_str(),
+  std::printf("wrote %s/sweep.csv, survival.csv, bins_*.csv%s\n", folder->target().c_str(),
               figures ? ", survival.png, p95_vs_*.png" : "");
   for (const sim::SweepParameterSummary& p : sum.parameters) {
     std::printf("  %s: bins (value range: samples, survived, median p95 mm)\n", p.path.c_str());

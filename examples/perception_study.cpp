@@ -29,7 +29,10 @@
 
 #include <juggler/sim/camera_sensor.h>
 #include <juggler/sim/scenario.h>
+#include <juggler/viz/output_dir.h>
+#include <juggler/viz/text.h>
 
+#include "support/support.h"
 
 namespace {
 using namespace juggler;
@@ -122,9 +125,11 @@ Run run(const sim::Scenario& s, const std::string& label, int log_impact) {
   out.label = label;
   if (s.output_dir.empty()) {
     out.r = simulator.run(s.initial, nullptr, s.name);
-  } else {
-    sim::CsvRecorder csv(s.output_dir, s.name);
+  } else {  // the run's own folder, swapped in whole (docs/bad_input.md, "Outputs")
+    viz::OutputDir folder(s.output_dir);
+    sim::CsvRecorder csv(folder.staging(), s.name);
     out.r = simulator.run(s.initial, &csv, s.name);
+    folder.commit();
   }
   if (camera) out.stats = camera->stats();
   out.plans = logger->samples;
@@ -201,8 +206,6 @@ void print_run(const Run& run, const char* case_name, bool replan) {
 /// The figures: the convergence of the predicted impact point during one flight, and the
 /// error per impact with and without re-planning.
 bool figures(const std::string& dir, const Run& with, const Run& without, int impact, std::string& why) {
-  namespace fs = std::filesystem;
-  fs::create_directories(dir);
   const sim::ImpactOutcome* actual = nullptr;
   for (const auto& o : with.r.impacts)
     if (o.index == impact) actual = &o;
@@ -210,58 +213,54 @@ bool figures(const std::string& dir, const Run& with, const Run& without, int im
     why = "impact " + std::to_string(impact) + " did not happen";
     return false;
   }
-  const std::string conv = (fs::path(dir) / "convergence.csv").string();
+  viz::OutputDir folder(dir);  // locked, written fresh, swapped in whole
+  const auto num = [](double x) { return viz::number_text(x); };
   {
-    std::ofstream f(conv);
-    f << "t_to_impact_ms,error_mm,dx_mm,dy_mm,dz_mm,sd_mm,kind\n";
+    std::string f = "t_to_impact_ms,error_mm,dx_mm,dy_mm,dz_mm,sd_mm,kind\n";
     for (const auto& p : with.plans) {
       const Vec3 d = p.p_imp - actual->point;
-      f << 1e3 * (p.t_now - actual->time) << "," << 1e3 * d.norm() << "," << 1e3 * d.x() << "," << 1e3 * d.y() << ","
-        << 1e3 * d.z() << "," << 1e3 * p.sd_at_impact << "," << p.kind << "\n";
+      f += num(1e3 * (p.t_now - actual->time)) + "," + num(1e3 * d.norm()) + "," + num(1e3 * d.x()) + "," +
+           num(1e3 * d.y()) + "," + num(1e3 * d.z()) + "," + num(1e3 * p.sd_at_impact) + "," + std::to_string(p.kind) + "\n";
     }
+    folder.write_file("convergence.csv", f);
   }
-  const std::string errs = (fs::path(dir) / "errors.csv").string();
   {
-    std::ofstream f(errs);
-    f << "index,error_replan_mm,error_once_mm\n";
+    std::string f = "index,error_replan_mm,error_once_mm\n";
     for (std::size_t i = 0; i < with.r.impacts.size(); ++i) {
       const double b = i < without.r.impacts.size() ? 1e3 * without.r.impacts[i].error : std::nan("");
-      f << with.r.impacts[i].index << "," << 1e3 * with.r.impacts[i].error << "," << b << "\n";
+      f += std::to_string(with.r.impacts[i].index) + "," + num(1e3 * with.r.impacts[i].error) + "," + num(b) + "\n";
     }
+    folder.write_file("errors.csv", f);
   }
-  const std::string script = (fs::path(dir) / "figures.gp").string();
-  {
-    std::ofstream gp(script);
-    gp << "set datafile separator ','\n"
-       << "set terminal pngcairo size 1000,560 font 'Sans,11'\n"
-       << "set output '" << (fs::path(dir) / "convergence.png").string() << "'\n"
-       << "set title 'case 1 on the camera, impact " << impact
-       << ": predicted impact point during the flight (re-planning every 20 ms)'\n"
-       << "set xlabel 'time of the plan relative to the impact (ms)'\nset ylabel 'mm'\nset grid\nset logscale y\n"
-       << "set key top right\nset xrange [*:0]\n"
-       << "set arrow from -50, graph 0 to -50, graph 1 nohead dt 3 lc rgb 'gray40'\n"
-       << "set label 'commit (50 ms)' at -48, graph 0.05 tc rgb 'gray40'\n"
-       << "plot '" << conv << "' every ::1 using 1:2 with linespoints pt 7 ps 0.8 lc rgb '#1f77b4' "
-       << "title '|predicted - actual impact point|', "
-       << "'' every ::1 using 1:6 with lines dt 2 lw 1.5 lc rgb '#d62728' title 'estimator: position sd at the planned time', "
-       << "'' every ::1 using 1:(abs($5)) with points pt 6 ps 0.7 lc rgb '#2ca02c' title '|z error|'\n"
-       << "unset output\nreset\n"
-       << "set datafile separator ','\n"
-       << "set terminal pngcairo size 1000,460 font 'Sans,11'\n"
-       << "set output '" << (fs::path(dir) / "errors.png").string() << "'\n"
-       << "set title 'case 1 on the camera: error at each impact |p_{ball}(t_j) - p_{expected,j}|'\n"
-       << "set xlabel 'impact j'\nset ylabel 'error (mm)'\nset grid\nset yrange [0:*]\nset key top left\n"
-       << "plot '" << errs << "' every ::1 using 1:3 with linespoints pt 6 ps 0.6 lc rgb '#ff7f0e' "
-       << "title 'one plan, 100 ms after the impact', "
-       << "'' every ::1 using 1:2 with linespoints pt 7 ps 0.6 lc rgb '#1f77b4' title 're-planning during the flight'\n"
-       << "unset output\n";
-  }
-  const std::string cmd = "gnuplot '" + script + "' > /dev/null 2>&1";
-  if (std::system(cmd.c_str()) != 0) {
-    why = "gnuplot failed; install Debian gnuplot-nox";
-    return false;
-  }
-  return true;
+  // gnuplot runs in the folder: file names relative to it, every string quoted.
+  std::ostringstream gp;
+  gp << "set datafile separator ','\n"
+     << "set terminal pngcairo size 1000,560 font 'Sans,11'\n"
+     << "set output 'convergence.png'\n"
+     << "set title '" << viz::gnuplot_quote("case 1 on the camera, impact " + std::to_string(impact) +
+                                            ": predicted impact point during the flight (re-planning every 20 ms)")
+     << "'\n"
+     << "set xlabel 'time of the plan relative to the impact (ms)'\nset ylabel 'mm'\nset grid\nset logscale y\n"
+     << "set key top right\nset xrange [*:0]\n"
+     << "set arrow from -50, graph 0 to -50, graph 1 nohead dt 3 lc rgb 'gray40'\n"
+     << "set label 'commit (50 ms)' at -48, graph 0.05 tc rgb 'gray40'\n"
+     << "plot 'convergence.csv' every ::1 using 1:2 with linespoints pt 7 ps 0.8 lc rgb '#1f77b4' "
+     << "title '|predicted - actual impact point|', "
+     << "'' every ::1 using 1:6 with lines dt 2 lw 1.5 lc rgb '#d62728' title 'estimator: position sd at the planned time', "
+     << "'' every ::1 using 1:(abs($5)) with points pt 6 ps 0.7 lc rgb '#2ca02c' title '|z error|'\n"
+     << "unset output\nreset\n"
+     << "set datafile separator ','\n"
+     << "set terminal pngcairo size 1000,460 font 'Sans,11'\n"
+     << "set output 'errors.png'\n"
+     << "set title 'case 1 on the camera: error at each impact |p_{ball}(t_j) - p_{expected,j}|'\n"
+     << "set xlabel 'impact j'\nset ylabel 'error (mm)'\nset grid\nset yrange [0:*]\nset key top left\n"
+     << "plot 'errors.csv' every ::1 using 1:3 with linespoints pt 6 ps 0.6 lc rgb '#ff7f0e' "
+     << "title 'one plan, 100 ms after the impact', "
+     << "'' every ::1 using 1:2 with linespoints pt 7 ps 0.6 lc rgb '#1f77b4' title 're-planning during the flight'\n"
+     << "unset output\n";
+  const bool drawn = examples::run_gnuplot(folder.staging(), "figures.gp", gp.str(), &why);
+  folder.commit();  // the CSV files stand even when gnuplot is missing
+  return drawn;
 }
 
 }  // namespace

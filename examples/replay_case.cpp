@@ -1,5 +1,5 @@
 // A case study and its browser replay (docs/replay.md):
-//   replay_case [1|2|3] [--paper] [--kinematic] [--out DIR] [--viewer DIR]
+//   replay_case [1|2|3] [--paper] [--kinematic] [--out DIR] [--viewer DIR] [--allow-outside-output]
 // Runs the case from its shipped scenario (robot in the loop unless --kinematic;
 // --paper: case 3 in the paper's timing), writes its CSV files and DIR/<case>/replay.html
 // with its data, and ends with the RESULT line of the case. The viewer folder defaults to
@@ -16,17 +16,18 @@
 int main(int argc, char** argv) {
   using namespace juggler;
   int n = 1;
-  bool paper = false, kinematic = false;
+  bool paper = false, kinematic = false, allow_outside = false;
   std::string out = "juggler_output", viewer = sim::default_viewer_dir();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "1" || a == "2" || a == "3") n = std::stoi(a);
     else if (a == "--paper") paper = true;
     else if (a == "--kinematic") kinematic = true;
+    else if (a == "--allow-outside-output") allow_outside = true;
     else if (a == "--out" && i + 1 < argc) out = argv[++i];
     else if (a == "--viewer" && i + 1 < argc) viewer = argv[++i];
     else {
-      std::fprintf(stderr, "usage: %s [1|2|3] [--paper] [--kinematic] [--out DIR] [--viewer DIR]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [1|2|3] [--paper] [--kinematic] [--out DIR] [--viewer DIR] [--allow-outside-output]\n", argv[0]);
       return 2;
     }
   }
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
     report.figures = false;
     report.viewer_dir = viewer;
     report.require_replay = true;
+    report.allow_outside_output = allow_outside;
     const sim::SimResult r = examples::run_and_report(s, stdout, report);
     std::printf("%s\n", sim::result_line(s.name, r).c_str());
     return r.completed() ? 0 : 1;

@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   try {
     sim::Scenario s = sim::load_scenario(args.positional);
     args.apply(s, /*use_default_out=*/false);
-    const sim::SimResult r = examples::run_and_report(s, stdout, args.figures);
+    const sim::SimResult r = examples::run_and_report(s, stdout, args.report());
     std::printf("%s\n", sim::result_line(s.name, r).c_str());
     return sim::is_ok(r.status) ? 0 : 1;
   } catch (const std::exception& e) {

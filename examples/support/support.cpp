@@ -1,13 +1,15 @@
 // What the example programs share (see support.h).
 #include "support.h"
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 #include <juggler/sim/replay.h>
+#include <juggler/viz/output_dir.h>
+#include <juggler/viz/spawn.h>
+#include <juggler/viz/text.h>
 
 namespace juggler::examples {
 
@@ -18,13 +20,14 @@ bool Args::parse(int argc, char** argv, const char* extra_usage) {
     else if (a == "--linear") linear = true;
     else if (a == "--no-figures") figures = false;
     else if (a == "--noise") noise = true;
+    else if (a == "--allow-outside-output") allow_outside_output = true;
     else if (a == "--out" && i + 1 < argc) {
       out = argv[++i];
       out_given = true;
     } else if (a == "--urdf" && i + 1 < argc) urdf = argv[++i];
     else if (a.rfind("--", 0) != 0 && positional.empty()) positional = a;
     else {
-      std::fprintf(stderr, "usage: %s %s[--kinematic] [--linear] [--noise] [--out DIR] [--urdf FILE] [--no-figures]\n",
+      std::fprintf(stderr, "usage: %s %s[--kinematic] [--linear] [--noise] [--out DIR] [--urdf FILE] [--no-figures] [--allow-outside-output]\n",
                    argv[0], extra_usage);
       return false;
     }
@@ -41,6 +44,13 @@ void Args::apply(sim::Scenario& s, bool use_default_out) const {
   }
   if (!urdf.empty() && !s.robot.parts.empty()) s.robot.parts[0].urdf_path = urdf;
   if (out_given || use_default_out) s.output_dir = out + "/" + s.name;
+}
+
+ReportOptions Args::report() const {
+  ReportOptions o;
+  o.figures = figures;
+  o.allow_outside_output = allow_outside_output;
+  return o;
 }
 
 void print_impacts(std::FILE* out, const std::string& name, const sim::SimResult& r) {
@@ -60,65 +70,69 @@ void print_impacts(std::FILE* out, const std::string& name, const sim::SimResult
 }
 
 bool write_figures(const std::string& dir, const std::string& name, bool joints, std::string* why) {
-  const sim::OutputFiles f = sim::output_files(dir, name);
-  const std::filesystem::path d(dir);
-  const std::string paths_png = (d / (name + "_paths.png")).string(), errors_png = (d / (name + "_errors.png")).string(),
-                    joints_png = (d / (name + "_joints.png")).string(), script = (d / (name + "_figures.gp")).string();
-  int joint_columns = 0;
-  if (joints) {
-    std::ifstream j(f.joints);
-    std::string header;
-    std::getline(j, header);
-    for (const char ch : header) joint_columns += ch == ',';
+  // gnuplot runs in `dir`: the script names files relative to it, and every string goes
+  // through viz::gnuplot_quote (a name cannot end a string and become a command).
+  const auto q = [](const std::string& x) { return "'" + viz::gnuplot_quote(x) + "'"; };
+  const std::string ball = q(name + "_ball.csv"), paddles = q(name + "_paddles.csv"), impacts = q(name + "_impacts.csv"),
+                    joints_csv = q(name + "_joints.csv");
+  std::size_t joint_columns = 0;
+  if (joints) {  // the header's fields (RFC 4180: a joint name may hold a comma)
+    std::ifstream j(sim::output_files(dir, name).joints, std::ios::binary);
+    std::string head(1 << 20, '\0');
+    j.read(&head[0], static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(j.gcount()));
+    try {
+      std::size_t pos = 0;
+      const std::vector<std::string> header = viz::parse_csv_record(head, pos);
+      joint_columns = header.size() > 1 ? header.size() - 1 : 0;
+    } catch (const std::invalid_argument&) {
+      joint_columns = 0;
+    }
   }
   std::ostringstream gp;
   gp << "set datafile separator ','\n"
      << "set terminal pngcairo size 1100,850 font 'Sans,11'\n"
-     << "set output '" << paths_png << "'\n"
-     << "set title '" << name << ": ball and paddle paths' noenhanced\n"
+     << "set output " << q(name + "_paths.png") << "\n"
+     << "set title " << q(name + ": ball and paddle paths") << " noenhanced\n"
      << "set xlabel 'x (m)'\nset ylabel 'y (m)'\nset zlabel 'z (m)'\nset grid\nset key outside bottom center horizontal\n"
      << "set view 62, 20\nset xyplane at -0.15\nset view equal xy\nset yrange [-0.4:0.4]\n"
-     << "splot '" << f.ball << "' every ::1 using 2:3:4 with lines lw 1.5 lc rgb '#d62728' title 'ball', "
-     << "'" << f.paddles << "' every ::1 using 2:3:4 with lines lw 1.5 lc rgb '#1f77b4' title 'right paddle', "
-     << "'" << f.paddles << "' every ::1 using 8:9:10 with lines lw 1.5 lc rgb '#2ca02c' title 'left paddle', "
-     << "'" << f.impacts << "' every ::1 using 9:10:11 with points pt 7 ps 1.2 lc rgb 'black' title 'impacts', "
-     << "'" << f.impacts << "' every ::1 using 12:13:14 with points pt 6 ps 1.6 lc rgb '#ff7f0e' title 'expected'\n"
+     << "splot " << ball << " every ::1 using 2:3:4 with lines lw 1.5 lc rgb '#d62728' title 'ball', "
+     << paddles << " every ::1 using 2:3:4 with lines lw 1.5 lc rgb '#1f77b4' title 'right paddle', "
+     << paddles << " every ::1 using 8:9:10 with lines lw 1.5 lc rgb '#2ca02c' title 'left paddle', "
+     << impacts << " every ::1 using 9:10:11 with points pt 7 ps 1.2 lc rgb 'black' title 'impacts', "
+     << impacts << " every ::1 using 12:13:14 with points pt 6 ps 1.6 lc rgb '#ff7f0e' title 'expected'\n"
      << "unset output\nreset\n"
      << "set datafile separator ','\n"
      << "set terminal pngcairo size 900,500 font 'Sans,11'\n"
-     << "set output '" << errors_png << "'\n"
-     << "set title '" << name << ": error at each impact |p_{ball}(t_j) - p_{expected,j}|'\n"
+     << "set output " << q(name + "_errors.png") << "\n"
+     << "set title " << q(name + ": error at each impact |p_{ball}(t_j) - p_{expected,j}|") << "\n"
      << "set xlabel 'impact j'\nset ylabel 'error (mm)'\nset grid\nset xtics 1\nset style fill solid 0.6\n"
      << "set boxwidth 0.6\nset yrange [0:*]\n"
-     << "plot '" << f.impacts << "' every ::1 using 1:($18*1000) with boxes lc rgb '#1f77b4' title 'error', "
+     << "plot " << impacts << " every ::1 using 1:($18*1000) with boxes lc rgb '#1f77b4' title 'error', "
      << "20 with lines dt 2 lc rgb 'red' title 'paper: about 2 cm mean (20 mm)'\n"
      << "unset output\nreset\n";
   if (joints && joint_columns > 0) {
     gp << "set datafile separator ','\n"
        << "set terminal pngcairo size 1100,700 font 'Sans,10'\n"
-       << "set output '" << joints_png << "'\n"
-       << "set title '" << name << ": joint trajectories' noenhanced\nset xlabel 't (s)'\nset ylabel 'q (rad, m)'\nset grid\n"
+       << "set output " << q(name + "_joints.png") << "\n"
+       << "set title " << q(name + ": joint trajectories") << " noenhanced\nset xlabel 't (s)'\nset ylabel 'q (rad, m)'\nset grid\n"
        << "set key outside right top font ',8'\n"
-       << "plot for [i=2:" << (1 + joint_columns) << "] '" << f.joints
-       << "' using 1:i with lines title columnheader(i) noenhanced\n"
+       << "plot for [i=2:" << (1 + joint_columns) << "] " << joints_csv
+       << " using 1:i with lines title columnheader(i) noenhanced\n"
        << "unset output\n";
   }
-  return run_gnuplot(script, gp.str(), why);
+  return run_gnuplot(dir, name + "_figures.gp", gp.str(), why);
 }
 
-bool run_gnuplot(const std::string& script_path, const std::string& script, std::string* why) {
-  {
-    std::ofstream s(script_path);
-    if (!s) {
-      if (why) *why = "cannot write " + script_path;
-      return false;
-    }
-    s << script;
+bool run_gnuplot(const std::string& dir, const std::string& script_name, const std::string& script, std::string* why) {
+  std::string error;
+  if (!viz::write_file_atomic((std::filesystem::path(dir) / script_name).string(), script, &error)) {
+    if (why) *why = error;
+    return false;
   }
-  const std::string cmd = "gnuplot '" + script_path + "' > /dev/null 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    if (why) *why = "gnuplot failed (exit " + std::to_string(rc) + "); install Debian gnuplot-nox";
+  error = viz::run_gnuplot(dir, script_name);
+  if (!error.empty()) {
+    if (why) *why = error;
     return false;
   }
   return true;
@@ -131,32 +145,38 @@ sim::SimResult run_and_report(const sim::Scenario& s, std::FILE* out, const Repo
     print_impacts(out, s.name, r);
     return r;
   }
-  sim::CsvRecorder csv(s.output_dir, s.name);
+  viz::OutputOptions oo;
+  oo.allow_outside = options.allow_outside_output;
+  viz::OutputDir folder(s.output_dir, oo);  // locked; written fresh, swapped in at commit()
+  const std::string dir = folder.staging(), final_dir = folder.target();
+  sim::CsvRecorder csv(dir, s.name);
   sim::MemoryRecorder memory;
   sim::TeeRecorder both({&csv, &memory});
   const sim::SimResult r = simulator.run(s.initial, &both, s.name);
   print_impacts(out, s.name, r);
   const bool robot = s.mode == sim::PaddleMode::kRobot;
-  std::string why;
-  if (options.figures && !write_figures(s.output_dir, s.name, robot, &why))
-    std::fprintf(out, "  figures not drawn: %s\n", why.c_str());
+  std::string why, report;
+  const auto line = [&](const std::string& text) { report += "  " + text + "\n"; };
+  if (options.figures && !write_figures(dir, s.name, robot, &why))
+    line("figures not drawn: " + why);
   else if (options.figures)
-    std::fprintf(out, "  figures: %s/%s_{paths,errors%s}.png\n", s.output_dir.c_str(), s.name.c_str(),
-                 robot ? ",joints" : "");
-  const sim::OutputFiles& f = csv.files();
-  std::fprintf(out, "  csv: %s %s %s%s%s\n", f.ball.c_str(), f.paddles.c_str(), f.impacts.c_str(), robot ? " " : "",
-               robot ? f.joints.c_str() : "");
+    line("figures: " + final_dir + "/" + s.name + "_{paths,errors" + (robot ? ",joints" : "") + "}.png");
+  const sim::OutputFiles f = sim::output_files(final_dir, s.name);
+  line("csv: " + f.ball + " " + f.paddles + " " + f.impacts + (robot ? " " + f.joints : ""));
   if (options.replay) {
     const std::string viewer = options.viewer_dir.empty() ? sim::default_viewer_dir() : options.viewer_dir;
     sim::ReplayFiles files;
     std::string error;
-    if (sim::write_replay(sim::make_replay_data(s, memory), s.output_dir, viewer, &error, {}, &files))
-      std::fprintf(out, "  replay: %s (%zu of %zu frames)\n", files.html.c_str(), files.frames, files.source_frames);
+    if (sim::write_replay(sim::make_replay_data(s, memory), dir, viewer, &error, {}, &files))
+      line("replay: " + final_dir + "/" + sim::kReplayHtml + " (" + std::to_string(files.frames) + " of " +
+           std::to_string(files.source_frames) + " frames)");
     else if (options.require_replay)
       throw std::runtime_error("replay not written: " + error);
     else
-      std::fprintf(out, "  replay not written: %s\n", error.c_str());
+      line("replay not written: " + error);
   }
+  folder.commit();
+  std::fputs(report.c_str(), out);
   return r;
 }
 

@@ -2,11 +2,11 @@
 // What the example programs share (not part of the library): command-line flags, the
 // per-impact table, the gnuplot figures drawn from a run's CSV files, run-and-report.
 //
-//   examples::Args args;                          // --kinematic --linear --noise --out DIR --urdf FILE --no-figures
+//   examples::Args args;   // --kinematic --linear --noise --out DIR --urdf FILE --no-figures --allow-outside-output
 //   if (!args.parse(argc, argv)) return 2;
 //   sim::Scenario s = sim::load_scenario(sim::data_file("scenarios/case1.yaml"));
 //   args.apply(s);
-//   const sim::SimResult r = examples::run_and_report(s, stdout, args.figures);
+//   const sim::SimResult r = examples::run_and_report(s, stdout, args.report());
 #include <cstdio>
 #include <string>
 
@@ -16,25 +16,34 @@
 
 namespace juggler::examples {
 
+struct ReportOptions;
+
 struct Args {
   bool kinematic = false, linear = false, figures = true, noise = false;
   std::string out = "juggler_output", urdf, positional;
   bool out_given = false;
+  /// --allow-outside-output: the output folder may resolve outside the working folder
+  /// (docs/bad_input.md, "Outputs"); refused otherwise.
+  bool allow_outside_output = false;
   /// Parses the shared flags; prints a usage line and returns false on an unknown one.
   bool parse(int argc, char** argv, const char* extra_usage = "");
   /// Applies the flags to a scenario; the output folder becomes out/<name> when --out is
   /// given or `use_default_out` is set.
   void apply(sim::Scenario& s, bool use_default_out = true) const;
+  /// The report options of these flags (figures, allow_outside_output).
+  ReportOptions report() const;
 };
 
 /// One line per impact: planned and actual times and points, the error, the paddle
 /// speeds and (for a hit that came early, paper timing) by how much; then the summary.
 void print_impacts(std::FILE* out, const std::string& name, const sim::SimResult& r);
 
-/// Writes a gnuplot script to `script_path` and runs gnuplot on it (the figures of every
-/// program). False (with the reason in `why`) when the file cannot be written or gnuplot
-/// is missing or fails.
-bool run_gnuplot(const std::string& script_path, const std::string& script, std::string* why = nullptr);
+/// Writes the gnuplot script `script` to dir/script_name and runs gnuplot on it in `dir`
+/// (the figures of every program; no shell: viz::run_gnuplot). The script names its files
+/// relative to `dir` and quotes every string with viz::gnuplot_quote. False (with the
+/// reason in `why`) when the file cannot be written or gnuplot is missing or fails.
+bool run_gnuplot(const std::string& dir, const std::string& script_name, const std::string& script,
+                 std::string* why = nullptr);
 
 /// The PNG figures (paths, errors per impact, joints) drawn by gnuplot from the CSV files
 /// of run `name` in `dir`. False (with the reason in `why`) when gnuplot is missing or fails.
@@ -45,10 +54,14 @@ struct ReportOptions {
   bool replay = true;       ///< write the browser replay (docs/replay.md) when the viewer is found
   std::string viewer_dir;   ///< "" = sim::default_viewer_dir()
   bool require_replay = false;  ///< a replay that cannot be written is an error (throws)
+  bool allow_outside_output = false;  ///< s.output_dir may resolve outside the working folder
 };
 
 /// Runs the scenario, prints the table, streams the CSV files to s.output_dir (if set),
-/// draws the figures and writes the replay beside them. Setup errors throw.
+/// draws the figures and writes the replay beside them. The folder is a viz::OutputDir:
+/// locked for the run, written fresh and swapped in whole at the end (a killed run leaves
+/// the previous outputs; docs/bad_input.md, "Outputs"). Setup errors throw (a busy or
+/// outside output folder: viz::OutputError).
 sim::SimResult run_and_report(const sim::Scenario& s, std::FILE* out, const ReportOptions& options);
 inline sim::SimResult run_and_report(const sim::Scenario& s, std::FILE* out = stdout, bool figures = true) {
   ReportOptions o;

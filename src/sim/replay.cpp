@@ -25,6 +25,8 @@
 #include <juggler/core/validate.h>
 #include <juggler/robot/robot_model.h>
 #include <juggler/robot/urdf_loader.h>
+#include <juggler/viz/output_dir.h>
+#include <juggler/viz/text.h>
 
 #ifndef JUGGLER_VIEWER_BUILD_DIR
 #define JUGGLER_VIEWER_BUILD_DIR ""
@@ -89,11 +91,7 @@ struct Out {
     s.append(buf, r.ptr);
   }
   /// Shortest form that reads back to the same double.
-  void exact(double x) {
-    char buf[64];
-    const auto r = std::to_chars(buf, buf + sizeof buf, x);
-    s.append(buf, r.ptr);
-  }
+  void exact(double x) { viz::append_number(s, x); }
   void integer(long long x) { s += std::to_string(x); }
   void vec_exact(const Vec3& v) {
     ch('[');
@@ -174,14 +172,10 @@ bool read_file(const fs::path& p, std::string& out) {
   return static_cast<bool>(f) || f.eof();
 }
 
+/// Through the output layer: a temporary name, renamed into place (no symlink followed,
+/// no truncated file under the final name; docs/bad_input.md, "Outputs").
 bool write_file(const fs::path& p, const std::string& text, std::string* error) {
-  std::ofstream f(p, std::ios::binary);
-  if (f) f.write(text.data(), static_cast<std::streamsize>(text.size()));
-  if (!f) {
-    if (error) *error = "cannot write " + p.string();
-    return false;
-  }
-  return true;
+  return viz::write_file_atomic(p.string(), text, error);
 }
 
 // ---- meshes -----------------------------------------------------------------------------
@@ -372,9 +366,9 @@ bool write_replay(const ReplayData& d, const std::string& out_dir, const std::st
     rf.frames = keep.size();
 
     for (const char* f : {kReplayHtml, kViewerScript}) {
-      std::error_code ec;
-      fs::copy_file(vdir / f, out / f, fs::copy_options::overwrite_existing, ec);
-      if (ec) return fail("cannot copy " + (vdir / f).string() + " to " + out_dir + ": " + ec.message());
+      std::string content;
+      if (!read_file(vdir / f, content)) return fail("cannot read " + (vdir / f).string());
+      if (!write_file(out / f, content, error)) return false;
     }
     rf.html = (out / kReplayHtml).string();
     rf.viewer_script = (out / kViewerScript).string();

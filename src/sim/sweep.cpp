@@ -1,6 +1,8 @@
 // Monte-Carlo sweeps (see include/juggler/sim/sweep.h and docs/sweep.md).
 #include "juggler/sim/sweep.h"
 
+#include <juggler/viz/text.h>
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -46,16 +48,7 @@ double unit(std::uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; 
 
 // ---- text ------------------------------------------------------------------------------
 /// The shortest decimal form that reads back as the same double.
-std::string number_text(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[40];
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
+std::string number_text(double v) { return viz::number_text(v); }  // the writers' one form
 
 /// Six significant digits, for people.
 std::string short_text(double v) {
@@ -453,15 +446,7 @@ std::vector<Field> record(const SweepRow& r, const std::vector<SweepParameter>* 
   return f;
 }
 
-std::string csv_quote(const std::string& s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    if (ch == '"') out += "\"\"";
-    else if (ch == '\n' || ch == '\r') out += ' ';
-    else out += ch;
-  }
-  return out + "\"";
-}
+std::string csv_quote(const std::string& s) { return viz::csv_field(s, viz::CsvQuote::kAlways); }  // RFC 4180
 
 /// Type-7 quantile (numpy's default) of a sorted, non-empty list.
 double sorted_quantile(const std::vector<double>& v, double q) {

@@ -3,8 +3,12 @@
 // Recorder as the run goes, so that memory does not grow with the length of a run.
 //
 //  - CsvRecorder streams <dir>/<name>_ball.csv, _paddles.csv, _joints.csv, _impacts.csv
-//    and _summary.txt (fixed formats: %.9e, %.17g for times; two runs of one scenario
-//    give byte-identical files);
+//    and _summary.txt through the output layer (include/juggler/viz/): times and counts
+//    in the shortest round-trip form, trace values with 10 significant digits (%.9e),
+//    joint names as RFC 4180 fields; two runs of one scenario give byte-identical files.
+//    Each file is written under a temporary name ("<file>.tmp-<pid>-<n>", no symlink
+//    followed) and renamed into place at end(): a killed run leaves the previous files
+//    whole (docs/bad_input.md, "Outputs");
 //  - MemoryRecorder keeps the rows in memory, thinned to at most max_rows (when full it
 //    drops every other row and doubles its stride: bounded memory, even spacing);
 //  - TeeRecorder hands everything to several recorders.
@@ -18,6 +22,10 @@
 
 #include <juggler/core/types.h>
 #include <juggler/sim/result.h>
+
+namespace juggler::viz {
+class AtomicFile;
+}
 
 namespace juggler::sim {
 
@@ -78,7 +86,8 @@ class CsvRecorder final : public Recorder {
  public:
   /// Creates `dir`; `name` must be a plain file-name stem (letters, digits, '_', '-',
   /// '.', not starting with '.'): the files stay inside `dir`. Throws
-  /// std::runtime_error when a file cannot be created, std::invalid_argument for a bad name.
+  /// std::runtime_error (viz::OutputError) when a file cannot be created,
+  /// std::invalid_argument for a bad name. The files get their names at end().
   CsvRecorder(const std::string& dir, const std::string& name);
   ~CsvRecorder() override;
   CsvRecorder(const CsvRecorder&) = delete;
@@ -91,10 +100,7 @@ class CsvRecorder final : public Recorder {
 
  private:
   OutputFiles files_;
-  std::FILE* ball_ = nullptr;
-  std::FILE* paddles_ = nullptr;
-  std::FILE* joints_ = nullptr;
-  std::FILE* impacts_ = nullptr;
+  std::unique_ptr<viz::AtomicFile> ball_, paddles_, joints_, impacts_;
 };
 
 class TeeRecorder final : public Recorder {
