@@ -16,6 +16,7 @@ set(JUGGLER_TEST_TARGETS
   test_soak=juggler::sim    # issue 14: long runs, streamed error windows (docs/soak.md)
   test_sweep=juggler::sim   # issue 14: Monte-Carlo sweeps (docs/sweep.md)
   test_identification=juggler::estimation  # issue 14: online identification (docs/identification.md)
+  test_outputs=juggler::sim   # the output layer (viz) and the recorder through it (docs/bad_input.md, "Outputs")
   test_examples=juggler_example_support)
 foreach(src ${JUGGLER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -38,6 +39,10 @@ foreach(src ${JUGGLER_TEST_SOURCES})
     JUGGLER_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()
+# test_outputs runs the programs with a hostile output folder (no shell may run).
+if(TARGET test_outputs AND TARGET run_scenario AND TARGET juggler_sweep)
+  add_dependencies(test_outputs run_scenario juggler_sweep)
+endif()
 
 # The tests scripts/sanitize.sh --subset runs (docs/bad_input.md): one target, so that
 # Makefiles build the programs in parallel (a list of --target goals is built one after
