@@ -25,6 +25,7 @@
 
 #include "alloc_counter.h"
 #include "juggler/nls/levenberg_marquardt.h"
+#include "juggler/viz/spawn.h"
 #include "nist_problems.h"
 
 namespace {
@@ -891,24 +892,26 @@ bool scipy_fit(const RobustCase& c, const char* loss, Eigen::Vector2d& b, double
     out.precision(17);
     for (int i = 0; i < 14; ++i) out << c.p.x1[static_cast<size_t>(i)] << " " << c.y[static_cast<size_t>(i)] << "\n";
   }
-  std::ostringstream cmd;
-  cmd.precision(17);
-  cmd << "/usr/bin/python3 " << JUGGLER_SOURCE_DIR << "/tests/scipy_robust_fit.py " << loss << " " << kMisraScale << " "
-      << c.p.start2[0] << " " << c.p.start2[1] << " " << data << " 2>&1";
-  FILE* pipe = popen(cmd.str().c_str(), "r");
-  std::string out;
-  if (pipe) {
-    char buf[512];
-    while (fgets(buf, sizeof buf, pipe)) out += buf;
-  }
-  const int rc = pipe ? pclose(pipe) : -1;
+  // An argument vector, no shell (docs/bad_input.md, "Outputs").
+  const auto num = [](double x) {
+    std::ostringstream o;
+    o.precision(17);
+    o << x;
+    return o.str();
+  };
+  juggler::viz::RunOptions options;
+  options.capture_output = true;
+  const juggler::viz::RunResult run = juggler::viz::run_program({"/usr/bin/python3", std::string(JUGGLER_SOURCE_DIR) + "/tests/scipy_robust_fit.py",
+                                               loss, num(kMisraScale), num(c.p.start2[0]), num(c.p.start2[1]), data},
+                                              options);
+  const std::string& out = run.output;
   std::remove(data.c_str());
-  if (!pipe || !WIFEXITED(rc) || WEXITSTATUS(rc) == 2) {
-    why = "SciPy not available (apt-get install python3-scipy): " + out;
+  if (run.exit_code < 0 || run.exit_code == 2) {
+    why = "SciPy not available (apt-get install python3-scipy): " + run.error + " " + out;
     return false;
   }
   std::istringstream is(out);
-  if (WEXITSTATUS(rc) != 0 || !(is >> b[0] >> b[1] >> cost)) {
+  if (run.exit_code != 0 || !(is >> b[0] >> b[1] >> cost)) {
     ADD_FAILURE() << "scipy_robust_fit.py failed: " << out;
     why = "failed";
     return false;
