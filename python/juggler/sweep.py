@@ -99,16 +99,34 @@ def table(columns, rows):
 
 
 def write_csv(table, path):
-    """A sweep table as CSV: a header of the columns, text fields quoted (as the C++
-    write_sweep_csv), numbers with 17 significant digits."""
+    """A sweep table as CSV: a header of the columns, text fields quoted per RFC 4180 (as
+    the C++ write_sweep_csv: always quoted, an inner quote doubled, newlines kept inside
+    the quotes), numbers in the shortest form that reads back (repr). Written to a
+    temporary name beside `path` and renamed into place (os.replace): a killed writer
+    leaves the previous file whole (docs/bad_input.md, "Outputs")."""
+    import tempfile
+
     def cell(v):
         if isinstance(v, str):
             return '"' + v.replace('"', '""') + '"'
         return repr(float(v)) if isinstance(v, float) else str(v)
-    with open(path, "w") as f:
-        f.write(",".join(table.dtype.names) + "\n")
-        for row in table.tolist():
-            f.write(",".join(cell(v) for v in row) + "\n")
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".tmp-", dir=folder)
+    try:
+        with os.fdopen(fd, "w", newline="") as f:
+            f.write(",".join(table.dtype.names) + "\n")
+            for row in table.tolist():
+                f.write(",".join(cell(v) for v in row) + "\n")
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o644)  # mkstemp's 0600 would make the table private
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
 
 
 def batches(samples, size):
