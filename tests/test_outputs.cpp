@@ -155,6 +155,11 @@ TEST(Numbers, ShortestFormReadsBackExactly) {
     char e9[40];
     std::snprintf(e9, sizeof e9, "%.9e", x);
     ASSERT_EQ(s, e9);
+    std::string f;
+    viz::append_fixed(f, x, 6);  // the replay's link poses: byte-equal to %.6f
+    char f6[400];
+    std::snprintf(f6, sizeof f6, "%.6f", x);
+    ASSERT_EQ(f, f6);
   }
 }
 

@@ -85,11 +85,7 @@ struct Out {
   void raw(const std::string& c) { s += c; }
   void ch(char c) { s.push_back(c); }
   /// Fixed-point with `decimals` digits (frame data).
-  void fixed(double x, int decimals) {
-    char buf[64];
-    const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::fixed, decimals);
-    s.append(buf, r.ptr);
-  }
+  void fixed(double x, int decimals) { viz::append_fixed(s, x, decimals); }
   /// Shortest form that reads back to the same double.
   void exact(double x) { viz::append_number(s, x); }
   void integer(long long x) { s += std::to_string(x); }

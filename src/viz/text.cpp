@@ -45,6 +45,15 @@ void append_scientific(std::string& out, double x, int digits) {
   out.append(buf, r.ptr);
 }
 
+void append_fixed(std::string& out, double x, int decimals) {
+  if (special(out, x)) return;
+  if (decimals < 0) decimals = 0;
+  if (decimals > 17) decimals = 17;
+  char buf[352];  // 1e308 in fixed notation: 309 digits and the decimals
+  const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::fixed, decimals);
+  out.append(buf, r.ptr);
+}
+
 void append_csv_field(std::string& out, std::string_view field, CsvQuote quote) {
   const bool needed = quote == CsvQuote::kAlways || field.find_first_of(",\"\r\n") != std::string_view::npos;
   if (!needed) {

@@ -89,8 +89,8 @@ File create_file(const std::string& path);
 class AtomicFile {
  public:
   explicit AtomicFile(std::string path);  ///< checks the file name, creates the temporary
-  AtomicFile(AtomicFile&&) noexcept = default;
-  AtomicFile& operator=(AtomicFile&&) = delete;
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
   ~AtomicFile();
   File& file() { return file_; }
   const std::string& path() const { return path_; }

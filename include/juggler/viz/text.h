@@ -16,6 +16,9 @@ namespace juggler::viz {
 /// "nan" whatever its sign, infinities "inf" and "-inf".
 void append_number(std::string& out, double x);
 std::string number_text(double x);
+/// x with `decimals` digits after the point, fixed notation (the replay's link poses:
+/// 6 decimals, 1 um). decimals in [0, 17].
+void append_fixed(std::string& out, double x, int decimals);
 /// x with `digits` digits after the point in scientific notation (byte-equal to printf's
 /// %.<digits>e, through std::to_chars): the trace columns' fixed width. digits in [0, 17].
 void append_scientific(std::string& out, double x, int digits);
