@@ -7,6 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -176,6 +179,51 @@ TEST(Recorder, CsvNamesStayInTheirFolder) {
   EXPECT_THROW(sim::CsvRecorder(dir, "a/b"), std::invalid_argument);
   EXPECT_THROW(sim::CsvRecorder(dir, ""), std::invalid_argument);
   EXPECT_NO_THROW(sim::CsvRecorder(dir, "case1-noise_2.v1"));
+}
+
+TEST(Recorder, CsvFilesGetTheirFinalNamesOnlyWhenComplete) {
+  // docs/bad_input.md, "Outputs": a run's files are written under temporary names and
+  // renamed at end(); an earlier run's files keep their bytes until then.
+  const std::string dir = std::string(JUGGLER_BINARY_DIR) + "/test_sim_csv_final";
+  std::filesystem::remove_all(dir);
+  sim::RunInfo robot;
+  robot.joint_names = {"a,b", "c"};
+  sim::TraceRow row;
+  row.q = Eigen::Vector2d(1.0, 2.0);
+  const sim::SimResult result;
+  {
+    sim::CsvRecorder first(dir, "r");
+    first.begin(robot);
+    first.row(row);
+    first.end(result);
+  }
+  const sim::OutputFiles f = sim::output_files(dir, "r");
+  const auto text = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string first_ball = text(f.ball);
+  EXPECT_EQ(text(f.joints), "t,\"a,b\",c\n0,1.000000000e+00,2.000000000e+00\n");  // RFC 4180 header
+  {
+    sim::CsvRecorder second(dir, "r");
+    second.begin({});  // a kinematic run: no joints
+    row.t = 0.25;
+    for (int i = 0; i < 5000; ++i) second.row(row);
+    EXPECT_EQ(text(f.ball), first_ball);  // mid-run: the previous file, whole
+    EXPECT_TRUE(std::filesystem::exists(f.joints));
+  }  // destroyed before end(): the temporary files go, the previous files stay
+  EXPECT_EQ(text(f.ball), first_ball);
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 5);  // ball, paddles, joints, impacts, summary: no temporary left
+  {
+    sim::CsvRecorder third(dir, "r");
+    third.begin({});
+    third.row(row);
+    third.end(result);
+  }
+  EXPECT_EQ(text(f.ball).substr(0, 22), "t,x,y,z,vx,vy,vz\n0.25,");  // times: shortest round trip
+  EXPECT_FALSE(std::filesystem::exists(f.joints));  // the stale joints file of the robot run
 }
 
 namespace {
