@@ -75,8 +75,10 @@ viz::OutputOptions anywhere() {
 
 /// One generation of a run's outputs, through OutputDir and the CSV recorder: `rows` trace
 /// rows, joints with hostile names, impacts, a summary, one more file.
-void write_generation(const fs::path& target, int gen, int rows) {
-  viz::OutputDir out(target.string(), anywhere());
+void write_generation(const fs::path& target, int gen, int rows, bool exchange = true) {
+  viz::OutputOptions options = anywhere();
+  options.exchange = exchange;
+  viz::OutputDir out(target.string(), options);
   sim::CsvRecorder csv(out.staging(), "k");
   sim::RunInfo info;
   info.name = "k";
@@ -284,6 +286,24 @@ TEST(OutputDir, CommitReplacesTheFolderWhole) {
   EXPECT_EQ(entries, 2);  // case and case.lock
 }
 
+TEST(OutputDir, TheTwoRenameFallbackAlsoSwapsWhole) {
+  const fs::path root = fresh("fallback");
+  const fs::path target = root / "case";
+  viz::OutputOptions o = anywhere();
+  o.exchange = false;
+  for (const char* gen : {"one", "two"}) {
+    viz::OutputDir out(target.string(), o);
+    out.write_file(std::string(gen) + ".txt", gen);
+    out.commit();
+  }
+  EXPECT_EQ(folder(target), (std::map<std::string, std::string>{{"two.txt", "two"}}));
+  std::string bad;
+  EXPECT_TRUE(only_known_siblings(target, &bad)) << bad;
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(root)) ++entries;
+  EXPECT_EQ(entries, 2);  // case, case.lock: the aside folder removed
+}
+
 TEST(OutputDir, RecoversWhatAKilledCommitLeft) {
   // The fallback sequence killed between its two renames: the target moved aside, the new
   // folder not yet in place. The next run puts the previous outputs back, removes the rest.
@@ -349,7 +369,9 @@ TEST(OutputDir, KilledRunsLeaveThePreviousCompleteOutputs) {
   // 20 runs killed with SIGKILL at seeded random times over a whole run: after each kill
   // the folder holds one complete generation (the previous one, or the new one when the
   // kill came after the swap), byte-equal to an uninterrupted run's; nothing else carries
-  // a final name.
+  // a final name. Kills 10 to 19 use the two-rename fallback: a kill between its renames
+  // leaves no target but the previous outputs whole beside it, which the next run into
+  // the folder puts back (docs/bad_input.md, "Outputs").
   const fs::path root = fresh("kill");
   const int rows = 30000;
   std::map<std::string, std::string> ref[2];
@@ -361,11 +383,11 @@ TEST(OutputDir, KilledRunsLeaveThePreviousCompleteOutputs) {
   const fs::path target = root / "run" / "out";
   write_generation(target, 0, rows);
   int current = 0;
-  const auto run_child = [&](int gen) {
+  const auto run_child = [&](int gen, bool exchange) {
     const pid_t pid = fork();
     if (pid == 0) {
       try {
-        write_generation(target, gen, rows);
+        write_generation(target, gen, rows, exchange);
       } catch (...) {
         _exit(3);
       }
@@ -375,7 +397,7 @@ TEST(OutputDir, KilledRunsLeaveThePreviousCompleteOutputs) {
   };
   // How long one whole run takes here.
   const auto t0 = std::chrono::steady_clock::now();
-  const pid_t whole = run_child(1);
+  const pid_t whole = run_child(1, true);
   int status = 0;
   waitpid(whole, &status, 0);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
@@ -385,15 +407,20 @@ TEST(OutputDir, KilledRunsLeaveThePreviousCompleteOutputs) {
 
   std::mt19937 rng(24);
   std::uniform_real_distribution<double> when(0.0, 1.1 * full_s);
-  int kept_previous = 0, committed = 0, killed_running = 0;
+  int kept_previous = 0, committed = 0, killed_running = 0, put_back = 0;
   for (int k = 0; k < 20; ++k) {
     const double delay = when(rng);
-    const pid_t pid = run_child(1 - current);
+    const pid_t pid = run_child(1 - current, k < 10);
     ASSERT_GT(pid, 0);
     std::this_thread::sleep_for(std::chrono::duration<double>(delay));
     kill(pid, SIGKILL);
     waitpid(pid, &status, 0);
     killed_running += WIFSIGNALED(status);
+    if (!fs::exists(target)) {  // the fallback killed between its renames
+      ASSERT_GE(k, 10) << "the exchange left no target";
+      viz::OutputDir next(target.string(), anywhere());  // the next run's recovery
+      ++put_back;
+    }
     const auto now = folder(target);
     if (now == ref[current]) {
       ++kept_previous;
@@ -413,8 +440,9 @@ TEST(OutputDir, KilledRunsLeaveThePreviousCompleteOutputs) {
   int siblings = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(target.parent_path())) ++siblings;
   EXPECT_EQ(siblings, 2);  // out and out.lock
-  std::printf("RESULT outputs_kill kills=20 killed_while_running=%d previous_intact=%d committed=%d whole_run_s=%.3f\n",
-              killed_running, kept_previous, committed, full_s);
+  std::printf("RESULT outputs_kill kills=20 killed_while_running=%d previous_intact=%d committed=%d put_back=%d "
+              "whole_run_s=%.3f\n",
+              killed_running, kept_previous, committed, put_back, full_s);
 }
 
 // ---- symlinks -----------------------------------------------------------------------------
@@ -558,4 +586,25 @@ TEST(Spawn, AHostileOutputFolderRunsNothing) {
     EXPECT_TRUE(fs::is_regular_file(work / sweep_out / "survival.png")) << r.output;
   }
   }
+}
+
+TEST(Spawn, AProgramIntoABusyFolderIsRefused) {
+  // run_scenario into a folder this process holds: it stops before running, exit 2, with
+  // a message naming the folder; the holder's outputs are untouched.
+  const fs::path work = fresh("busy_program");
+  const fs::path bin = fs::path(JUGGLER_BINARY_DIR) / "examples";
+  ASSERT_TRUE(fs::exists(bin / "run_scenario")) << "build the run_scenario target";
+  viz::OutputDir held((work / "out" / "case1").string(), anywhere());
+  held.write_file("mine.txt", "mine");
+  viz::RunOptions o;
+  o.cwd = work.string();
+  o.capture_output = true;
+  const viz::RunResult r = viz::run_program({(bin / "run_scenario").string(),
+                                             (fs::path(JUGGLER_SOURCE_DIR) / "examples/scenarios/case1.yaml").string(),
+                                             "--kinematic", "--no-figures", "--out", "out"}, o);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("output folder 'out/case1' is in use by another run"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("RESULT"), std::string::npos) << r.output;  // nothing ran
+  held.commit();
+  EXPECT_EQ(folder(work / "out" / "case1"), (std::map<std::string, std::string>{{"mine.txt", "mine"}}));
 }

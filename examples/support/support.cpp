@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -139,15 +140,20 @@ bool run_gnuplot(const std::string& dir, const std::string& script_name, const s
 }
 
 sim::SimResult run_and_report(const sim::Scenario& s, std::FILE* out, const ReportOptions& options) {
+  // The folder first: a busy or outside folder is refused before any work.
+  std::unique_ptr<viz::OutputDir> owned;
+  if (!s.output_dir.empty()) {
+    viz::OutputOptions oo;
+    oo.allow_outside = options.allow_outside_output;
+    owned = std::make_unique<viz::OutputDir>(s.output_dir, oo);  // locked; written fresh, swapped in at commit()
+  }
   sim::Simulator simulator = sim::make_simulator(s);
-  if (s.output_dir.empty()) {
+  if (!owned) {
     const sim::SimResult r = simulator.run(s.initial, nullptr, s.name);
     print_impacts(out, s.name, r);
     return r;
   }
-  viz::OutputOptions oo;
-  oo.allow_outside = options.allow_outside_output;
-  viz::OutputDir folder(s.output_dir, oo);  // locked; written fresh, swapped in at commit()
+  viz::OutputDir& folder = *owned;
   const std::string dir = folder.staging(), final_dir = folder.target();
   sim::CsvRecorder csv(dir, s.name);
   sim::MemoryRecorder memory;

@@ -69,7 +69,11 @@ void fsync_path(const std::string& dir) {
 }
 
 /// rename(2) with RENAME_EXCHANGE; errno set when it fails.
-int exchange(const std::string& a, const std::string& b) {
+int exchange(const std::string& a, const std::string& b, bool enabled) {
+  if (!enabled) {
+    errno = ENOSYS;
+    return -1;
+  }
 #ifdef RENAME_EXCHANGE
   return ::renameat2(AT_FDCWD, a.c_str(), AT_FDCWD, b.c_str(), RENAME_EXCHANGE);
 #else
@@ -236,6 +240,7 @@ std::string check_output_dir(const std::string& target, const OutputOptions& opt
 
 OutputDir::OutputDir(const std::string& target, const OutputOptions& options) {
   if (const std::string e = check_output_dir(target, options); !e.empty()) throw OutputError(e);
+  exchange_ = options.exchange;
   fs::path p = fs::path(target).lexically_normal();
   if (p.filename().empty()) p = p.parent_path();
   target_ = p.string();
@@ -336,7 +341,7 @@ void OutputDir::commit() {
   if (::lstat(target_.c_str(), &st) != 0) {
     if (::rename(staging_.c_str(), target_.c_str()) != 0)
       throw OutputError("cannot put " + staging_ + " in place of " + target_ + ": " + errno_text(errno));
-  } else if (exchange(staging_, target_) == 0) {
+  } else if (exchange(staging_, target_, exchange_) == 0) {
     std::error_code ec;
     fs::remove_all(staging_, ec);  // the old outputs, now under the temporary name
   } else if (errno == EINVAL || errno == ENOSYS || errno == ENOTSUP || errno == EOPNOTSUPP) {

@@ -109,6 +109,9 @@ struct OutputOptions {
   /// Let the target resolve outside the working folder (the programs'
   /// --allow-outside-output). Off: "output: ../../elsewhere" is refused.
   bool allow_outside = false;
+  /// Swap with renameat2(RENAME_EXCHANGE) where the file system can; false: always the
+  /// two-rename fallback of step 5 (tests).
+  bool exchange = true;
 };
 
 /// "" when `target` may be an output folder (see OutputDir, step 1), else why not.
@@ -139,6 +142,7 @@ class OutputDir {
 
  private:
   std::string target_, staging_, lock_path_;
+  bool exchange_ = true;
   int lock_fd_ = -1;
   bool committed_ = false;
   std::shared_ptr<int> open_count_ = std::make_shared<int>(0);
