@@ -1,7 +1,7 @@
 // Perception study (docs/perception.md): the case studies with the loop fed by a camera
 // and the ball-state estimator instead of the exact state, with the robot in the loop.
 //
-//   perception_study [--kinematic] [--out DIR] [--no-figures] [--impacts N] [--flight J]
+//   perception_study [--kinematic] [--out DIR] [--allow-outside-output] [--no-figures] [--impacts N] [--flight J]
 //
 // Runs case 1 (100 impacts: examples/scenarios/case1_camera.yaml) with re-planning during
 // the flight and without (one plan, 100 ms after each impact, from the estimate then; the
@@ -36,6 +36,8 @@
 
 namespace {
 using namespace juggler;
+
+viz::OutputOptions g_output;  // --allow-outside-output (docs/bad_input.md, "Outputs")
 
 /// One plan of the logged impact: when it was made, what it predicted.
 struct PlanSample {
@@ -126,7 +128,7 @@ Run run(const sim::Scenario& s, const std::string& label, int log_impact) {
   if (s.output_dir.empty()) {
     out.r = simulator.run(s.initial, nullptr, s.name);
   } else {  // the run's own folder, swapped in whole (docs/bad_input.md, "Outputs")
-    viz::OutputDir folder(s.output_dir);
+    viz::OutputDir folder(s.output_dir, g_output);
     sim::CsvRecorder csv(folder.staging(), s.name);
     out.r = simulator.run(s.initial, &csv, s.name);
     folder.commit();
@@ -213,7 +215,7 @@ bool figures(const std::string& dir, const Run& with, const Run& without, int im
     why = "impact " + std::to_string(impact) + " did not happen";
     return false;
   }
-  viz::OutputDir folder(dir);  // locked, written fresh, swapped in whole
+  viz::OutputDir folder(dir, g_output);  // locked, written fresh, swapped in whole
   const auto num = [](double x) { return viz::number_text(x); };
   {
     std::string f = "t_to_impact_ms,error_mm,dx_mm,dy_mm,dz_mm,sd_mm,kind\n";
@@ -273,11 +275,13 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--no-figures") draw = false;
     else if (a == "--kinematic") kinematic = true;
+    else if (a == "--allow-outside-output") g_output.allow_outside = true;
     else if (a == "--out" && i + 1 < argc) out = argv[++i];
     else if (a == "--impacts" && i + 1 < argc) impacts = std::atoi(argv[++i]);
     else if (a == "--flight" && i + 1 < argc) flight = std::atoi(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: %s [--kinematic] [--out DIR] [--no-figures] [--impacts N] [--flight J]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--kinematic] [--out DIR] [--allow-outside-output] [--no-figures] [--impacts N] [--flight J]\n",
+                   argv[0]);
       return 2;
     }
   }

@@ -550,12 +550,18 @@ TEST(Spawn, AHostileOutputFolderRunsNothing) {
   viz::RunOptions o;
   o.cwd = work.string();
   o.capture_output = true;
+  // Either the loader refuses the name (exit 2, naming `output`) or the run writes into a
+  // folder literally so named; never a PWNED file.
   viz::RunResult r = viz::run_program({(bin / "run_scenario").string(), "hostile.yaml", "--kinematic"}, o);
-  EXPECT_TRUE(r.ok()) << r.error << "\n" << r.output;
   EXPECT_FALSE(fs::exists(work / "out" / "PWNED"));
-  EXPECT_TRUE(fs::is_regular_file(work / bad_output / "case1_summary.txt")) << r.output;
-  if (gnuplot) {
-    EXPECT_TRUE(fs::is_regular_file(work / bad_output / "case1_paths.png")) << r.output;
+  if (r.exit_code == 2) {
+    EXPECT_NE(r.output.find("output"), std::string::npos) << r.output;
+  } else {
+    EXPECT_TRUE(r.ok()) << r.error << "\n" << r.output;
+    EXPECT_TRUE(fs::is_regular_file(work / bad_output / "case1_summary.txt")) << r.output;
+    if (gnuplot) {
+      EXPECT_TRUE(fs::is_regular_file(work / bad_output / "case1_paths.png")) << r.output;
+    }
   }
 
   const std::string bad_out = "out/b'; touch out/PWNED2; echo '$(touch out/PWNED3)";
