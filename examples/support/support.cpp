@@ -181,6 +181,11 @@ sim::SimResult run_and_report(const sim::Scenario& s, std::FILE* out, const Repo
     else
       line("replay not written: " + error);
   }
+  // The summary is renamed last (sim::CsvRecorder::end): without it the files are not
+  // all there (a write error), and the previous outputs stay in place.
+  if (!std::filesystem::exists(sim::output_files(dir, s.name).summary))
+    throw std::runtime_error("the CSV files of " + s.name + " were not all written (" + r.message + "); " + final_dir +
+                             " keeps its previous outputs");
   folder.commit();
   std::fputs(report.c_str(), out);
   return r;
