@@ -8,7 +8,7 @@ include(GoogleTest)
 file(GLOB JUGGLER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 set(JUGGLER_TEST_TARGETS
   test_core=juggler::core test_jet=juggler::core test_so3=juggler::core test_ball=juggler::ball
-  test_flight=juggler::ball test_nls=juggler::nls test_nls_plain=juggler::nls test_nist=juggler::nls
+  test_flight=juggler::ball test_nls=juggler::nls+juggler::viz test_nls_plain=juggler::nls test_nist=juggler::nls
   test_planning=juggler::planning test_batting=juggler::batting test_urdf=juggler::robot test_clik=juggler::robot
   test_estimation=juggler::estimation test_camera=juggler::sim test_juggling=juggler::juggling
   test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim test_perception=juggler::sim
@@ -16,16 +16,23 @@ set(JUGGLER_TEST_TARGETS
   test_soak=juggler::sim    # issue 14: long runs, streamed error windows (docs/soak.md)
   test_sweep=juggler::sim   # issue 14: Monte-Carlo sweeps (docs/sweep.md)
   test_identification=juggler::estimation  # issue 14: online identification (docs/identification.md)
+  test_outputs=juggler::sim   # the output layer (viz) and the recorder through it (docs/bad_input.md, "Outputs")
   test_examples=juggler_example_support)
 foreach(src ${JUGGLER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   set(target juggler::juggler)
   foreach(pair ${JUGGLER_TEST_TARGETS})
     if(pair MATCHES "^${name}=(.*)$")
-      set(target ${CMAKE_MATCH_1})
+      string(REPLACE "+" ";" target "${CMAKE_MATCH_1}")  # a+b: both targets
     endif()
   endforeach()
-  if(NOT TARGET ${target})  # e.g. the examples' support library with examples off
+  set(missing FALSE)
+  foreach(t ${target})
+    if(NOT TARGET ${t})  # e.g. the examples' support library with examples off
+      set(missing TRUE)
+    endif()
+  endforeach()
+  if(missing)
     continue()
   endif()
   add_executable(${name} ${src})
@@ -38,6 +45,10 @@ foreach(src ${JUGGLER_TEST_SOURCES})
     JUGGLER_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()
+# test_outputs runs the programs with a hostile output folder (no shell may run).
+if(TARGET test_outputs AND TARGET run_scenario AND TARGET juggler_sweep)
+  add_dependencies(test_outputs run_scenario juggler_sweep)
+endif()
 
 # The tests scripts/sanitize.sh --subset runs (docs/bad_input.md): one target, so that
 # Makefiles build the programs in parallel (a list of --target goals is built one after
