@@ -165,6 +165,7 @@ int main(int argc, char** argv) {
     } else if (a == "--out") {
       if (!need_value()) return 2;
       out = argv[++i];
+      output.allow_outside = true;  // the folder the user named (docs/bad_input.md, "Outputs")
       if (out.empty()) {
         std::fprintf(stderr, "juggler_sweep: --out: empty folder name\n");
         return 2;

@@ -276,7 +276,10 @@ int main(int argc, char** argv) {
     if (a == "--no-figures") draw = false;
     else if (a == "--kinematic") kinematic = true;
     else if (a == "--allow-outside-output") g_output.allow_outside = true;
-    else if (a == "--out" && i + 1 < argc) out = argv[++i];
+    else if (a == "--out" && i + 1 < argc) {
+      out = argv[++i];
+      g_output.allow_outside = true;  // the folder the user named (docs/bad_input.md, "Outputs")
+    }
     else if (a == "--impacts" && i + 1 < argc) impacts = std::atoi(argv[++i]);
     else if (a == "--flight" && i + 1 < argc) flight = std::atoi(argv[++i]);
     else {

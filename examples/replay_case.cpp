@@ -24,7 +24,10 @@ int main(int argc, char** argv) {
     else if (a == "--paper") paper = true;
     else if (a == "--kinematic") kinematic = true;
     else if (a == "--allow-outside-output") allow_outside = true;
-    else if (a == "--out" && i + 1 < argc) out = argv[++i];
+    else if (a == "--out" && i + 1 < argc) {
+      out = argv[++i];
+      allow_outside = true;  // the folder the user named (docs/bad_input.md, "Outputs")
+    }
     else if (a == "--viewer" && i + 1 < argc) viewer = argv[++i];
     else {
       std::fprintf(stderr, "usage: %s [1|2|3] [--paper] [--kinematic] [--out DIR] [--viewer DIR] [--allow-outside-output]\n", argv[0]);

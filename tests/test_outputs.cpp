@@ -574,11 +574,28 @@ TEST(Spawn, AHostileOutputFolderRunsNothing) {
     EXPECT_TRUE(fs::is_regular_file(work / bad_out / "case1" / "case1_errors.png")) << r.output;
   }
 
-  // Outside the working folder: refused, naming the flag; nothing written there.
-  r = viz::run_program({(bin / "run_scenario").string(), "hostile.yaml", "--kinematic", "--no-figures", "--out",
-                        std::string("..") + "/../elsewhere_juggler_test"}, o);
+  // A scenario whose `output:` leaves the working folder: refused, naming the flag;
+  // nothing written there. The same folder named by the user (--out) is the user's choice.
+  std::string escaping = yaml;
+  const std::string quoted = "output: \"" + bad_output + "\"";
+  escaping.replace(escaping.find(quoted), quoted.size(), "output: " + std::string("..") + "/../elsewhere_juggler_test");
+  write_text(work / "escaping.yaml", escaping);
+  const fs::path elsewhere = (work / ".." / ".." / "elsewhere_juggler_test").lexically_normal();
+  fs::remove_all(elsewhere);
+  r = viz::run_program({(bin / "run_scenario").string(), "escaping.yaml", "--kinematic", "--no-figures"}, o);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--allow-outside-output"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(elsewhere));
+  r = viz::run_program({(bin / "run_scenario").string(), "escaping.yaml", "--kinematic", "--no-figures",
+                        "--allow-outside-output"}, o);
+  EXPECT_TRUE(r.ok()) << r.error << "\n" << r.output;
+  EXPECT_TRUE(fs::is_regular_file(elsewhere / "case1_summary.txt")) << r.output;
+  fs::remove_all(elsewhere);
+  r = viz::run_program({(bin / "run_scenario").string(), "hostile.yaml", "--kinematic", "--no-figures", "--out",
+                        elsewhere.string()}, o);
+  EXPECT_TRUE(r.ok()) << r.error << "\n" << r.output;
+  EXPECT_TRUE(fs::is_regular_file(elsewhere / "case1" / "case1_summary.txt")) << r.output;
+  fs::remove_all(elsewhere);
 
   if (fs::exists(bin / "juggler_sweep")) {
     const std::string sweep_out = "out/s'; touch out/PWNED4; echo '";

@@ -50,7 +50,10 @@ void Args::apply(sim::Scenario& s, bool use_default_out) const {
 ReportOptions Args::report() const {
   ReportOptions o;
   o.figures = figures;
-  o.allow_outside_output = allow_outside_output;
+  // --out is the folder the user named on the command line: it may be anywhere. A
+  // scenario's own `output:` (a file's word, not the user's) stays inside the working
+  // folder unless --allow-outside-output (docs/bad_input.md, "Outputs").
+  o.allow_outside_output = allow_outside_output || out_given;
   return o;
 }
 
