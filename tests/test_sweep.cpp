@@ -445,3 +445,48 @@ TEST(Sweep, SurvivalCurveAndEnvelopeOfKnownRows) {
 }
 
 }  // namespace
+
+// ---- limits and reading (docs/sweep.md, "Limits") --------------------------------------
+TEST(Sweep, CountsAreCapped) {
+  SweepSpec s = short_spec({}, 10000000);  // 10^7 rows: 2.8 GB before the cap
+  EXPECT_NE(error_of([&] { s.validate(); }).find("SweepSpec.samples = 10000000: expected a count in [1, 100000]"),
+            std::string::npos)
+      << error_of([&] { s.validate(); });
+  s = short_spec({}, 2);
+  s.impacts = 2000000;
+  EXPECT_NE(error_of([&] { s.validate(); }).find("SweepSpec.impacts = 2000000"), std::string::npos);
+  s = short_spec({}, 2);
+  s.impacts = 12;
+  EXPECT_NE(error_of([&] { sim::run_sweep(s, 4096); })
+                .find("run_sweep threads = 4096: expected <= 0 (all cores) or a count in [1, 256]"),
+            std::string::npos)
+      << error_of([&] { sim::run_sweep(s, 4096); });
+  EXPECT_EQ(sim::run_sweep(s, 256).size(), 2u);  // more threads than samples: one per sample
+  // The scenario's own counts: schedule.repeat (a list of intervals per copy) is capped.
+  s.scenario_yaml = "ball: {position: [0.25, 0, 0.4], velocity: [1.65, -0.2, 0.05]}\n"
+                    "schedule: {intervals: [0.3, 0.5], repeat: 20000000}\npaddles: kinematic\n";
+  EXPECT_NE(error_of([&] { s.validate(); }).find("schedule.repeat = 20000000: expected an integer in [1, 1000000]"),
+            std::string::npos)
+      << error_of([&] { s.validate(); });
+}
+
+TEST(Sweep, TheScenarioIsReadOnce) {
+  const std::string path = std::string(JUGGLER_BINARY_DIR) + "/test_sweep_read_once.yaml";
+  std::ofstream(path, std::ios::binary) << kShort;  // the planner's restitution: 0.8 (the default)
+  SweepSpec spec;
+  spec.scenario_path = path;
+  spec.vary = {sim::parse_sweep_parameter("world.rebound.restitution=scale_grid:1")};
+  spec.samples = 4;
+  spec.impacts = 2;
+  // The file changes after the first sample: the later samples still run the scenario read
+  // at the start (the sweep read it once; it re-read it per sample before).
+  const std::vector<SweepRow> rows = sim::run_sweep(spec, 1, [&](const SweepRow&, int done) {
+    if (done == 1) std::ofstream(path, std::ios::binary) << std::string(kShort) << "planner: {rebound: {restitution: 0.5}}\n";
+  });
+  ASSERT_EQ(rows.size(), 4u);
+  for (const SweepRow& r : rows) {
+    EXPECT_EQ(r.values.at(0), 0.8) << r.sample;
+    EXPECT_NE(r.status, "setup_error") << r.sample << " " << r.message;
+  }
+  EXPECT_EQ(sim::run_sweep(spec, 1).at(0).values.at(0), 0.5);  // a new sweep reads the edited file
+}

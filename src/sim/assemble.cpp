@@ -1,5 +1,6 @@
 // Scenario checks and the assembly of a simulator from a scenario (see
 // include/juggler/sim/scenario.h).
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
@@ -80,6 +81,26 @@ void Scenario::validate() const {
                                  " m)";
     Validator("Scenario.world").fail("floor_height", world.floor_height, expected.c_str());
   }
+  // Bounds relative to the ball (docs/bad_input.md): the rest poses lie in the paddles'
+  // workspace around the ball, kinematic paddles included (a robot's reach is checked
+  // when its rest pose is solved); an apex height is above the floor.
+  for (std::size_t k = 0; k < 2; ++k) {
+    const double d = (loop.rest[k].position - initial.p).norm();
+    if (!(d <= kMaxRestDistance)) {
+      std::ostringstream what;
+      what << "is " << d << " m from the initial ball: expected a rest within " << kMaxRestDistance
+           << " m of it (the paddles' workspace, docs/bad_input.md)";
+      Validator("Scenario.rest").fail(k == 0 ? "right.position" : "left.position", what.str());
+    }
+  }
+  if (const auto& p = loop.schedule.pattern)
+    for (std::size_t i = 0; i < p->throws.size(); ++i)
+      if (std::isfinite(p->throws[i].apex) && !(p->throws[i].apex > world.floor_height + world.ball.radius)) {
+        const std::string field = "pattern.throws[" + std::to_string(i) + "].apex";
+        const std::string expected = "a height above the floor (world.floor_height + the ball radius = " +
+                                     std::to_string(world.floor_height + world.ball.radius) + " m)";
+        Validator("Scenario").fail(field.c_str(), p->throws[i].apex, expected.c_str());
+      }
 }
 
 World make_world(const Scenario& s) {

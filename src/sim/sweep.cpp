@@ -19,14 +19,21 @@
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 #include <utility>
+
+#include "juggler/sim/error_windows.h"
+#include "scenario_schema.h"
 
 namespace juggler::sim {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr int kMaxCount = 10000000;
+// The caps of the counts a user sets (docs/sweep.md, "Limits"): they bound a sweep's
+// memory (a row per sample, a schedule of up to kMaxImpacts intervals per running sample)
+// and its threads.
+constexpr int kMaxImpacts = 1000000;
 
 // ---- random numbers: counter-based (docs/sweep.md) -------------------------------------
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -130,12 +137,29 @@ Source read_source(const SweepSpec& spec) {
   return {ss.str(), base.empty() ? "." : base.string(), spec.scenario_path};
 }
 
-YAML::Node load_yaml(const Source& src) {
+/// The sweep's scenario, read and parsed once (docs/sweep.md): every sample starts from a
+/// copy of this tree and of this scenario, so a file edited mid-sweep changes nothing.
+struct Prepared {
+  Source src;
+  YAML::Node root;  ///< the one document, checked (duplicate keys, node count)
+  Scenario base;    ///< root parsed: the samples without parameters, the effective values
+  /// yaml-cpp's nodes are not safe to read from two threads at once: copies are made
+  /// under this lock, and each sample then works on its own copy.
+  std::unique_ptr<std::mutex> lock = std::make_unique<std::mutex>();
+};
+
+/// Reads and parses the scenario (throws std::invalid_argument "SweepSpec.scenario_...:").
+Prepared prepare(const SweepSpec& spec) {
+  Prepared p;
+  p.src = read_source(spec);
+  const char* who = spec.scenario_yaml.empty() ? "SweepSpec.scenario_path: " : "SweepSpec.scenario_yaml: ";
   try {
-    return YAML::Load(src.text);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(src.origin + ": not valid YAML: " + e.what());
+    p.root = schema::load_document(p.src.text, p.src.origin);
+    p.base = detail::parse_scenario_tree(p.root, p.src.base_dir, p.src.origin);
+  } catch (const std::exception& e) {  // std::invalid_argument (values) or std::runtime_error (YAML)
+    throw std::invalid_argument(who + std::string(e.what()));
   }
+  return p;
 }
 
 /// Const lookup (never inserts): the child at key, or an invalid node.
@@ -199,84 +223,12 @@ bool yaml_numbers(const YAML::Node& n, std::vector<double>& out) {
 }
 
 /// The scenario's effective value at a path its YAML does not set (docs/sweep.md, "Relative
-/// parameters"): the number the parsed scenario uses there. False: no known default.
+/// parameters"): the number the parsed scenario uses there, read by the schema's row of
+/// that key (src/sim/scenario_schema.cpp). False: no known value.
 bool effective_value(const Scenario& s, const std::string& path, std::vector<double>& out) {
-  const auto ball_field = [](const ball::BallParams& b, const std::string& k, double& v) {
-    if (k == "mass") v = b.mass;
-    else if (k == "radius") v = b.radius;
-    else if (k == "air_density") v = b.air_density;
-    else if (k == "drag_coefficient") v = b.drag_coefficient;
-    else if (k == "magnus_coefficient") v = b.magnus_coefficient;
-    else if (k == "inertia_ratio") v = b.inertia_ratio;
-    else return false;
-    return true;
-  };
-  const auto rebound_field = [](const ReboundSpec& r, const std::string& k, double& v) {
-    if (r.matrices) return false;
-    if (k == "restitution") v = r.restitution;
-    else if (k == "k_p") v = r.k_p;
-    else return false;
-    return true;
-  };
-  const auto vec = [&](const Vec3& v) {
-    if (v.x() == v.y() && v.y() == v.z()) out = {v.x()};
-    else out = {v.x(), v.y(), v.z()};
-    return true;
-  };
-  const auto after = [&](const char* prefix, std::string& rest) {
-    const std::string p(prefix);
-    if (path.compare(0, p.size(), p) != 0) return false;
-    rest = path.substr(p.size());
-    return true;
-  };
-  double v = 0.0;
-  std::string k;
-  const CameraOptions& cam = s.camera.camera;
-  // The world copies the planner's ball before its own keys (and then its scales) apply.
-  if (path == "world.ball.drag_scale" || path == "world.ball.lift_scale") v = 1.0;
-  else if (after("world.ball.", k) || after("planner.ball.", k)) { if (!ball_field(s.planner.ball, k, v)) return false; }
-  else if (after("world.rebound.right.", k)) { if (!rebound_field(s.world.rebound[0], k, v)) return false; }
-  else if (after("world.rebound.left.", k)) { if (!rebound_field(s.world.rebound[1], k, v)) return false; }
-  else if (after("world.rebound.", k)) { if (!rebound_field(s.world.rebound[0], k, v)) return false; }
-  else if (after("planner.rebound.", k)) { if (!rebound_field(s.planner.rebound, k, v)) return false; }
-  else if (path == "world.paddle_radius") {
-    if (s.world.paddle_radius[0] == s.world.paddle_radius[1]) v = s.world.paddle_radius[0];
-    else return out = {s.world.paddle_radius[0], s.world.paddle_radius[1]}, true;
-  }
-  else if (path == "world.paddle_delay") v = s.world.paddle_delay;
-  else if (path == "world.floor_height") v = s.world.floor_height;
-  else if (path == "planner.commit_time") v = s.loop.commit_time;
-  else if (path == "simulator.dt") v = s.options.dt;
-  else if (path == "simulator.miss_window") v = s.options.miss_window;
-  else if (path == "simulator.time_margin") v = s.options.time_margin;
-  else if (path == "envelope.tracking_error") v = s.options.envelope.tracking_error;
-  else if (path == "envelope.timing_error") v = s.options.envelope.timing_error;
-  else if (path == "envelope.target_error") v = s.options.envelope.target_error;
-  else if (after("sensor.", k) && s.camera_sensor) {
-    if (k == "noise_sigma") return vec(cam.noise_sigma);
-    if (k == "frame_rate") v = cam.frame_rate;
-    else if (k == "latency") v = cam.latency;
-    else if (k == "drop_probability") v = cam.drop_probability;
-    else if (k == "burst_probability") v = cam.burst_probability;
-    else if (k == "mean_burst_length") v = cam.mean_burst_length;
-    else if (k == "outlier_probability") v = cam.outlier_probability;
-    else if (k == "outlier_radius") v = cam.outlier_radius;
-    else if (k == "occlusion_distance") v = cam.occlusion_distance;
-    else if (k == "replan_period") v = s.camera.replan_period;
-    else if (k == "plan_delay") v = s.camera.plan_delay;
-    else if (k == "spin_prior_sigma") v = s.camera.spin_prior_sigma;
-    else if (k == "impact_window") v = s.camera.impact_window;
-    else return false;
-  } else if (after("sensor.", k)) {
-    if (k == "position_sigma") v = s.sensor.position_sigma;
-    else if (k == "velocity_sigma") v = s.sensor.velocity_sigma;
-    else if (k == "latency") v = s.sensor.latency;
-    else return false;
-  } else {
-    return false;
-  }
-  out = {v};
-  return true;
+  for (const schema::Key& k : schema::keys())
+    if (k.get && k.active(s) && k.path() == path) return k.get(s, out);
+  return false;
 }
 
 /// Parameter i's drawn number in `sample` (the factor of a relative one); grid cells from
@@ -319,10 +271,14 @@ std::vector<double> draws_of(const SweepSpec& spec, int sample) {
 
 /// The scenario with parameters `set` (index, drawn number) applied to its YAML; values
 /// (sized as spec.vary) receives the value written at each path.
-Scenario apply_draws(const SweepSpec& spec, const Source& src, const std::vector<std::pair<std::size_t, double>>& set,
-                     std::vector<double>* values) {
-  YAML::Node root = load_yaml(src);
-  std::unique_ptr<Scenario> base;  // parsed only when a relative parameter's path is absent
+Scenario apply_draws(const SweepSpec& spec, const Prepared& prep,
+                     const std::vector<std::pair<std::size_t, double>>& set, std::vector<double>* values) {
+  if (set.empty()) return prep.base;
+  YAML::Node root;
+  {
+    const std::lock_guard<std::mutex> g(*prep.lock);
+    root = YAML::Clone(prep.root);
+  }
   for (const auto& [i, d] : set) {
     const SweepParameter& p = spec.vary[i];
     const std::vector<std::string> keys = split(p.path, '.');
@@ -336,8 +292,7 @@ Scenario apply_draws(const SweepSpec& spec, const Source& src, const std::vector
           throw std::invalid_argument("sweep parameter " + p.path + ": the scenario's value there is not a number "
                                       "(a relative parameter scales a number or a list of numbers)");
       } else {
-        if (!base) base = std::make_unique<Scenario>(parse_scenario(src.text, src.base_dir, src.origin));
-        if (!effective_value(*base, p.path, b))
+        if (!effective_value(prep.base, p.path, b))
           throw std::invalid_argument("sweep parameter " + p.path +
                                       ": absent from the scenario, and no effective value is known for it: a relative "
                                       "parameter needs one (set the key in the scenario, or vary it with an absolute "
@@ -358,10 +313,7 @@ Scenario apply_draws(const SweepSpec& spec, const Source& src, const std::vector
     set_path(root, p.path, keys, value);
     if (values) (*values)[i] = used;
   }
-  YAML::Emitter em;
-  em << root;
-  if (!em.good()) throw std::runtime_error(src.origin + ": cannot write the sample's YAML: " + em.GetLastError());
-  return parse_scenario(em.c_str(), src.base_dir, src.origin);
+  return detail::parse_scenario_tree(root, prep.src.base_dir, prep.src.origin);
 }
 
 /// The impact count of spec.impacts (0: the scenario's), stretching a pattern or a
@@ -463,14 +415,6 @@ std::string csv_quote(const std::string& s) {
   return out + "\"";
 }
 
-/// Type-7 quantile (numpy's default) of a sorted, non-empty list.
-double sorted_quantile(const std::vector<double>& v, double q) {
-  const double h = q * static_cast<double>(v.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
 bool failed_setup(const SweepRow& r) { return r.status == "setup_error" || r.status == "run_error"; }
 
 }  // namespace
@@ -563,13 +507,26 @@ std::string to_string(const SweepParameter& p) {
 }
 
 // ---- spec ------------------------------------------------------------------------------
-void SweepSpec::validate() const {
-  if (samples < 1 || samples > kMaxCount)
-    throw std::invalid_argument("SweepSpec.samples = " + std::to_string(samples) + ": expected a count in [1, 1e7]");
-  if (impacts < 0 || impacts > kMaxCount)
-    throw std::invalid_argument("SweepSpec.impacts = " + std::to_string(impacts) + ": expected 0 (the scenario's) or a count in [1, 1e7]");
-  if (survive < 0 || survive > kMaxCount)
-    throw std::invalid_argument("SweepSpec.survive = " + std::to_string(survive) + ": expected 0 (every impact) or a count in [1, 1e7]");
+namespace {
+/// SweepSpec::validate against the scenario read once.
+void validate_with(const SweepSpec& spec, const Prepared& prep);
+}  // namespace
+
+void SweepSpec::validate() const { validate_with(*this, prepare(*this)); }
+
+namespace {
+void validate_with(const SweepSpec& spec, const Prepared& prep) {
+  const int samples = spec.samples, impacts = spec.impacts, survive = spec.survive;
+  const std::vector<SweepParameter>& vary = spec.vary;
+  if (samples < 1 || samples > kMaxSweepSamples)
+    throw std::invalid_argument("SweepSpec.samples = " + std::to_string(samples) + ": expected a count in [1, " +
+                                std::to_string(kMaxSweepSamples) + "] (docs/sweep.md, Limits)");
+  if (impacts < 0 || impacts > kMaxImpacts)
+    throw std::invalid_argument("SweepSpec.impacts = " + std::to_string(impacts) +
+                                ": expected 0 (the scenario's) or a count in [1, 1e6] (docs/sweep.md, Limits)");
+  if (survive < 0 || survive > kMaxImpacts)
+    throw std::invalid_argument("SweepSpec.survive = " + std::to_string(survive) +
+                                ": expected 0 (every impact) or a count in [1, 1e6]");
   if (impacts > 0 && survive > impacts)
     throw std::invalid_argument("SweepSpec.survive = " + std::to_string(survive) + ": more than impacts = " +
                                 std::to_string(impacts));
@@ -597,16 +554,8 @@ void SweepSpec::validate() const {
         throw std::invalid_argument(who + vary[i].path + ": the grids' full factorial has more than 2^31 cells");
     }
   }
-  // The scenario parses, and each parameter's path takes its bounds.
-  const Source src = read_source(*this);
-  Scenario base;
-  try {
-    base = parse_scenario(src.text, src.base_dir, src.origin);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string(scenario_yaml.empty() ? "SweepSpec.scenario_path: " : "SweepSpec.scenario_yaml: ") + e.what());
-  } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(std::string(scenario_yaml.empty() ? "SweepSpec.scenario_path: " : "SweepSpec.scenario_yaml: ") + e.what());
-  }
+  // The scenario parsed (prepare), and each parameter's path takes its bounds.
+  Scenario base = prep.base;
   apply_impacts(base, impacts);  // throws naming SweepSpec.impacts
   for (std::size_t i = 0; i < vary.size(); ++i) {
     const SweepParameter& p = vary[i];
@@ -616,7 +565,7 @@ void SweepSpec::validate() const {
     else trial = p.values;
     for (const double d : trial) {
       try {
-        apply_draws(*this, src, {{i, d}}, nullptr);
+        apply_draws(spec, prep, {{i, d}}, nullptr);
       } catch (const std::exception& e) {
         throw std::invalid_argument("SweepSpec.vary[" + std::to_string(i) + "] " + p.path + " = " + number_text(d) +
                                     (p.relative ? " (a factor)" : "") + ": " + e.what());
@@ -624,6 +573,7 @@ void SweepSpec::validate() const {
     }
   }
 }
+}  // namespace
 
 // ---- columns ---------------------------------------------------------------------------
 std::vector<std::string> sweep_columns(const SweepSpec& spec) {
@@ -642,8 +592,9 @@ std::vector<std::string> sweep_fields(const SweepRow& row) {
 }
 
 // ---- samples ---------------------------------------------------------------------------
-Scenario sweep_sample_scenario(const SweepSpec& spec, int sample, std::vector<double>* values, std::vector<double>* draws,
-                               std::uint64_t* sensor_seed) {
+namespace {
+Scenario sample_scenario(const SweepSpec& spec, const Prepared& prep, int sample, std::vector<double>* values,
+                         std::vector<double>* draws, std::uint64_t* sensor_seed) {
   if (sample < 0) throw std::invalid_argument("sweep sample = " + std::to_string(sample) + ": expected an index >= 0");
   for (const SweepParameter& p : spec.vary) p.validate();  // (an empty grid would divide by zero below)
   const std::vector<double> d = draws_of(spec, sample);
@@ -653,8 +604,7 @@ Scenario sweep_sample_scenario(const SweepSpec& spec, int sample, std::vector<do
   std::vector<double> v(spec.vary.size(), kNaN);
   std::vector<std::pair<std::size_t, double>> set;
   for (std::size_t i = 0; i < d.size(); ++i) set.emplace_back(i, d[i]);
-  const Source src = read_source(spec);
-  Scenario s = apply_draws(spec, src, set, &v);
+  Scenario s = apply_draws(spec, prep, set, &v);
   if (values) *values = v;
   s.sensor.seed = seed;
   s.camera.camera.seed = seed;
@@ -665,14 +615,16 @@ Scenario sweep_sample_scenario(const SweepSpec& spec, int sample, std::vector<do
   return s;
 }
 
-SweepRow run_sweep_sample(const SweepSpec& spec, int sample) {
+/// One sample's row; prep null: the scenario is read for this sample alone.
+SweepRow sample_row(const SweepSpec& spec, const Prepared* prep, int sample) {
   const auto t0 = std::chrono::steady_clock::now();
   SweepRow row;
   row.sample = sample;
   row.values.assign(spec.vary.size(), kNaN);
   bool running = false;
   try {
-    Scenario s = sweep_sample_scenario(spec, sample, &row.values, &row.draws, &row.sensor_seed);
+    Scenario s = prep ? sample_scenario(spec, *prep, sample, &row.values, &row.draws, &row.sensor_seed)
+                      : sweep_sample_scenario(spec, sample, &row.values, &row.draws, &row.sensor_seed);
     row.scheduled_impacts = scheduled_impacts(s);
     Simulator simulator = make_simulator(s);
     running = true;
@@ -688,43 +640,65 @@ SweepRow run_sweep_sample(const SweepSpec& spec, int sample) {
   row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return row;
 }
+}  // namespace
+
+Scenario sweep_sample_scenario(const SweepSpec& spec, int sample, std::vector<double>* values, std::vector<double>* draws,
+                               std::uint64_t* sensor_seed) {
+  return sample_scenario(spec, prepare(spec), sample, values, draws, sensor_seed);
+}
+
+SweepRow run_sweep_sample(const SweepSpec& spec, int sample) { return sample_row(spec, nullptr, sample); }
 
 std::vector<SweepRow> run_sweep(const SweepSpec& spec, int threads, const SweepProgress& progress) {
-  spec.validate();
+  if (threads > kMaxSweepThreads)
+    throw std::invalid_argument("run_sweep threads = " + std::to_string(threads) + ": expected <= 0 (all cores) or a count in [1, " +
+                                std::to_string(kMaxSweepThreads) + "] (docs/sweep.md, Limits)");
+  const Prepared prep = prepare(spec);  // the scenario is read once (docs/sweep.md)
+  validate_with(spec, prep);
   int n = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-  n = std::max(1, std::min(n, spec.samples));
+  n = std::max(1, std::min({n, spec.samples, kMaxSweepThreads}));
   std::vector<SweepRow> rows(static_cast<std::size_t>(spec.samples));
   std::atomic<int> next{0};
   std::mutex lock;
   int done = 0;
-  std::exception_ptr progress_error;
-  const auto work = [&] {
+  std::exception_ptr error;  // the first exception of a worker or of `progress`: stops the sweep
+  const auto work = [&]() noexcept {
     for (;;) {
       const int k = next.fetch_add(1);
       if (k >= spec.samples) return;
-      rows[static_cast<std::size_t>(k)] = run_sweep_sample(spec, k);
-      if (progress) {
-        const std::lock_guard<std::mutex> g(lock);
-        ++done;
-        if (progress_error) continue;
-        try {
-          progress(rows[static_cast<std::size_t>(k)], done);
-        } catch (...) {  // stop the sweep; rethrown below
-          progress_error = std::current_exception();
-          next.store(spec.samples);
+      try {
+        rows[static_cast<std::size_t>(k)] = sample_row(spec, &prep, k);
+        if (progress) {
+          const std::lock_guard<std::mutex> g(lock);
+          ++done;
+          if (!error) progress(rows[static_cast<std::size_t>(k)], done);
         }
+      } catch (...) {  // rethrown below, after every started thread joined
+        const std::lock_guard<std::mutex> g(lock);
+        if (!error) error = std::current_exception();
+        next.store(spec.samples);
       }
     }
   };
   if (n == 1) {
     work();
   } else {
+    // Threads that cannot be started are an error, not an abort: the sweep stops, the
+    // pool joins the threads it started, then throws.
     std::vector<std::thread> pool;
-    pool.reserve(static_cast<std::size_t>(n));
-    for (int t = 0; t < n; ++t) pool.emplace_back(work);
+    std::string start_error;
+    try {
+      pool.reserve(static_cast<std::size_t>(n));
+      for (int t = 0; t < n; ++t) pool.emplace_back(work);
+    } catch (const std::exception& e) {
+      start_error = "run_sweep: cannot start thread " + std::to_string(pool.size() + 1) + " of " + std::to_string(n) +
+                    " (" + e.what() + "): give fewer threads";
+      next.store(spec.samples);
+    }
     for (std::thread& t : pool) t.join();
+    if (!start_error.empty()) throw std::runtime_error(start_error);
   }
-  if (progress_error) std::rethrow_exception(progress_error);
+  if (error) std::rethrow_exception(error);
   return rows;
 }
 
@@ -754,7 +728,7 @@ SweepSummary summarize_sweep(const SweepSpec& spec, const std::vector<SweepRow>&
   const auto median_p95 = [](std::vector<double> p95) {
     if (p95.empty()) return kNaN;
     std::sort(p95.begin(), p95.end());
-    return sorted_quantile(p95, 0.5);
+    return ErrorWindows::sorted_quantile(p95.data(), p95.size(), 0.5);
   };
   {
     std::vector<double> p95;

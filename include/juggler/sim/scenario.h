@@ -10,96 +10,17 @@
 // and the world's truth (ball, rubber per paddle, paddle geometry, floor, delay) are
 // separate: the world copies the planner's numbers unless the scenario says otherwise.
 //
-// YAML (every key optional except ball and schedule or pattern; unknown keys are an
-// error; paths are relative to the scenario file; rotations as rpy in rad, R = Rz Ry Rx):
+// YAML: every key, its type, range, unit and meaning are in docs/scenario_keys.md, generated
+// from the schema tables of src/sim/scenario_schema.cpp (the tables that drive the parser;
+// a test fails when the file is stale). Every key is optional except ball and schedule or
+// pattern; unknown keys, duplicate keys, a second document, values out of range and text
+// with control characters are errors naming the key; paths are relative to the scenario
+// file; rotations are rpy in rad, R = Rz Ry Rx. A small one:
 //
-//   name: case1                       # RESULT line and file names (letters, digits, _ - .)
-//   ball:   {position: [0.25, 0, 0.4], velocity: [1.65, -0.2, 0.05], spin: [0, 0, 0]}
-//   schedule:
-//     intervals: [0.3, 0.5, 0.5]      # s: first flight, then flight after impact j
-//     repeat: 200                     # optional: repeat the last interval up to this many impacts
-//     rule: previous_impact           # or explicit (then targets: [[x, y, z], ...])
-//     first_target: [0, 0, 0]
-//     timing: consistent              # or paper (docs/model.md section 7, case 3)
-//   pattern:                          # instead of schedule (docs/timing.md)
-//     name: shower
-//     first_interval: 0.3             # s: initial state to impact 1
-//     first_target: [0, 0, 0]         # target of a first throw without one
-//     impacts: 100                    # or until_stopped (needs simulator.max_impacts); 0: one pass
-//     cycle: 2                        # the last 2 throws repeat (default: all)
-//     throws:                         # impact j does throws[j-1]
-//       - {hand: left, apex: 0.15, interval: free}            # hand: right, left or any
-//       - {hand: right, target: [0.7, 0, 0], interval: [0.3, 0.8]}
-//       - {hand: any, interval: 0.5}                         # fixed; or {min, max, desired}
-//   timing:                           # the interval choice and the feasibility check (docs/timing.md)
-//     mode: chosen                    # or fixed (the schedule's intervals, checked)
-//     cost: tempo                     # paddle_acceleration, joint_speed, position_margin, tempo, weighted
-//     weights: {acceleration: 0, joint_speed: 1, position_margin: 0, tempo: 0.1}
-//     range: [0.3, 0.8]               # s: free intervals (and a plain schedule's when chosen)
-//     tempo_scale: 0.05  acceleration_scale: 10
-//     speed_fraction: 0.9  acceleration_fraction: 1.0  position_margin: 0.0
-//     max_evaluations: 16  scan: 5  tolerance: 0.001  lookahead: true  paddle_samples: 4
-//     check: true                     # preview plans against the robot's limits (with a robot)
-//     on_infeasible: report           # or refuse (ends the run before execution)
-//     preview: {samples: 4, iterations: 1, anchor_iterations: 30, reach_tolerance: 0.02, damping: 0.001}
-//   limits:                           # the limits the choice and the check respect (default: URDF)
-//     velocity_fraction: 1.0          # of every URDF velocity limit
-//     velocity: {right_s0: 1.2}       # rad/s per joint
-//     position: {right_e1: [0.0, 2.5]}
-//     acceleration: 20.0              # rad/s^2 every joint, or {joint: value}
-//     paddle_speed: 5.0  paddle_acceleration: 100.0
-//   rest:                             # paddle rest poses, world frame
-//     right: {position: [0, 0, -0.1], rpy: [0, 0, 0]}
-//     left:  {position: [0.7, 0, -0.1]}
-//   planner:                          # the planner's model
-//     ball: {mass: 2.7e-3, radius: 0.02, air_density: 1.225, drag_coefficient: 0.45,
-//            magnus_coefficient: 1.0, inertia_ratio: 0.6667}
-//     rebound: {k_p: 1.9e-3, restitution: 0.8}     # or {Avv: [[..],[..],[..]], Avw, Awv, Aww}
-//     impact: {prediction: least_squares, orientation: spin_target, placement: surface,
-//              initial_guess: linear_drag}
-//     commit_time: 0.05
-//   world:                            # the truth (defaults: the planner's numbers)
-//     ball: {drag_coefficient: 0.54}  # keys as planner.ball; or drag_scale / lift_scale
-//     rebound: {restitution: 0.72}    # as planner.rebound; or right: {...}, left: {...}
-//     paddle_radius: 0.15             # or [right, left]
-//     paddle_offset: {right: {position: [0, 0, 0.002], rpy: [0, 0.01, 0]}}
-//     paddle_delay: 0.0
-//     floor_height: -0.6
-//   paddles: robot                    # or kinematic
-//   robot:
-//     urdf: ../robot/semi_humanoid.urdf             # or parts: [{urdf, prefix, position, rpy}, ...]
-//     position: [0, 0, 0]  rpy: [0, 0, 0]           # the URDF root in the world (single urdf)
-//     paddles:                                      # an existing frame, or one attached to a link
-//       right: {frame: right_paddle}
-//       left:  {frame: left_paddle, link: l_hand, position: [0, 0, 0.05], rpy: [0, 0, 0]}
-//     gaze: {frame: gaze_frame, axis: [1, 0, 0]}
-//     locked_joints: [base_x, base_y, base_yaw]
-//     initial_guess: {r_elbow: -1.45, l_elbow: -1.45}
-//     paddle_radius: 0.15
-//     clik: {gain_position: 500, gain_orientation: 500, velocity_limit_fraction: 1.0,
-//            null_space_gain: 2.0, damping: 0.05, respect_velocity_limits: true,
-//            respect_position_limits: true, max_saturations: 4}
-//     interpolation: cubic            # joint motion between ticks: cubic or linear
-//     reference_lead: 0.5
-//     gaze_on_ball: true
-//   sensor: {position_sigma: 0.001, velocity_sigma: 0.02, latency: 0.0, seed: 7}
-//   sensor:                           # or a camera and the ball-state estimator (docs/perception.md)
-//     kind: camera                    # (default: state, the keys above)
-//     frame_rate: 200  latency: 0.01  noise_sigma: 0.001     # or [x, y, depth] in the camera frame
-//     drop_probability: 0.02  burst_probability: 0.0  mean_burst_length: 3
-//     outlier_probability: 0.01  outlier_radius: 0.05
-//     occlusion_distance: 0.04  occlude_line_of_sight: false
-//     field_of_view: none             # rectangular (fov: [h, v] rad) or cone (fov: angle rad)
-//     pose: {position: [0.35, -1.5, 0.2], rpy: [-1.5708, 0, 0]}   # the camera in the world (z: optical axis)
-//     seed: 1
-//     replan: true  replan_period: 0.02  plan_delay: 0.1  spin_prior_sigma: 0.5  impact_window: 0.1
-//     estimator: {max_frames: 128, min_frames: 3, max_step: 0.005, loss: huber, loss_scale: 3,
-//                 gate: 16.27, break_frames: 3, break_probability: 0.001, covariance_scaling: fit,
-//                 scale_prior_dof: 10, max_iterations: 20, update_tolerance: 0.05,
-//                 spin_prior_sigma: 30}             # the prior of a flight whose plan gave no spin
-//     (the estimator's flight model is the planner's ball; the reaction time is planner.commit_time)
-//   simulator: {dt: 0.001, miss_window: 0.1, time_margin: 1.0, log_every: 5, keep_impacts: 0}
-//   envelope: {tracking_error: 0.001, timing_error: 0.005, target_error: 0.01}
+//   name: case1
+//   ball: {position: [0.25, 0, 0.4], velocity: [1.65, -0.2, 0.05]}
+//   schedule: {intervals: [0.3, 0.5, 0.5], repeat: 200}
+//   paddles: kinematic
 //   output: out/case1                 # relative to the working directory; "" = none
 #include <array>
 #include <memory>
@@ -182,8 +103,12 @@ struct Scenario {
   TimingSpec timing;              ///< interval choice, feasibility check, limits
   std::string output_dir;         ///< "" = no files
   /// Throws std::invalid_argument naming the bad field (values, and the initial ball
-  /// above the floor; robot files are checked when the simulator is made).
+  /// above the floor, the rest poses within kMaxRestDistance of the initial ball, an
+  /// apex above the floor; robot files are checked when the simulator is made).
   void validate() const;
+  /// The paddles' workspace around the ball (m): a rest pose farther from the initial
+  /// ball is refused (docs/bad_input.md).
+  static constexpr double kMaxRestDistance = 3.0;
 };
 
 /// Parses a scenario file. Throws std::runtime_error naming the file and the bad key
@@ -192,6 +117,9 @@ Scenario load_scenario(const std::string& path);
 /// The same from YAML text; relative paths resolve against base_dir.
 Scenario parse_scenario(const std::string& yaml_text, const std::string& base_dir = ".",
                         const std::string& origin = "<string>");
+/// The key reference (docs/scenario_keys.md, markdown): every key the parser accepts, its
+/// type, range, unit and meaning, generated from the schema tables that drive the parser.
+std::string scenario_key_reference();
 /// A run of `impacts` impacts (long runs, docs/soak.md): a pattern with fewer repeats for
 /// longer, a previous-impact schedule repeats its last interval; SimOptions::max_impacts
 /// stops the run there. Throws std::invalid_argument "impacts = N: ..." for an explicit

@@ -44,6 +44,11 @@
 
 namespace juggler::sim {
 
+/// The caps of a sweep's counts (docs/sweep.md, "Limits"): rows are kept in memory (about
+/// 300 bytes each plus the parameters), and each thread runs a simulator.
+constexpr int kMaxSweepSamples = 100000;
+constexpr int kMaxSweepThreads = 256;
+
 /// One varied value of the scenario.
 struct SweepParameter {
   enum Kind : int { kUniform = 0, kNormal = 1, kGrid = 2 };
@@ -71,9 +76,9 @@ struct SweepSpec {
   std::string scenario_yaml;
   std::string base_dir = ".";
   std::vector<SweepParameter> vary;  ///< may be empty: then only the noise seeds vary
-  int samples = 10;                  ///< >= 1
+  int samples = 10;                  ///< in [1, kMaxSweepSamples]
   std::uint64_t seed = 1;
-  /// Impacts per sample: 0 = the scenario's; more than the scenario's stretches its pattern
+  /// Impacts per sample (at most 1e6): 0 = the scenario's; more than the scenario's stretches its pattern
   /// (or a previous-impact schedule's last interval), fewer stops the run there.
   int impacts = 0;
   bool kinematic = false;            ///< override paddles: kinematic (no robot: much faster)
@@ -134,8 +139,11 @@ SweepRow run_sweep_sample(const SweepSpec& spec, int sample);
 
 /// Called after each sample (under a lock, from the worker threads; done counts rows so far).
 using SweepProgress = std::function<void(const SweepRow& row, int done)>;
-/// Every sample, on `threads` std::threads (<= 0: all cores), rows in sample order.
-/// Validates the spec first (throws std::invalid_argument). Deterministic whatever threads.
+/// Every sample, on `threads` std::threads (<= 0: all cores; at most kMaxSweepThreads), rows in
+/// sample order. Reads and parses the scenario once: every sample starts from a copy.
+/// Validates the spec first (throws std::invalid_argument, also for threads outside
+/// more than kMaxSweepThreads); a thread that cannot be started throws std::runtime_error after
+/// the started ones joined. Deterministic whatever threads.
 std::vector<SweepRow> run_sweep(const SweepSpec& spec, int threads, const SweepProgress& progress = {});
 
 // ---- summary ----------------------------------------------------------------------------
