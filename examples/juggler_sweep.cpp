@@ -9,7 +9,8 @@
 //         scale:LO:HI, scale_normal:MEAN:SD, scale_grid:F1,F2,...   (include/juggler/sim/sweep.h)
 //   --samples 10, --seed 1, --threads all cores, --impacts the scenario's, --survive N the
 //   envelope's impact count (default: every impact), --kinematic: paddles kinematic (no
-//   robot), --bins 10 per parameter, --out sweep_output.
+//   robot), --bins 10 per parameter, --out sweep_output. Caps (docs/sweep.md, "Limits"):
+//   --samples <= 100000, --threads <= 256, --impacts and --survive <= 1000000.
 //
 // Writes DIR/sweep.csv (one row per sample, the columns of sim::sweep_columns),
 // DIR/survival.csv, DIR/bins_<path>.csv, and with gnuplot DIR/survival.png and
@@ -131,7 +132,7 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else if (a == "--samples") {
-      if (!need_value() || !parse_int("--samples", argv[++i], 1, 10000000, v)) return 2;
+      if (!need_value() || !parse_int("--samples", argv[++i], 1, sim::kMaxSweepSamples, v)) return 2;
       spec.samples = static_cast<int>(v);
     } else if (a == "--seed") {
       if (!need_value()) return 2;
@@ -145,13 +146,13 @@ int main(int argc, char** argv) {
       }
       spec.seed = s;
     } else if (a == "--threads") {
-      if (!need_value() || !parse_int("--threads", argv[++i], 1, 4096, v)) return 2;
+      if (!need_value() || !parse_int("--threads", argv[++i], 1, sim::kMaxSweepThreads, v)) return 2;
       threads = static_cast<int>(v);
     } else if (a == "--impacts") {
-      if (!need_value() || !parse_int("--impacts", argv[++i], 1, 10000000, v)) return 2;
+      if (!need_value() || !parse_int("--impacts", argv[++i], 1, 1000000, v)) return 2;
       spec.impacts = static_cast<int>(v);
     } else if (a == "--survive") {
-      if (!need_value() || !parse_int("--survive", argv[++i], 1, 10000000, v)) return 2;
+      if (!need_value() || !parse_int("--survive", argv[++i], 1, 1000000, v)) return 2;
       spec.survive = static_cast<int>(v);
     } else if (a == "--bins") {
       if (!need_value() || !parse_int("--bins", argv[++i], 1, 1000, v)) return 2;
@@ -189,7 +190,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "juggler_sweep: %s\n", e.what());
     return 2;
   }
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (threads <= 0)
+    threads = std::min(sim::kMaxSweepThreads, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   const std::filesystem::path dir(out);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

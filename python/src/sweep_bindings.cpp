@@ -100,11 +100,12 @@ void bind_sweep(py::module_& m) {
             throw std::invalid_argument("run_sweep_fields sample = " + std::to_string(k) + ": expected [0, " +
                                         std::to_string(spec.samples) + ")");
         py::gil_scoped_release nogil;
-        for (const int k : samples) out.push_back(sim::sweep_fields(sim::run_sweep_sample(spec, k)));
+        for (const sim::SweepRow& r : sim::run_sweep_samples(spec, samples)) out.push_back(sim::sweep_fields(r));
         return out;
       },
       py::arg("spec"), py::arg("samples"),
-      "A batch of samples, serially: each row's fields (text, column order). Releases the GIL.");
+      "A batch of samples, serially, the scenario read once: each row's fields (text, column order). Releases "
+      "the GIL.");
   m.def(
       "run_sweep",
       [](const SweepSpec& spec, int threads) {
@@ -112,8 +113,8 @@ void bind_sweep(py::module_& m) {
         return sim::run_sweep(spec, threads);
       },
       py::arg("spec"), py::arg("threads") = 0,
-      "Every sample on `threads` C++ threads (<= 0: all cores), rows in sample order; validates the spec "
-      "first. Releases the GIL.");
+      "Every sample on `threads` C++ threads (<= 0: all cores; more than 256 raises ValueError), rows in sample "
+      "order; validates the spec first. Releases the GIL.");
 }
 
 }  // namespace juggler::python

@@ -770,7 +770,12 @@ bool Range::contains(double v) const {
 }
 
 std::string Range::text() const {
-  const auto end = [](double v) { return std::isinf(v) ? std::string(v > 0 ? "inf" : "-inf") : number_text(v); };
+  const auto end = [](double v) {
+    if (std::isinf(v)) return std::string(v > 0 ? "inf" : "-inf");
+    if (std::abs(v - 2.0 / 3.0) < 1e-12) return std::string("2/3");  // the inertia ratio's end (2/3 + 1e-15)
+    if (v >= 1.8e19) return std::string("2^64 - 1");                 // a seed's
+    return number_text(v);
+  };
   return std::string(lo_open ? "(" : "[") + end(lo) + ", " + end(hi) + (hi_open ? ")" : "]");
 }
 
@@ -805,16 +810,18 @@ std::string key_text(const Ctx& c, const YAML::Node& k, const std::string& where
 void check_keys(const Ctx& c, const YAML::Node& n, const std::string& where, const std::string& section,
                 const std::string& variant) {
   if (!n.IsMap()) c.fail(where.empty() ? "(top level)" : where, "expected a mapping (key: value)");
+  std::vector<const Key*> rows;  // the section's
+  for (const Key& r : keys())
+    if (r.section == section && (variant.empty() || r.variant == variant)) rows.push_back(&r);
   for (const auto& kv : n) {
     const std::string k = key_text(c, kv.first, where);
     bool ok = false;
-    std::string list;
-    for (const Key& r : keys()) {
-      if (r.section != section || (!variant.empty() && r.variant != variant)) continue;
-      ok = ok || r.key == k || r.key == "<joint>";
-      list += (list.empty() ? "" : ", ") + r.key;
+    for (const Key* r : rows) ok = ok || r->key == k || r->key == "<joint>";
+    if (!ok) {
+      std::string list;
+      for (const Key* r : rows) list += (list.empty() ? "" : ", ") + r->key;
+      c.fail(where.empty() ? quote(k) : where + "." + quote(k), "unknown key (expected one of: " + list + ")");
     }
-    if (!ok) c.fail(where.empty() ? k : where + "." + k, "unknown key (expected one of: " + list + ")");
   }
 }
 

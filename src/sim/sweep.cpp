@@ -649,6 +649,20 @@ Scenario sweep_sample_scenario(const SweepSpec& spec, int sample, std::vector<do
 
 SweepRow run_sweep_sample(const SweepSpec& spec, int sample) { return sample_row(spec, nullptr, sample); }
 
+std::vector<SweepRow> run_sweep_samples(const SweepSpec& spec, const std::vector<int>& samples) {
+  std::vector<SweepRow> rows;
+  rows.reserve(samples.size());
+  std::unique_ptr<Prepared> prep;
+  try {
+    prep = std::make_unique<Prepared>(prepare(spec));
+  } catch (const std::exception&) {  // every row is a setup error with the message: as one by one
+    for (const int k : samples) rows.push_back(sample_row(spec, nullptr, k));
+    return rows;
+  }
+  for (const int k : samples) rows.push_back(sample_row(spec, prep.get(), k));
+  return rows;
+}
+
 std::vector<SweepRow> run_sweep(const SweepSpec& spec, int threads, const SweepProgress& progress) {
   if (threads > kMaxSweepThreads)
     throw std::invalid_argument("run_sweep threads = " + std::to_string(threads) + ": expected <= 0 (all cores) or a count in [1, " +

@@ -137,6 +137,10 @@ Scenario sweep_sample_scenario(const SweepSpec& spec, int sample, std::vector<do
 /// sample whose setup throws gives a row with status "setup_error" and the message.
 SweepRow run_sweep_sample(const SweepSpec& spec, int sample);
 
+/// The rows of `samples` (indices), serially, the scenario read once for all of them
+/// (juggler.sweep's Dask tasks, python/juggler/sweep.py): each row equals run_sweep_sample's.
+std::vector<SweepRow> run_sweep_samples(const SweepSpec& spec, const std::vector<int>& samples);
+
 /// Called after each sample (under a lock, from the worker threads; done counts rows so far).
 using SweepProgress = std::function<void(const SweepRow& row, int done)>;
 /// Every sample, on `threads` std::threads (<= 0: all cores; at most kMaxSweepThreads), rows in
