@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -13,6 +14,10 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <juggler/sim/sweep.h>
 
@@ -489,4 +494,53 @@ TEST(Sweep, TheScenarioIsReadOnce) {
     EXPECT_NE(r.status, "setup_error") << r.sample << " " << r.message;
   }
   EXPECT_EQ(sim::run_sweep(spec, 1).at(0).values.at(0), 0.5);  // a new sweep reads the edited file
+}
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define JUGGLER_TEST_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define JUGGLER_TEST_SANITIZED 1
+#endif
+#endif
+
+TEST(Sweep, AThreadThatCannotStartIsAnErrorNotAnAbort) {
+#ifdef JUGGLER_TEST_SANITIZED
+  GTEST_SKIP() << "a sanitizer reserves more address space than the limit this test sets";
+#else
+  // In a child process whose address space has room for about 300 MB more, 256 threads
+  // (8 MB of stack each) cannot all start: run_sweep throws after joining the started
+  // ones (it aborted with "terminate called without an active exception" before).
+  rlimit stack{};
+  getrlimit(RLIMIT_STACK, &stack);
+  if (stack.rlim_cur != RLIM_INFINITY && stack.rlim_cur < (2u << 20))
+    GTEST_SKIP() << "thread stacks under 2 MB (ulimit -s): 256 of them fit in the limit this test sets";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    long pages = 0;
+    if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+      if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
+      std::fclose(f);
+    }
+    rlimit lim{};
+    getrlimit(RLIMIT_AS, &lim);
+    lim.rlim_cur = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE)) + (300u << 20);
+    if (setrlimit(RLIMIT_AS, &lim) != 0) _exit(6);
+    SweepSpec spec = short_spec({}, 300);
+    spec.impacts = 2;
+    try {
+      sim::run_sweep(spec, 256);
+      _exit(3);  // every thread started: the limit did not bite
+    } catch (const std::runtime_error& e) {
+      _exit(std::strstr(e.what(), "run_sweep: cannot start thread") ? 0 : 4);
+    } catch (...) {
+      _exit(5);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "the sweep died of signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "3: every thread started; 4: another message; 5: another exception";
+#endif
 }
