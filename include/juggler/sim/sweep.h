@@ -14,7 +14,7 @@
 //   sim::write_sweep_csv(file, spec, rows);
 //
 // Parameters (parse_sweep_parameter): PATH=SPEC, PATH a dotted YAML key of the scenario
-// schema (sim/scenario.h) holding a number, SPEC one of
+// schema (docs/scenario_keys.md) holding a number, SPEC one of
 //   uniform:LO:HI     a value drawn uniformly in [LO, HI)
 //   normal:MEAN:SD    a value drawn from N(MEAN, SD^2)
 //   grid:V1,V2,...    the listed values (see "Grids" below)
