@@ -677,19 +677,19 @@ TEST(PerceptionScenario, BadKeysAndValuesAreNamed) {
   expect_error("{kind: radar}", "sensor.kind: 'radar': expected one of state, camera");
   expect_error("{frame_rate: 200}", "sensor.frame_rate: unknown key");         // a camera key without kind: camera
   expect_error("{kind: camera, position_sigma: 0.001}", "sensor.position_sigma: unknown key");
-  expect_error("{kind: camera, frame_rate: -5}", "CameraOptions.frame_rate = -5");
+  expect_error("{kind: camera, frame_rate: -5}", "sensor.frame_rate = -5: expected a number in [1, 10000] Hz");
   expect_error("{kind: camera, latency: fast}", "sensor.latency: expected a number, got 'fast'");
   expect_error("{kind: camera, noise_sigma: [0.001, 0.002]}", "sensor.noise_sigma: expected a list of 3 numbers");
-  expect_error("{kind: camera, drop_probability: 1.5}", "CameraOptions.drop_probability = 1.5");
+  expect_error("{kind: camera, drop_probability: 1.5}", "sensor.drop_probability = 1.5: expected a number in [0, 1)");
   expect_error("{kind: camera, fov: 1.0}", "sensor.fov: needs field_of_view");
   expect_error("{kind: camera, field_of_view: rectangular, fov: 1.0}", "sensor.fov: expected [horizontal, vertical]");
   expect_error("{kind: camera, field_of_view: fisheye}", "sensor.field_of_view: 'fisheye'");
   expect_error("{kind: camera, seed: -1}", "sensor.seed: expected a non-negative integer");
   expect_error("{kind: camera, replan: sometimes}", "sensor.replan: expected true or false");
-  expect_error("{kind: camera, replan_period: 5}", "CameraSensorOptions.replan_period = 5");
-  expect_error("{kind: camera, impact_window: 0}", "CameraSensorOptions.impact_window = 0");
+  expect_error("{kind: camera, replan_period: 5}", "sensor.replan_period = 5: expected a number in [0, 1] s");
+  expect_error("{kind: camera, impact_window: 0}", "sensor.impact_window = 0: expected a number in (0, 1] s");
   expect_error("{kind: camera, estimator: {loss: l2}}", "sensor.estimator.loss: 'l2'");
-  expect_error("{kind: camera, estimator: {max_frames: 1000}}", "EstimatorOptions.max_frames = 1000");
+  expect_error("{kind: camera, estimator: {max_frames: 1000}}", "sensor.estimator.max_frames = 1000: expected an integer in [3, 128] frames");
   expect_error("{kind: camera, estimator: {gates: 3}}", "sensor.estimator.gates: unknown key");
   expect_error("{kind: camera, estimator: {spin_prior_sigma: 0}}", "sensor.estimator.spin_prior_sigma");
 }

@@ -758,6 +758,10 @@ void Ctx::fail(const std::string& key, const std::string& what) const {
   throw std::runtime_error(origin + ": " + key + ": " + what);
 }
 
+void Ctx::fail_value(const std::string& key, const std::string& what) const {
+  throw std::invalid_argument(origin + ": " + key + ": " + what);
+}
+
 std::string Ctx::path(const std::string& p) const {
   std::filesystem::path q(p);
   if (q.is_relative()) q = std::filesystem::path(base_dir) / q;
@@ -843,7 +847,7 @@ double get_number(const Ctx& c, const YAML::Node& n, const std::string& path, co
     c.fail(path, "expected a number, got '" + quote(n.Scalar()) + "'");
   }
   if (!row.range.contains(v))
-    c.fail(path + " = " + quote(n.Scalar()),
+    c.fail_value(path + " = " + quote(n.Scalar()),
            "expected a number in " + row.range.text() + (row.unit.empty() ? "" : " " + row.unit));
   return v;
 }
@@ -857,7 +861,7 @@ int get_int(const Ctx& c, const YAML::Node& n, const std::string& path, const Ke
   } catch (const YAML::Exception&) {
     c.fail(path, expected + ", got '" + quote(n.Scalar()) + "'");
   }
-  if (!row.range.contains(v)) c.fail(path + " = " + quote(n.Scalar()), expected);
+  if (!row.range.contains(v)) c.fail_value(path + " = " + quote(n.Scalar()), expected);
   return v;
 }
 

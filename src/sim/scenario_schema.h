@@ -18,7 +18,10 @@ namespace juggler::sim::schema {
 struct Ctx {
   std::string origin;
   std::string base_dir;
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const;  ///< std::runtime_error (the form)
+  /// The same message as std::invalid_argument: a value outside its row's range (as the
+  /// values' validation, Scenario::validate, throws; Python raises ValueError).
+  [[noreturn]] void fail_value(const std::string& key, const std::string& what) const;
   /// A path relative to the scenario file's folder.
   std::string path(const std::string& p) const;
 };

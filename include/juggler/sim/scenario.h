@@ -112,7 +112,8 @@ struct Scenario {
 };
 
 /// Parses a scenario file. Throws std::runtime_error naming the file and the bad key
-/// (or the expected form), std::invalid_argument from the values' validation.
+/// (or the expected form), std::invalid_argument "<file>: <key> = <value>: expected ..."
+/// for a number outside its key's range, and from the values' validation.
 Scenario load_scenario(const std::string& path);
 /// The same from YAML text; relative paths resolve against base_dir.
 Scenario parse_scenario(const std::string& yaml_text, const std::string& base_dir = ".",
