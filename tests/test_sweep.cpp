@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -13,6 +14,10 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <juggler/sim/sweep.h>
 
@@ -445,3 +450,97 @@ TEST(Sweep, SurvivalCurveAndEnvelopeOfKnownRows) {
 }
 
 }  // namespace
+
+// ---- limits and reading (docs/sweep.md, "Limits") --------------------------------------
+TEST(Sweep, CountsAreCapped) {
+  SweepSpec s = short_spec({}, 10000000);  // 10^7 rows: 2.8 GB before the cap
+  EXPECT_NE(error_of([&] { s.validate(); }).find("SweepSpec.samples = 10000000: expected a count in [1, 100000]"),
+            std::string::npos)
+      << error_of([&] { s.validate(); });
+  s = short_spec({}, 2);
+  s.impacts = 2000000;
+  EXPECT_NE(error_of([&] { s.validate(); }).find("SweepSpec.impacts = 2000000"), std::string::npos);
+  s = short_spec({}, 2);
+  s.impacts = 12;
+  EXPECT_NE(error_of([&] { sim::run_sweep(s, 4096); })
+                .find("run_sweep threads = 4096: expected <= 0 (all cores) or a count in [1, 256]"),
+            std::string::npos)
+      << error_of([&] { sim::run_sweep(s, 4096); });
+  EXPECT_EQ(sim::run_sweep(s, 256).size(), 2u);  // more threads than samples: one per sample
+  // The scenario's own counts: schedule.repeat (a list of intervals per copy) is capped.
+  s.scenario_yaml = "ball: {position: [0.25, 0, 0.4], velocity: [1.65, -0.2, 0.05]}\n"
+                    "schedule: {intervals: [0.3, 0.5], repeat: 20000000}\npaddles: kinematic\n";
+  EXPECT_NE(error_of([&] { s.validate(); }).find("schedule.repeat = 20000000: expected an integer in [1, 1000000]"),
+            std::string::npos)
+      << error_of([&] { s.validate(); });
+}
+
+TEST(Sweep, TheScenarioIsReadOnce) {
+  const std::string path = std::string(JUGGLER_BINARY_DIR) + "/test_sweep_read_once.yaml";
+  std::ofstream(path, std::ios::binary) << kShort;  // the planner's restitution: 0.8 (the default)
+  SweepSpec spec;
+  spec.scenario_path = path;
+  spec.vary = {sim::parse_sweep_parameter("world.rebound.restitution=scale_grid:1")};
+  spec.samples = 4;
+  spec.impacts = 2;
+  // The file changes after the first sample: the later samples still run the scenario read
+  // at the start (the sweep read it once; it re-read it per sample before).
+  const std::vector<SweepRow> rows = sim::run_sweep(spec, 1, [&](const SweepRow&, int done) {
+    if (done == 1) std::ofstream(path, std::ios::binary) << std::string(kShort) << "planner: {rebound: {restitution: 0.5}}\n";
+  });
+  ASSERT_EQ(rows.size(), 4u);
+  for (const SweepRow& r : rows) {
+    EXPECT_EQ(r.values.at(0), 0.8) << r.sample;
+    EXPECT_NE(r.status, "setup_error") << r.sample << " " << r.message;
+  }
+  EXPECT_EQ(sim::run_sweep(spec, 1).at(0).values.at(0), 0.5);  // a new sweep reads the edited file
+}
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define JUGGLER_TEST_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define JUGGLER_TEST_SANITIZED 1
+#endif
+#endif
+
+TEST(Sweep, AThreadThatCannotStartIsAnErrorNotAnAbort) {
+#ifdef JUGGLER_TEST_SANITIZED
+  GTEST_SKIP() << "a sanitizer reserves more address space than the limit this test sets";
+#else
+  // In a child process whose address space has room for about 300 MB more, 256 threads
+  // (8 MB of stack each) cannot all start: run_sweep throws after joining the started
+  // ones (it aborted with "terminate called without an active exception" before).
+  rlimit stack{};
+  getrlimit(RLIMIT_STACK, &stack);
+  if (stack.rlim_cur != RLIM_INFINITY && stack.rlim_cur < (2u << 20))
+    GTEST_SKIP() << "thread stacks under 2 MB (ulimit -s): 256 of them fit in the limit this test sets";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    long pages = 0;
+    if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+      if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
+      std::fclose(f);
+    }
+    rlimit lim{};
+    getrlimit(RLIMIT_AS, &lim);
+    lim.rlim_cur = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE)) + (300u << 20);
+    if (setrlimit(RLIMIT_AS, &lim) != 0) _exit(6);
+    SweepSpec spec = short_spec({}, 300);
+    spec.impacts = 2;
+    try {
+      sim::run_sweep(spec, 256);
+      _exit(3);  // every thread started: the limit did not bite
+    } catch (const std::runtime_error& e) {
+      _exit(std::strstr(e.what(), "run_sweep: cannot start thread") ? 0 : 4);
+    } catch (...) {
+      _exit(5);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "the sweep died of signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "3: every thread started; 4: another message; 5: another exception";
+#endif
+}

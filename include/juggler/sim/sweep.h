@@ -14,7 +14,7 @@
 //   sim::write_sweep_csv(file, spec, rows);
 //
 // Parameters (parse_sweep_parameter): PATH=SPEC, PATH a dotted YAML key of the scenario
-// schema (sim/scenario.h) holding a number, SPEC one of
+// schema (docs/scenario_keys.md) holding a number, SPEC one of
 //   uniform:LO:HI     a value drawn uniformly in [LO, HI)
 //   normal:MEAN:SD    a value drawn from N(MEAN, SD^2)
 //   grid:V1,V2,...    the listed values (see "Grids" below)
@@ -44,6 +44,11 @@
 
 namespace juggler::sim {
 
+/// The caps of a sweep's counts (docs/sweep.md, "Limits"): rows are kept in memory (about
+/// 300 bytes each plus the parameters), and each thread runs a simulator.
+constexpr int kMaxSweepSamples = 100000;
+constexpr int kMaxSweepThreads = 256;
+
 /// One varied value of the scenario.
 struct SweepParameter {
   enum Kind : int { kUniform = 0, kNormal = 1, kGrid = 2 };
@@ -71,9 +76,9 @@ struct SweepSpec {
   std::string scenario_yaml;
   std::string base_dir = ".";
   std::vector<SweepParameter> vary;  ///< may be empty: then only the noise seeds vary
-  int samples = 10;                  ///< >= 1
+  int samples = 10;                  ///< in [1, kMaxSweepSamples]
   std::uint64_t seed = 1;
-  /// Impacts per sample: 0 = the scenario's; more than the scenario's stretches its pattern
+  /// Impacts per sample (at most 1e6): 0 = the scenario's; more than the scenario's stretches its pattern
   /// (or a previous-impact schedule's last interval), fewer stops the run there.
   int impacts = 0;
   bool kinematic = false;            ///< override paddles: kinematic (no robot: much faster)
@@ -132,10 +137,17 @@ Scenario sweep_sample_scenario(const SweepSpec& spec, int sample, std::vector<do
 /// sample whose setup throws gives a row with status "setup_error" and the message.
 SweepRow run_sweep_sample(const SweepSpec& spec, int sample);
 
+/// The rows of `samples` (indices), serially, the scenario read once for all of them
+/// (juggler.sweep's Dask tasks, python/juggler/sweep.py): each row equals run_sweep_sample's.
+std::vector<SweepRow> run_sweep_samples(const SweepSpec& spec, const std::vector<int>& samples);
+
 /// Called after each sample (under a lock, from the worker threads; done counts rows so far).
 using SweepProgress = std::function<void(const SweepRow& row, int done)>;
-/// Every sample, on `threads` std::threads (<= 0: all cores), rows in sample order.
-/// Validates the spec first (throws std::invalid_argument). Deterministic whatever threads.
+/// Every sample, on `threads` std::threads (<= 0: all cores; at most kMaxSweepThreads), rows in
+/// sample order. Reads and parses the scenario once: every sample starts from a copy.
+/// Validates the spec first (throws std::invalid_argument, also for threads outside
+/// more than kMaxSweepThreads); a thread that cannot be started throws std::runtime_error after
+/// the started ones joined. Deterministic whatever threads.
 std::vector<SweepRow> run_sweep(const SweepSpec& spec, int threads, const SweepProgress& progress = {});
 
 // ---- summary ----------------------------------------------------------------------------
