@@ -166,7 +166,7 @@ TEST(Sweep, BadSpecErrorsNameTheField) {
   s.scenario_yaml.clear();
   EXPECT_NE(spec_error(s).find("SweepSpec.scenario_path: empty"), std::string::npos);
   s.scenario_path = "/nonexistent/sweep.yaml";
-  EXPECT_NE(spec_error(s).find("SweepSpec.scenario_path: cannot open /nonexistent/sweep.yaml"), std::string::npos);
+  EXPECT_NE(spec_error(s).find("SweepSpec.scenario_path: scenario file '/nonexistent/sweep.yaml': cannot open"), std::string::npos);
   // A schedule with explicit targets is not stretched.
   s = short_spec({});
   s.scenario_yaml = R"(

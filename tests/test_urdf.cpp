@@ -5,6 +5,7 @@
 // every malformed-file case.
 #include "juggler/robot/robot_model.h"
 #include "juggler/robot/urdf_loader.h"
+#include "juggler/core/file_io.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -12,6 +13,11 @@
 #include <kdl/treefksolverpos_recursive.hpp>
 #include <tinyxml.h>
 
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -263,7 +269,7 @@ TEST(UrdfFiles, LoadFromFileEqualsLoadFromString) {
     load_urdf_file(kUrdfDir + "no_such_robot.urdf");
     FAIL() << "no exception";
   } catch (const std::runtime_error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("cannot open file"));
+    EXPECT_THAT(e.what(), HasSubstr("no_such_robot.urdf': cannot open (No such file or directory)"));
   }
 }
 
@@ -458,7 +464,7 @@ TEST(UrdfMalformed, MissingAxis) {
   EXPECT_THAT(load_error(xml_with(R"(<link name="a"/><link name="b"/>
     <joint name="slide" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="0 0 0"/>
       <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>)")),
-              HasSubstr("joint 'slide': <axis> is the zero vector"));
+              HasSubstr("joint 'slide': <axis> has norm 0, below KDL's 1e-6"));
 }
 
 TEST(UrdfMalformed, UnsupportedJointTypes) {
@@ -476,14 +482,14 @@ TEST(UrdfMalformed, LimitsMimicNamesAndNumbers) {
   EXPECT_THAT(load_error(xml_with(R"(<link name="a"/><link name="b"/>
     <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
       <limit lower="1" upper="-1" effort="1" velocity="1"/></joint>)")),
-              HasSubstr("joint 'j': <limit> lower (1.000000) is greater than upper (-1.000000)"));
+              HasSubstr("joint 'j': <limit> lower (1) is greater than upper (-1)"));
   EXPECT_THAT(load_error(xml_with(R"(<link name="a"/><link name="b"/>
     <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>)")),
               HasSubstr("joint 'j' of type revolute has no <limit>"));
   EXPECT_THAT(load_error(xml_with(R"(<link name="a"/><link name="b"/>
     <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
       <limit lower="-1" upper="1" effort="1" velocity="-3"/></joint>)")),
-              HasSubstr("joint 'j': <limit velocity=\"-3\"> must be a number >= 0"));
+              HasSubstr("joint 'j': <limit velocity=\"-3\"> must be a finite number > 0"));
   EXPECT_THAT(load_error(xml_with(R"(<link name="a"/><link name="b"/>
     <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
       <mimic joint="nobody"/></joint>)")),
@@ -722,9 +728,9 @@ TEST(UrdfHardening, BinaryDataDirectoriesAndNonXmlGetClearMessages) {
     EXPECT_THAT(err.what(), HasSubstr("[in " + bin_path + "]"));
   }
   // Binary without a NUL byte: not UTF-8.
-  EXPECT_THAT(load_error("\xff\xfe<robot name=\"x\"/>"), HasSubstr("not a text file: invalid UTF-8 byte 0xff at line 1, column 1"));
-  EXPECT_THAT(load_error("<robot name=\"\xc3\x28\"/>"), HasSubstr("not a text file: invalid UTF-8 byte 0xc3 at line 1, column 14"));
-  EXPECT_THAT(load_error("<robot>\n\x01\x02</robot>"), HasSubstr("not a text file: control character 0x01 at line 2, column 1"));
+  EXPECT_THAT(load_error("\xff\xfe<robot name=\"x\"/>"), HasSubstr("not a text file: invalid UTF-8 at line 1, column 1"));
+  EXPECT_THAT(load_error("<robot name=\"\xc3\x28\"/>"), HasSubstr("not a text file: invalid UTF-8 at line 1, column 14"));
+  EXPECT_THAT(load_error("<robot>\n\x01\x02</robot>"), HasSubstr("not a text file: a control character at line 2, column 1"));
   // UTF-8 names and a leading byte-order mark are fine.
   EXPECT_EQ(load_urdf_string("\xEF\xBB\xBF<robot name=\"r\xC3\xB6\"><link name=\"\xE2\x82\xAC\"/></robot>").root_link,
             "\xE2\x82\xAC");
@@ -738,16 +744,23 @@ TEST(UrdfHardening, BinaryDataDirectoriesAndNonXmlGetClearMessages) {
     return std::string("(no exception)");
   };
   const std::string dir = std::string(JUGGLER_SOURCE_DIR) + "/examples";
-  EXPECT_EQ(file_error(dir), "URDF: '" + dir + "' is a directory, not a URDF file");
-  EXPECT_THAT(file_error(dir + "/no_such.urdf"), HasSubstr("cannot open file '" + dir + "/no_such.urdf'"));
+  EXPECT_EQ(file_error(dir), "URDF: file '" + dir + "': is a folder (directory), not a regular file");
+  EXPECT_THAT(file_error(dir + "/no_such.urdf"), HasSubstr("file '" + dir + "/no_such.urdf': cannot open"));
   EXPECT_THAT(file_error(write_temp("empty.urdf", "")), HasSubstr("URDF: the description is empty"));
   EXPECT_THAT(load_error(" \n\t "), HasSubstr("the description is empty"));
-  EXPECT_THAT(load_error("hello, robot\nworld"), HasSubstr("not XML: the text starts with 'hello, robot world' where '<' was expected"));
+  EXPECT_THAT(load_error("hello, robot\nworld"), HasSubstr("not XML: the text does not start with '<' (at line 1, column 1)"));
   UrdfLoadOptions small;
   small.max_bytes = 100;
   EXPECT_THAT(load_error(planar_chain(3), small), HasSubstr("bytes, more than UrdfLoadOptions::max_bytes = 100"));
-  EXPECT_THAT(file_error(write_temp("chain3.urdf", planar_chain(3)), small), HasSubstr("more than UrdfLoadOptions::max_bytes = 100"));
-  EXPECT_THAT(file_error("/dev/zero", small), HasSubstr("larger than UrdfLoadOptions::max_bytes = 100"));   // no size, no end
+  EXPECT_THAT(file_error(write_temp("chain3.urdf", planar_chain(3)), small), HasSubstr("bytes, more than the limit of 100 bytes"));
+  // Not regular files: refused after open and fstat, before any read (a FIFO without a
+  // writer would block a plain read forever; /dev/zero never ends).
+  EXPECT_EQ(file_error("/dev/zero"), "URDF: file '/dev/zero': is a character device, not a regular file");
+  const std::string fifo = std::string(JUGGLER_BINARY_DIR) + "/test_urdf_fifo.urdf";
+  std::remove(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(file_error(fifo), "URDF: file '" + fifo + "': is a FIFO (named pipe), not a regular file");
+  std::remove(fifo.c_str());
   // Invalid options.
   UrdfLoadOptions bad;
   bad.max_tree_depth = 0;
@@ -757,4 +770,140 @@ TEST(UrdfHardening, BinaryDataDirectoriesAndNonXmlGetClearMessages) {
   } catch (const std::invalid_argument& err) {
     EXPECT_THAT(err.what(), HasSubstr("UrdfLoadOptions.max_tree_depth = 0: expected an integer in [1, 1000]"));
   }
+}
+
+// ---- the loader's invariants and time bound (docs/bad_input.md) --------------------------
+
+namespace {
+
+/// Two links joined by one revolute joint, with the given <axis>, <limit> and the child's
+/// <inertial> (empty: none).
+std::string one_joint(const std::string& axis, const std::string& limit, const std::string& inertial = "") {
+  return xml_with("<link name=\"a\"/><link name=\"b\">" + inertial +
+                  "</link><joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>"
+                  "<origin xyz=\"0 0 0.5\"/><axis xyz=\"" + axis + "\"/>" + limit + "</joint>");
+}
+const std::string kLimit = "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>";
+std::string inertial(const std::string& mass, const std::string& ixx, const std::string& iyy, const std::string& izz) {
+  return "<inertial><mass value=\"" + mass + "\"/><inertia ixx=\"" + ixx + "\" iyy=\"" + iyy + "\" izz=\"" + izz +
+         "\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>";
+}
+
+}  // namespace
+
+TEST(UrdfInvariants, AxesShorterThanKdlsThresholdAreRefused) {
+  // KDL treats an axis below 1e-6 as zero: 1e-7 loaded and gave NaN frames at every q.
+  EXPECT_THAT(load_error(one_joint("1e-7 0 0", kLimit)), HasSubstr("joint 'j': <axis> has norm 1e-07, below KDL's 1e-6"));
+  // Just above it: loads, and the frame at q = 0.3 is the rotation about x by 0.3.
+  const RobotDescription d = load_urdf_string(one_joint("2e-6 0 0", kLimit));
+  const RobotModel m(d);
+  KinematicsData k(m);
+  forward_kinematics(m, k, VecX::Constant(1, 0.3));
+  const Iso3& T = k.world_T_frame[static_cast<std::size_t>(m.require_frame("b"))];
+  EXPECT_NEAR(T.linear()(1, 1), std::cos(0.3), 1e-12);
+  EXPECT_NEAR(T.linear()(2, 1), std::sin(0.3), 1e-12);
+  EXPECT_NEAR(T.translation().z(), 0.5, 1e-15);
+}
+
+TEST(UrdfInvariants, LimitsAreFiniteOrderedAndNonZero) {
+  EXPECT_THAT(load_error(one_joint("0 0 1", "<limit lower=\"-1e308\" upper=\"1e308\" effort=\"1\" velocity=\"1\"/>")),
+              HasSubstr("joint 'j': <limit> lower -1e+308, upper 1e+308: expected finite limits within 1e9"));
+  EXPECT_EQ(load_urdf_string(one_joint("0 0 1", "<limit lower=\"-1e9\" upper=\"1e9\" effort=\"1\" velocity=\"1\"/>"))
+                .joints[0].upper, 1e9);
+  // A zero velocity or effort limit used to become "unlimited": refused, the joint named.
+  for (const char* field : {"velocity", "effort"}) {
+    std::string limit = kLimit;
+    limit.replace(limit.find(std::string(field) + "=\"1\""), std::strlen(field) + 4, std::string(field) + "=\"0\"");
+    EXPECT_THAT(load_error(one_joint("0 0 1", limit)),
+                HasSubstr(std::string("joint 'j': <limit ") + field + "=\"0\">: a zero limit is refused"));
+    UrdfLoadOptions legacy;
+    legacy.strict = false;   // the public files' reading: 0 = no limit given
+    const RobotDescription d = load_urdf_string(one_joint("0 0 1", limit), legacy);
+    EXPECT_EQ(std::string(field) == "velocity" ? d.joints[0].velocity : d.joints[0].effort,
+              std::numeric_limits<double>::infinity());
+  }
+  EXPECT_THAT(load_error(one_joint("0 0 1", "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1e999\"/>")),
+              HasSubstr("<limit velocity=\"1e999\"> must be a finite number > 0"));
+}
+
+TEST(UrdfInvariants, InertiasArePhysicalAndTheTotalMassFinite) {
+  // The triangle inequality of the principal moments (1 + 1 < 3).
+  EXPECT_THAT(load_error(one_joint("0 0 1", kLimit, inertial("1", "1", "1", "3"))),
+              HasSubstr("link 'b': <inertia> violates the triangle inequality (principal moments 1 + 1 < 3 kg m^2"));
+  EXPECT_NO_THROW(load_urdf_string(one_joint("0 0 1", kLimit, inertial("1", "1", "1", "2"))));   // a thin disc
+  // Two links of 1e308 kg each: each finite, the sum is not.
+  const std::string heavy = xml_with("<link name=\"a\">" + inertial("1e308", "1", "1", "1") + "</link><link name=\"b\">" +
+                                     inertial("1e308", "1", "1", "1") +
+                                     "</link><joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>");
+  EXPECT_THAT(load_error(heavy), HasSubstr("the total mass of the links is not finite"));
+  // The public files that break the two strict checks: named, and loaded in legacy mode.
+  EXPECT_THAT(load_error(read_input_file(kUrdfDir + "pr2.urdf", std::size_t{4} << 20, "test")),
+              HasSubstr("link 'sensor_mount_link': <inertia> violates the triangle inequality"));
+  EXPECT_THAT(load_error(read_input_file(kUrdfDir + "romeo.urdf", std::size_t{4} << 20, "test")), ::testing::AnyOf(HasSubstr("a zero limit is refused"),
+                                                                    HasSubstr("violates the triangle inequality")));
+  UrdfLoadOptions legacy;
+  legacy.strict = false;
+  EXPECT_EQ(load_urdf_string(read_input_file(kUrdfDir + "pr2.urdf", std::size_t{4} << 20, "test"), legacy).root_link, "base_footprint");
+  EXPECT_GT(load_urdf_string(read_input_file(kUrdfDir + "romeo.urdf", std::size_t{4} << 20, "test"), legacy).num_joints(), 30);
+}
+
+TEST(UrdfInvariants, OneRobotAndNamesWithoutControlCharacters) {
+  EXPECT_THAT(load_error("<robot name=\"a\"><link name=\"l\"/></robot>\n<robot name=\"b\"><link name=\"m\"/></robot>"),
+              HasSubstr("a second <robot> element (line 2): a URDF describes one robot"));
+  // A decoded "&#10;" in a joint name forged a CSV row.
+  EXPECT_THAT(load_error(xml_with("<link name=\"a\"/><link name=\"b\"/><joint name=\"neck,tilt&#10;9,9\" type=\"fixed\">"
+                                  "<parent link=\"a\"/><child link=\"b\"/></joint>")),
+              HasSubstr("joint 'neck,tilt\\n9,9': the name has a control character"));
+}
+
+TEST(UrdfInvariants, MessagesQuoteAtMost64EscapedCharactersAndNothingOfANonXmlFile) {
+  // An /etc/shadow-like file: its first bytes used to be echoed.
+  const std::string shadow = "root:$6$s3cr3tSALT$h4shh4shh4sh:19000:0:99999:7:::\ndaemon:*:19000:0:99999:7:::\n";
+  const std::string e = load_error(shadow);
+  EXPECT_THAT(e, HasSubstr("not XML: the text does not start with '<'"));
+  for (const char* secret : {"root", "s3cr3t", "h4sh", "daemon", "19000"}) EXPECT_THAT(e, Not(HasSubstr(secret)));
+  // A name of 10,000 characters is quoted cut to 64 (and "...").
+  const std::string long_name(10000, 'n');
+  const std::string m = load_error(xml_with("<link name=\"a\"/><joint name=\"" + long_name +
+                                            "\" type=\"fixed\"><parent link=\"a\"/><child link=\"zz\"/></joint>"));
+  EXPECT_THAT(m, HasSubstr("joint '" + std::string(64, 'n') + "...': child link 'zz' is not defined"));
+  EXPECT_LT(m.size(), 200u);
+}
+
+TEST(UrdfInvariants, AnAttributeFloodIsRefusedInLinearTime) {
+  // 300,000 attributes on one element (3.2 MB) took more than a minute in TinyXML's
+  // quadratic duplicate check; refused by the pre-scan at the 65th.
+  std::string flood = "<robot name=\"r\"><link name=\"a\" ";
+  for (int i = 0; i < 300000; ++i) flood += "a" + std::to_string(i) + "=\"\" ";
+  flood += "/></robot>";
+  ASSERT_GT(flood.size(), 3000000u);
+  auto t0 = std::chrono::steady_clock::now();
+  EXPECT_THAT(load_error(flood), HasSubstr("an element at line 1, column 17 has more than 64 attributes"));
+  const double refused_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Elements of 64 attributes: 4 MiB of them pass the per-element cap and are refused
+  // by the count of nodes; 3,000 of them (195,001 nodes, just under it) load: the worst
+  // that loads.
+  std::string element = "<x ";
+  for (int i = 0; i < 64; ++i) element += "b" + std::to_string(i) + "=\"\" ";
+  element += "/>";
+  std::string wide = "<robot name=\"r\"><link name=\"a\"/>";
+  while (wide.size() + element.size() + 16 < (std::size_t{4} << 20)) wide += element;
+  wide += "</robot>";
+  t0 = std::chrono::steady_clock::now();
+  EXPECT_THAT(load_error(wide), HasSubstr("more than 200000 XML elements and attributes"));
+  const double wide_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::string under = "<robot name=\"r\"><link name=\"a\"/>";
+  for (int k = 0; k < 3000; ++k) under += element;
+  under += "</robot>";
+  t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(load_urdf_string(under).root_link, "a");
+  const double under_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("RESULT urdf_attribute_flood refused_s=%.4f wide_4MiB_refused_s=%.4f under_cap_load_s=%.3f\n", refused_s,
+              wide_s, under_s);
+  EXPECT_LT(refused_s, 1.0);
+  EXPECT_LT(wide_s, 1.0);
+  EXPECT_LT(under_s, 1.0);
+  UrdfLoadOptions bad;
+  bad.max_xml_attributes = 0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
 }

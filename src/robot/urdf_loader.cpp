@@ -9,6 +9,7 @@
 // poses, limits, mimic), from which the KDL tree is made, iteratively.
 #include "juggler/robot/urdf_loader.h"
 
+#include <juggler/core/file_io.h>
 #include <juggler/core/validate.h>
 
 #include <Eigen/Eigenvalues>
@@ -20,8 +21,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -56,6 +55,9 @@ void UrdfLoadOptions::validate() const {
   v.require(max_bytes >= 1 && max_bytes <= (std::size_t{256} << 20), "max_bytes", max_bytes,
             "a size in [1, 268435456] bytes (256 MiB)");
   v.require(max_xml_depth >= 2 && max_xml_depth <= 1000, "max_xml_depth", max_xml_depth, "an integer in [2, 1000]");
+  v.require(max_xml_attributes >= 1 && max_xml_attributes <= 1000, "max_xml_attributes", max_xml_attributes,
+            "an integer in [1, 1000] (TinyXML's duplicate check is quadratic in it)");
+  v.require(max_xml_nodes >= 1 && max_xml_nodes <= 10000000, "max_xml_nodes", max_xml_nodes, "an integer in [1, 1e7]");
   v.require(max_tree_depth >= 1 && max_tree_depth <= 1000, "max_tree_depth", max_tree_depth,
             "an integer in [1, 1000] (KDL and urdfdom recurse once per level)");
 }
@@ -81,12 +83,6 @@ std::string where(const std::string& s, std::size_t offset) {
   return "line " + std::to_string(line) + ", column " + std::to_string(col);
 }
 
-std::string hex_byte(unsigned char c) {
-  char buf[8];
-  std::snprintf(buf, sizeof buf, "0x%02x", static_cast<unsigned>(c));
-  return buf;
-}
-
 // UTF-8 text without NUL bytes or control characters other than tab, LF and CR, and
 // without U+FEFF, U+FFFE or U+FFFF except a leading byte-order mark. Binary data fails
 // here. (Besides the message, this is what the depth scan below relies on: TinyXML then
@@ -101,7 +97,7 @@ void check_text(const std::string& s) {
     if (c < 0x80) {
       if (c == 0) fail("not a text file: a NUL byte at byte " + std::to_string(i) + " (" + where(s, i) + "); binary data?");
       if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F)
-        fail("not a text file: control character " + hex_byte(c) + " at " + where(s, i) + "; binary data?");
+        fail("not a text file: a control character at " + where(s, i) + "; binary data?");
       ++i;
       continue;
     }
@@ -117,7 +113,7 @@ void check_text(const std::string& s) {
     }
     // Overlong forms, surrogates, beyond U+10FFFF.
     if (ok) ok = !(len == 3 && cp < 0x800) && !(len == 4 && (cp < 0x10000 || cp > 0x10FFFF)) && !(cp >= 0xD800 && cp <= 0xDFFF);
-    if (!ok) fail("not a text file: invalid UTF-8 byte " + hex_byte(c) + " at " + where(s, i) + "; binary data?");
+    if (!ok) fail("not a text file: invalid UTF-8 at " + where(s, i) + "; binary data?");
     if (cp == 0xFEFF || cp == 0xFFFE || cp == 0xFFFF)
       fail("not a text file: U+" + std::string(cp == 0xFEFF ? "FEFF" : cp == 0xFFFE ? "FFFE" : "FFFF") + " at " +
            where(s, i) + " (a byte-order mark or non-character inside the text)");
@@ -143,7 +139,8 @@ bool tx_name_char(unsigned char c) {
 // the text (an unterminated comment, CDATA section or quoted attribute value).
 class XmlDepthScan {
  public:
-  XmlDepthScan(const std::string& s, int max_depth) : s_(s), n_(s.size()), max_depth_(max_depth) {}
+  XmlDepthScan(const std::string& s, int max_depth, int max_attributes, int max_nodes)
+      : s_(s), n_(s.size()), max_depth_(max_depth), max_attributes_(max_attributes), max_nodes_(max_nodes) {}
 
   void run() {
     if (n_ >= 3 && s_.compare(0, 3, "\xEF\xBB\xBF") == 0) i_ = 3;  // TinyXML skips the UTF-8 mark
@@ -180,6 +177,13 @@ class XmlDepthScan {
   }
   void skip_space() {
     while (i_ < n_ && tx_space(static_cast<unsigned char>(s_[i_]))) ++i_;
+  }
+  // TinyXML allocates a node per element and per attribute, urdfdom parses the text a
+  // second time: their number bounds the time of a load (docs/bad_input.md).
+  void count_node(std::size_t at) {
+    if (++nodes_ > max_nodes_)
+      fail("more than " + std::to_string(max_nodes_) + " XML elements and attributes (at " + where(s_, at) +
+           "; UrdfLoadOptions::max_xml_nodes; pr2.urdf has about 4,800)");
   }
   [[noreturn]] void unterminated(std::size_t from, const char* what) const {
     fail(std::string("XML error at ") + where(s_, from) + ": " + what);
@@ -303,6 +307,8 @@ class XmlDepthScan {
     if (depth_ + 1 > max_depth_)
       fail("elements nested more than " + std::to_string(max_depth_) + " deep at " + where(s_, start) +
            " (UrdfLoadOptions::max_xml_depth; a URDF needs about 5)");
+    count_node(start);
+    int attributes = 0;
     for (;;) {
       skip_space();
       if (i_ >= n_) return false;
@@ -316,6 +322,12 @@ class XmlDepthScan {
         ++depth_;
         return true;
       }
+      // TinyXML checks each attribute against all earlier ones of its element (quadratic:
+      // 300,000 attributes on one element took minutes): their number is capped here.
+      if (++attributes > max_attributes_)
+        fail("an element at " + where(s_, start) + " has more than " + std::to_string(max_attributes_) +
+             " attributes (UrdfLoadOptions::max_xml_attributes; a URDF element has at most 12)");
+      count_node(i_);
       if (!attribute() || i_ >= n_) return false;
     }
   }
@@ -323,6 +335,9 @@ class XmlDepthScan {
   const std::string& s_;
   std::size_t n_;
   int max_depth_;
+  int max_attributes_;
+  int max_nodes_;
+  int nodes_ = 0;  // elements and attributes so far
   std::size_t i_ = 0;
   int depth_ = 0;
 };
@@ -336,19 +351,26 @@ void check_input(const std::string& xml, const UrdfLoadOptions& options) {
   std::size_t first = (xml.size() >= 3 && xml.compare(0, 3, "\xEF\xBB\xBF") == 0) ? 3 : 0;
   while (first < xml.size() && tx_space(static_cast<unsigned char>(xml[first]))) ++first;
   if (first == xml.size()) fail("the description is empty");
-  if (xml[first] != '<') {
-    std::string head = xml.substr(first, 24);
-    while (!head.empty() && (static_cast<unsigned char>(head.back()) & 0x80u)) head.pop_back();  // no cut character
-    for (char& c : head)
-      if (c == '\n' || c == '\r' || c == '\t') c = ' ';
-    fail("not XML: the text starts with '" + head + (xml.size() - first > 24 ? "..." : "") + "' where '<' was expected");
-  }
-  XmlDepthScan(xml, options.max_xml_depth).run();
+  // Not XML: nothing of the text is quoted (it may be any file: docs/bad_input.md, "Messages").
+  if (xml[first] != '<') fail("not XML: the text does not start with '<' (at " + where(xml, first) + ")");
+  XmlDepthScan(xml, options.max_xml_depth, options.max_xml_attributes, options.max_xml_nodes).run();
 }
 
 // ---- pass 1: the XML structure -------------------------------------------------------
 
-std::string in_quotes(const std::string& s) { return "'" + s + "'"; }
+// A name or value of the description in a message: escaped, at most 64 characters
+// (docs/bad_input.md, "Messages").
+std::string in_quotes(const std::string& s) { return "'" + quote_input(s) + "'"; }
+std::string quoted(const char* text) { return quote_input(text ? text : ""); }
+
+// A link or joint name becomes a CSV column, a frame name and part of messages: no
+// control characters (a decoded "&#10;" forged a CSV row), docs/bad_input.md.
+void check_name(const char* name, const char* kind) {
+  for (const char* c = name; *c; ++c)
+    if (static_cast<unsigned char>(*c) < 0x20 || *c == 0x7F)
+      fail(std::string(kind) + " " + in_quotes(name) + ": the name has a control character (names become CSV "
+           "columns and frame names)");
+}
 
 bool parse_vec3(const char* text, double out[3]) {
   if (!text) return false;
@@ -379,7 +401,7 @@ void check_origin(const TiXmlElement* origin, const std::string& who) {
     const char* text = origin->Attribute(field);
     if (!text) continue;
     double v[3];
-    const std::string what = who + ": <origin " + field + "=\"" + text + "\">";
+    const std::string what = who + ": <origin " + field + "=\"" + quoted(text) + "\">";
     if (!parse_vec3(text, v) || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
       fail(what + " is not three finite numbers");
     if (field[0] == 'x' && std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2])}) > kMaxUrdfLength)
@@ -390,7 +412,7 @@ void check_origin(const TiXmlElement* origin, const std::string& who) {
 // A link's <inertial>, as urdfdom reads it (it ignores its own failure to parse one and
 // keeps the link with a zero or partial inertia): <mass value> a finite number >= 0,
 // <inertia> with all six finite components forming a positive semi-definite tensor.
-void check_inertial(const TiXmlElement* link, const std::string& who) {
+void check_inertial(const TiXmlElement* link, const std::string& who, const UrdfLoadOptions& options) {
   const TiXmlElement* inertial = link->FirstChildElement("inertial");
   if (!inertial) return;
   if (inertial->NextSiblingElement("inertial")) fail(who + " has more than one <inertial>");
@@ -399,7 +421,7 @@ void check_inertial(const TiXmlElement* link, const std::string& who) {
   if (!mass || !mass->Attribute("value")) fail(who + ": <inertial> has no <mass value=\"...\"/>");
   double m = 0.0;
   if (!parse_double(mass->Attribute("value"), m) || !std::isfinite(m) || m < 0.0)
-    fail(who + ": <mass value=\"" + mass->Attribute("value") + "\"> must be a finite number >= 0 (kg)");
+    fail(who + ": <mass value=\"" + quoted(mass->Attribute("value")) + "\"> must be a finite number >= 0 (kg)");
   const TiXmlElement* inertia = inertial->FirstChildElement("inertia");
   if (!inertia) fail(who + ": <inertial> has no <inertia ixx=... iyz=.../>");
   double c[6];
@@ -408,7 +430,7 @@ void check_inertial(const TiXmlElement* link, const std::string& who) {
     const char* text = inertia->Attribute(names[k]);
     if (!text) fail(who + ": <inertia> has no " + names[k] + " attribute (urdfdom needs all six)");
     if (!parse_double(text, c[k]) || !std::isfinite(c[k]))
-      fail(who + ": <inertia " + names[k] + "=\"" + text + "\"> is not a finite number (kg m^2)");
+      fail(who + ": <inertia " + names[k] + "=\"" + quoted(text) + "\"> is not a finite number (kg m^2)");
   }
   Eigen::Matrix3d I;
   I << c[0], c[3], c[4], c[3], c[1], c[5], c[4], c[5], c[2];
@@ -417,6 +439,15 @@ void check_inertial(const TiXmlElement* link, const std::string& who) {
     std::ostringstream msg;
     msg << who << ": <inertia> is not positive semi-definite (principal moments " << lambda[0] << ", " << lambda[1]
         << ", " << lambda[2] << " kg m^2)";
+    fail(msg.str());
+  }
+  // The principal moments of a real body satisfy the triangle inequality I1 + I2 >= I3
+  // (I1 + I2 - I3 = 2 * integral of the squared distance along the third axis), to
+  // rounding in the file (1e-6 of the largest).
+  if (options.strict && lambda[0] + lambda[1] < lambda[2] * (1.0 - 1e-6)) {
+    std::ostringstream msg;
+    msg << who << ": <inertia> violates the triangle inequality (principal moments " << lambda[0] << " + " << lambda[1]
+        << " < " << lambda[2] << " kg m^2; no body has such moments; UrdfLoadOptions::strict = false accepts it)";
     fail(msg.str());
   }
 }
@@ -432,15 +463,18 @@ void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
   }
   const TiXmlElement* robot = doc.FirstChildElement("robot");
   if (!robot) fail("no <robot> element at the top level");
+  if (const TiXmlElement* second = robot->NextSiblingElement("robot"))
+    fail("a second <robot> element (line " + std::to_string(second->Row()) + "): a URDF describes one robot");
 
   std::vector<std::string> link_order;
   std::set<std::string> links;
   for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link")) {
     const char* name = e->Attribute("name");
     if (!name || !*name) fail("a <link> (line " + std::to_string(e->Row()) + ") has no name attribute");
+    check_name(name, "link");
     if (!links.insert(name).second) fail("link " + in_quotes(name) + " is defined more than once");
     link_order.push_back(name);
-    check_inertial(e, "link " + in_quotes(name));
+    check_inertial(e, "link " + in_quotes(name), options);
   }
   if (links.empty()) fail("the robot has no <link>");
 
@@ -451,6 +485,7 @@ void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
   for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
     const char* name_attr = e->Attribute("name");
     if (!name_attr || !*name_attr) fail("a <joint> (line " + std::to_string(e->Row()) + ") has no name attribute");
+    check_name(name_attr, "joint");
     JointXml j;
     j.name = name_attr;
     const std::string who = "joint " + in_quotes(j.name);
@@ -486,7 +521,13 @@ void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
         double a[3];
         if (!parse_vec3(axis->Attribute("xyz"), a) || !std::isfinite(a[0]) || !std::isfinite(a[1]) || !std::isfinite(a[2]))
           fail(who + ": <axis xyz=...> is missing or not three finite numbers");
-        if (std::hypot(a[0], a[1], a[2]) < 1e-12) fail(who + ": <axis> is the zero vector (norm below 1e-12)");
+        // KDL treats an axis shorter than 1e-6 as zero (its Joint then gives NaN frames).
+        const double norm = std::hypot(a[0], a[1], a[2]);
+        if (!(norm >= 1e-6)) {
+          std::ostringstream msg;
+          msg << who << ": <axis> has norm " << norm << ", below KDL's 1e-6 (KDL would treat it as the zero vector)";
+          fail(msg.str());
+        }
       }
       const TiXmlElement* limit = e->FirstChildElement("limit");
       if (!limit && j.type != "continuous") fail(who + " of type " + j.type + " has no <limit> (lower, upper, effort, velocity)");
@@ -495,13 +536,31 @@ void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
         const bool has_lower = limit->Attribute("lower") != nullptr, has_upper = limit->Attribute("upper") != nullptr;
         if (has_lower && !parse_double(limit->Attribute("lower"), lower)) fail(who + ": <limit lower> is not a number");
         if (has_upper && !parse_double(limit->Attribute("upper"), upper)) fail(who + ": <limit upper> is not a number");
-        if (j.type != "continuous" && lower > upper)
-          fail(who + ": <limit> lower (" + std::to_string(lower) + ") is greater than upper (" + std::to_string(upper) + ")");
+        if (j.type != "continuous") {
+          // Finite and within kMaxUrdfLength (1e308 made the range, upper - lower, infinite).
+          for (const double v : {lower, upper})
+            if (!(std::abs(v) <= kMaxUrdfLength)) {
+              std::ostringstream msg;
+              msg << who << ": <limit> lower " << lower << ", upper " << upper
+                  << ": expected finite limits within 1e9 (rad or m, kMaxUrdfLength)";
+              fail(msg.str());
+            }
+          if (lower > upper) {
+            std::ostringstream msg;
+            msg << who << ": <limit> lower (" << lower << ") is greater than upper (" << upper << ")";
+            fail(msg.str());
+          }
+        }
         for (const char* field : {"velocity", "effort"}) {
           const char* text = limit->Attribute(field);
           if (!text) continue;
-          if (!parse_double(text, value) || !(value >= 0.0))
-            fail(who + ": <limit " + field + "=\"" + text + "\"> must be a number >= 0");
+          if (!parse_double(text, value) || !std::isfinite(value) || !(value >= 0.0))
+            fail(who + ": <limit " + field + "=\"" + quoted(text) + "\"> must be a finite number > 0");
+          // A zero limit is an error (it used to mean "unlimited"; a joint that must not
+          // move is a fixed joint or ClikOptions::locked_joints): docs/bad_input.md.
+          if (value == 0.0 && options.strict)
+            fail(who + ": <limit " + field + "=\"0\">: a zero limit is refused (make the joint fixed, or lock it "
+                 "with ClikOptions::locked_joints; UrdfLoadOptions::strict = false reads 0 as no limit)");
         }
       }
     }
@@ -514,7 +573,7 @@ void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
         double value = 0.0;
         const char* text = mimic->Attribute(field);
         if (text && (!parse_double(text, value) || !std::isfinite(value)))
-          fail(who + ": <mimic " + field + "=\"" + text + "\"> is not a finite number");
+          fail(who + ": <mimic " + field + "=\"" + quoted(text) + "\"> is not a finite number");
       }
     }
     joints[j.name] = j;
@@ -554,7 +613,8 @@ void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
   if (roots.empty()) fail(describe_cycle(link_order.front()) + "; no root link is left");
   if (roots.size() > 1) {
     std::string list;
-    for (const auto& r : roots) list += (list.empty() ? "" : ", ") + in_quotes(r);
+    for (std::size_t k = 0; k < std::min<std::size_t>(roots.size(), 4); ++k) list += (k ? ", " : "") + in_quotes(roots[k]);
+    if (roots.size() > 4) list += " and " + std::to_string(roots.size() - 4) + " more";
     fail("several root links (" + list + "): every link but one needs a parent joint");
   }
   // Links not reachable from the root hang from a cycle.
@@ -689,7 +749,7 @@ RobotDescription load_urdf_string(const std::string& xml, const UrdfLoadOptions&
   try {
     model = urdf::parseURDF(xml);
   } catch (const std::exception& e) {
-    fail(std::string("urdfdom rejected the description: ") + e.what());
+    fail("urdfdom rejected the description: " + quote_input(e.what()));
   }
   if (!model || !model->getRoot())
     fail("urdfdom rejected the description (a malformed number, pose, limit or inertial; its console message names it)");
@@ -710,33 +770,16 @@ RobotDescription load_urdf_string(const std::string& xml, const UrdfLoadOptions&
     if (master < 0) fail("joint " + in_quotes(kv.first) + " mimics " + in_quotes(kv.second) + ", which is not a movable joint");
     out.joints[self].mimic_of = master;
   }
+  const double mass = out.total_mass();
+  if (!std::isfinite(mass)) fail("the total mass of the links is not finite (each is, their sum overflows)");
   return out;
 }
 
 RobotDescription load_urdf_file(const std::string& path, const UrdfLoadOptions& options) {
   options.validate();
   const std::string in_path = " [in " + path + "]";
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(path, ec);
-  if (std::filesystem::is_directory(st)) throw std::runtime_error("URDF: '" + path + "' is a directory, not a URDF file");
-  if (std::filesystem::is_regular_file(st)) {
-    const std::uintmax_t size = std::filesystem::file_size(path, ec);
-    if (!ec && size > options.max_bytes)
-      throw std::runtime_error("URDF: the file is " + std::to_string(size) +
-                               " bytes, more than UrdfLoadOptions::max_bytes = " + std::to_string(options.max_bytes) +
-                               in_path);
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("URDF: cannot open file '" + path + "'" + (ec ? " (" + ec.message() + ")" : std::string()));
-  // Read at most max_bytes + 1 (a pipe or a device has no size to check first).
-  std::string text;
-  char buf[65536];
-  while (text.size() <= options.max_bytes && in.read(buf, sizeof buf).gcount() > 0)
-    text.append(buf, static_cast<std::size_t>(in.gcount()));
-  if (in.bad()) throw std::runtime_error("URDF: cannot read file '" + path + "'");
-  if (text.size() > options.max_bytes)
-    throw std::runtime_error("URDF: the file is larger than UrdfLoadOptions::max_bytes = " +
-                             std::to_string(options.max_bytes) + " bytes" + in_path);
+  // A regular file of at most max_bytes, checked before reading (docs/bad_input.md).
+  const std::string text = read_input_file(path, options.max_bytes, "URDF: file");
   try {
     return load_urdf_string(text, options);
   } catch (const std::runtime_error& e) {

@@ -1,6 +1,7 @@
 // YAML scenario loader (see include/juggler/sim/scenario.h).
 #include "juggler/sim/scenario.h"
 
+#include <juggler/core/file_io.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -780,14 +781,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& base_di
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw std::runtime_error(path + ": is a folder, not a scenario file");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error(path + ": cannot open the scenario file");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  const std::string text = ss.str();
-  if (text.size() > 16 * 1024 * 1024) throw std::runtime_error(path + ": larger than 16 MB, not a scenario file");
+  // A regular file (not a folder, FIFO or device), its size checked before reading.
+  const std::string text = read_input_file(path, kMaxScenarioFileBytes, "scenario file");
   if (text.find('\0') != std::string::npos) throw std::runtime_error(path + ": binary data, not a YAML scenario");
   const std::filesystem::path base = std::filesystem::path(path).parent_path();
   return parse_scenario(text, base.empty() ? "." : base.string(), path);

@@ -1,6 +1,7 @@
 // Monte-Carlo sweeps (see include/juggler/sim/sweep.h and docs/sweep.md).
 #include "juggler/sim/sweep.h"
 
+#include <juggler/core/file_io.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -119,15 +120,16 @@ Source read_source(const SweepSpec& spec) {
             spec.scenario_path.empty() ? "<sweep scenario>" : spec.scenario_path};
   if (spec.scenario_path.empty())
     throw std::invalid_argument("SweepSpec.scenario_path: empty (give a scenario file, or scenario_yaml)");
-  std::error_code ec;
-  if (std::filesystem::is_directory(spec.scenario_path, ec))
-    throw std::invalid_argument("SweepSpec.scenario_path: " + spec.scenario_path + " is a folder, not a scenario file");
-  std::ifstream f(spec.scenario_path, std::ios::binary);
-  if (!f) throw std::invalid_argument("SweepSpec.scenario_path: cannot open " + spec.scenario_path);
-  std::stringstream ss;
-  ss << f.rdbuf();
+  // The scenario loader's reader and limit (docs/bad_input.md): a regular file, its size
+  // checked before reading.
+  std::string text;
+  try {
+    text = read_input_file(spec.scenario_path, kMaxScenarioFileBytes, "scenario file");
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(std::string("SweepSpec.scenario_path: ") + e.what());
+  }
   const std::filesystem::path base = std::filesystem::path(spec.scenario_path).parent_path();
-  return {ss.str(), base.empty() ? "." : base.string(), spec.scenario_path};
+  return {std::move(text), base.empty() ? "." : base.string(), spec.scenario_path};
 }
 
 YAML::Node load_yaml(const Source& src) {

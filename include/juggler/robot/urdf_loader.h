@@ -43,9 +43,10 @@ struct JointInfo {
   /// Position limits (rad or m). Continuous joints: -inf / +inf.
   double lower = -std::numeric_limits<double>::infinity();
   double upper = std::numeric_limits<double>::infinity();
-  /// |qdot| limit (rad/s or m/s); +inf when the file gives none or 0.
+  /// |qdot| limit (rad/s or m/s); +inf when the file gives none (a 0 is refused unless
+  /// UrdfLoadOptions::strict is false, which reads it as none).
   double velocity = std::numeric_limits<double>::infinity();
-  double effort = std::numeric_limits<double>::infinity();   ///< N or N m; +inf if absent
+  double effort = std::numeric_limits<double>::infinity();   ///< N or N m; +inf if absent (0: as velocity)
   /// Mimic relation q = multiplier * q[mimic_of] + offset; mimic_of = -1 if none.
   int mimic_of = -1;
   double mimic_multiplier = 1.0;
@@ -95,6 +96,22 @@ struct UrdfLoadOptions {
   /// chain overflows an 8 MB stack under AddressSanitizer); 1,000 levels take well under
   /// 1 MB of stack in every build, and a real robot has a few dozen.
   int max_tree_depth = 1000;
+  /// The most attributes on one element. TinyXML checks every attribute against the
+  /// earlier ones of its element (quadratic: 300,000 attributes on one element took more
+  /// than a minute); a URDF element has at most 12 (pr2.urdf).
+  int max_xml_attributes = 64;
+  /// The most XML elements and attributes in all. TinyXML allocates a node for each (twice:
+  /// urdfdom parses the text again), which is what a load's time grows with: 4 MiB of
+  /// empty elements (a million) took 3.5 s. pr2.urdf has about 2,300 elements and 2,500
+  /// attributes (4,800 nodes), a 1,000-link chain 9,000.
+  int max_xml_nodes = 200000;
+  /// Physical checks that some public URDFs fail: an <inertia> whose principal moments
+  /// violate the triangle inequality (I1 + I2 >= I3; pr2.urdf's sensor_mount_link and
+  /// double_stereo_link, romeo.urdf's RShoulderYawLink and RElbowYawLink), and a
+  /// `velocity="0"` or `effort="0"` limit (romeo.urdf's hand joints), which KDL tools
+  /// read as "no limit". true: refused with the link or joint named; false: accepted
+  /// (the inertia as given, a zero limit as no limit), for those files.
+  bool strict = true;
 
   /// Throws std::invalid_argument naming the bad field (include/juggler/core/validate.h).
   void validate() const;
@@ -107,13 +124,21 @@ inline constexpr double kMaxUrdfLength = 1e9;
 /// Load a URDF from an XML string. Throws std::runtime_error naming the element and the
 /// problem when the description is malformed or uses an unsupported joint type, and,
 /// before any XML parsing, when the text is empty, larger than options.max_bytes, not
-/// UTF-8 text (binary data), not XML, or nested deeper than options.max_xml_depth; after
-/// it, when the tree is deeper than options.max_tree_depth or an <inertial> is invalid
-/// (missing or non-finite mass or inertia, negative mass, a tensor that is not positive
-/// semi-definite). Throws std::invalid_argument if the options are invalid.
+/// UTF-8 text (binary data), not XML, nested deeper than options.max_xml_depth, with
+/// an element of more than options.max_xml_attributes attributes or more than
+/// options.max_xml_nodes elements and attributes in all; after it, when there
+/// is a second <robot>, the tree is deeper than options.max_tree_depth, an axis is
+/// shorter than KDL's 1e-6, a limit is not finite, beyond 1e9 or out of order (or 0, in
+/// strict mode), an <inertial> is invalid (missing or non-finite mass or inertia,
+/// negative mass, a tensor that is not positive semi-definite or, in strict mode, breaks
+/// the triangle inequality), or the total mass overflows. A message quotes at most 64
+/// escaped characters of the text, and none of a text that is not XML
+/// (docs/bad_input.md). Throws std::invalid_argument if the options are invalid.
 RobotDescription load_urdf_string(const std::string& xml, const UrdfLoadOptions& options = {});
-/// Load a URDF file. Throws std::runtime_error if the path is a directory, cannot be
-/// read, is larger than options.max_bytes, or its content is refused as above.
+/// Load a URDF file (read by juggler::read_input_file, core/file_io.h). Throws
+/// std::runtime_error if the path is not a regular file (a directory, a FIFO, a device),
+/// cannot be opened, is larger than options.max_bytes (checked before reading), or its
+/// content is refused as above.
 RobotDescription load_urdf_file(const std::string& path, const UrdfLoadOptions& options = {});
 
 }  // namespace juggler::robot

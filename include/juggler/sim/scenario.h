@@ -102,6 +102,7 @@
 //   envelope: {tracking_error: 0.001, timing_error: 0.005, target_error: 0.01}
 //   output: out/case1                 # relative to the working directory; "" = none
 #include <array>
+#include <cstddef>
 #include <memory>
 #include <string>
 
@@ -186,8 +187,11 @@ struct Scenario {
   void validate() const;
 };
 
-/// Parses a scenario file. Throws std::runtime_error naming the file and the bad key
-/// (or the expected form), std::invalid_argument from the values' validation.
+/// The largest scenario file read (bytes), checked before reading (docs/bad_input.md).
+inline constexpr std::size_t kMaxScenarioFileBytes = std::size_t{1} << 20;   // 1 MiB
+/// Parses a scenario file (read by juggler::read_input_file, core/file_io.h: a regular
+/// file of at most kMaxScenarioFileBytes). Throws std::runtime_error naming the file and
+/// the bad key (or the expected form), std::invalid_argument from the values' validation.
 Scenario load_scenario(const std::string& path);
 /// The same from YAML text; relative paths resolve against base_dir.
 Scenario parse_scenario(const std::string& yaml_text, const std::string& base_dir = ".",
