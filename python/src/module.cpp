@@ -156,7 +156,17 @@ void bind_ball(py::module_& m) {
           return ball::integrate_dopri5(model, x0, t0, duration, options);
         }
         const auto t = plane.cast<std::tuple<Vec3, Vec3, double>>();
-        const auto ev = ball::plane_contact_event(std::get<0>(t), std::get<1>(t), std::get<2>(t));
+        // A plane that cannot be one is refused (a NaN or zero normal used to report ok).
+        const Vec3& point = std::get<0>(t);
+        const Vec3& normal = std::get<1>(t);
+        const double radius = std::get<2>(t);
+        if (!point.allFinite()) throw std::invalid_argument("integrate plane point: expected 3 finite numbers (m)");
+        if (!normal.allFinite() || std::abs(normal.norm() - 1.0) > 1e-6)
+          throw std::invalid_argument("integrate plane normal: expected a finite unit vector (|n| = 1 within 1e-6)");
+        if (!(std::isfinite(radius) && radius >= 0.0))
+          throw std::invalid_argument("integrate plane ball radius = " + std::to_string(radius) +
+                                      ": expected a finite radius >= 0 (m)");
+        const auto ev = ball::plane_contact_event(point, normal, radius);
         py::gil_scoped_release nogil;
         return ball::integrate_dopri5(model, x0, t0, duration, options, ev);
       },
@@ -164,8 +174,9 @@ void bind_ball(py::module_& m) {
       py::arg("options") = Dopri5Options(), py::arg("plane") = py::none(),
       "Adaptive Dormand-Prince 5(4) flight of `state` from time t0 (s) over `duration` (s, negative = "
       "backward). plane = (point (m), unit normal, ball radius (m)), world frame: stop when the ball "
-      "touches the plane from the normal's side (status event). Never raises: bad input gives a "
-      "FlightStatus. Releases the GIL.");
+      "touches the plane from the normal's side (status event). Bad input gives a FlightStatus; a plane "
+      "that is not one (a non-finite point, a normal that is not a finite unit vector, a negative or "
+      "non-finite radius) raises ValueError. Releases the GIL.");
   m.def(
       "integrate_sampled",
       [](const FlightModel<>& model, const BallState& x0, double duration, double sample_dt, double t0,

@@ -16,6 +16,10 @@
 namespace juggler::python {
 namespace {
 
+/// The most Levenberg-Marquardt iterations one least_squares call runs (each calls the
+/// Python residual at least once): docs/bad_input.md.
+constexpr int kMaxPythonLmIterations = 100000;
+
 using VecX = Eigen::VectorXd;
 using MatX = Eigen::MatrixXd;
 using nls::CovarianceOptions;
@@ -150,6 +154,11 @@ LmResult least_squares(const py::function& fun, const py::object& x0_obj, const 
   }
   options.validate();
   cov_options.validate();
+  // Each iteration calls Python at least once: a bounded count (docs/bad_input.md).
+  if (options.max_iterations > kMaxPythonLmIterations)
+    throw std::invalid_argument("LmOptions.max_iterations = " + std::to_string(options.max_iterations) +
+                                ": expected at most " + std::to_string(kMaxPythonLmIterations) +
+                                " in least_squares (docs/bad_input.md)");
   const VecX x0 = checked_vector(x0_obj, "x0");
   if (x0.size() == 0) throw std::invalid_argument("least_squares x0 is empty: expected at least one parameter");
   for (Eigen::Index j = 0; j < x0.size(); ++j)
@@ -214,7 +223,7 @@ void bind_nls(py::module_& m) {
 
   py::class_<LmOptions>(m, "LmOptions", "Options of the Levenberg-Marquardt solver (nls/lm_options.h, docs/nls.md).")
       .def(py::init<>())
-      .def_readwrite("max_iterations", &LmOptions::max_iterations, ">= 1 (default 500)")
+      .def_readwrite("max_iterations", &LmOptions::max_iterations, "in [1, 100000] in least_squares (default 500)")
       .def_readwrite("function_tolerance", &LmOptions::function_tolerance,
                      "predicted relative cost reduction, in [0, 1) (1e-12)")
       .def_readwrite("gradient_tolerance", &LmOptions::gradient_tolerance,

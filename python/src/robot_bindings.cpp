@@ -22,12 +22,23 @@ namespace {
 using robot::MatX;
 using robot::VecX;
 
+/// A rotation matrix: finite, orthonormal with det +1 to 1e-9 (2R, -R and 0 are not).
+bool is_rotation(const Mat3& R) {
+  return R.allFinite() && (R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-9 &&
+         std::abs(R.determinant() - 1.0) <= 3e-9;
+}
+
+/// Three finite numbers, or ValueError naming the argument.
+Vec3 finite_vec3(const Vec3& v, const std::string& what, const char* unit) {
+  if (!v.allFinite()) throw std::invalid_argument(what + ": expected 3 finite numbers (" + unit + ")");
+  return v;
+}
+
 /// A 4x4 homogeneous matrix as an isometry, checked (finite, rotation block orthonormal
 /// with det +1 to 1e-9, last row 0 0 0 1).
 robot::Iso3 iso_of(const Eigen::Matrix4d& T, const char* what) {
   const Mat3 R = T.topLeftCorner<3, 3>();
-  const bool ok = T.allFinite() && (R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() <= 1e-9 &&
-                  std::abs(R.determinant() - 1.0) <= 3e-9 && T.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 0.0);
+  const bool ok = T.allFinite() && is_rotation(R) && T.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 0.0);
   if (!ok)
     throw std::invalid_argument(std::string(what) +
                                 ": expected a finite 4x4 homogeneous transform (rotation block orthonormal, "
@@ -75,7 +86,8 @@ class Robot {
     const int f = model_->require_frame(frame);
     run_fk(q);
     const robot::Iso3& T = data_.world_T_frame[static_cast<std::size_t>(f)];
-    const Vec3 p = point.is_none() ? Vec3(T.translation()) : Vec3(T * point.cast<Vec3>());
+    const Vec3 p =
+        point.is_none() ? Vec3(T.translation()) : Vec3(T * finite_vec3(point.cast<Vec3>(), "Robot.jacobian point", "m"));
     MatX J = MatX::Zero(6, model_->nq());
     robot::frame_jacobian(*model_, data_, model_->chain_to(f), p, J);
     if (fold_mimic) robot::fold_mimic_columns(*model_, J);
@@ -101,6 +113,12 @@ class Robot {
 
 
 robot::PoseTarget pose_target(const Vec3& p, const Mat3& R, const Vec3& v, const Vec3& w) {
+  if (!is_rotation(R))
+    throw std::invalid_argument("PoseTarget rotation: expected a rotation matrix (finite, orthonormal, det +1 "
+                                "to 1e-9)");
+  finite_vec3(p, "PoseTarget position", "m");
+  finite_vec3(v, "PoseTarget velocity", "m/s");
+  finite_vec3(w, "PoseTarget angular_velocity", "rad/s");
   robot::PoseTarget t;
   t.world_p = p;
   t.world_q = Quat(R);
@@ -121,8 +139,12 @@ class PyClik {
                          VecX& q_next) {
     check_count(targets);
     const robot::GazeTarget g = gaze_of(gaze);
-    if (q.size() != clik_.model().nq()) q_next_.resize(q.size());
     robot::ClikResult res;
+    if (q.size() != clik_.model().nq()) {  // refused before anything of the object changes
+      res.status = robot::ClikStatus::kInvalidInput;
+      q_next = q;
+      return res;
+    }
     {
       py::gil_scoped_release nogil;
       res = clik_.step(q, targets.data(), g, q_next_);
@@ -136,7 +158,12 @@ class PyClik {
     if (q.size() != clik_.model().nq())
       throw std::invalid_argument("Clik.solve q has " + std::to_string(q.size()) + " entries: expected nq = " +
                                   std::to_string(clik_.model().nq()));
-    if (max_steps < 1) throw std::invalid_argument("Clik.solve max_steps = " + std::to_string(max_steps) + ": expected >= 1");
+    if (max_steps < 1 || max_steps > robot::kMaxClikSolveSteps)
+      throw std::invalid_argument("Clik.solve max_steps = " + std::to_string(max_steps) + ": expected [1, " +
+                                  std::to_string(robot::kMaxClikSolveSteps) + "] (docs/bad_input.md)");
+    if (!(ptol >= 0.0) || !(otol >= 0.0))
+      throw std::invalid_argument("Clik.solve position_tol = " + std::to_string(ptol) + ", orientation_tol = " +
+                                  std::to_string(otol) + ": expected numbers >= 0 (m, rad)");
     const robot::GazeTarget g = gaze_of(gaze);
     py::gil_scoped_release nogil;
     return clik_.solve(q, targets.data(), g, max_steps, ptol, otol);
@@ -153,7 +180,7 @@ class PyClik {
     robot::GazeTarget g;
     if (gaze.is_none()) return g;
     g.active = true;
-    g.world_p = gaze.cast<Vec3>();
+    g.world_p = finite_vec3(gaze.cast<Vec3>(), "Clik gaze", "m");
     return g;
   }
   robot::Clik clik_;
@@ -257,7 +284,8 @@ void bind_robot(py::module_& m) {
           },
           py::arg("q"), py::arg("targets"), py::arg("gaze") = py::none(),
           "One step from q: returns (q_next, ClikResult). gaze: a point (m) the gaze frame looks at, or None. "
-          "Bad q gives status invalid_input and q_next = q; ValueError for a wrong number of targets. "
+          "Bad q (wrong size, NaN) gives status invalid_input and q_next = q, the object unchanged; "
+          "ValueError for a wrong number of targets or a non-finite gaze point. "
           "Releases the GIL.")
       .def(
           "solve",
@@ -270,7 +298,7 @@ void bind_robot(py::module_& m) {
           py::arg("position_tol") = 1e-10, py::arg("orientation_tol") = 1e-10,
           "Repeated steps towards fixed targets until every error is below the tolerances (m, rad) or "
           "max_steps: returns (q, ClikResult) (iterations = steps; errors at the last step's input). "
-          "Releases the GIL.")
+          "ValueError for max_steps outside [1, 100000] or a NaN or negative tolerance. Releases the GIL.")
       .def_property_readonly("qdot", [](const PyClik& c) { return VecX(c.clik().qdot()); },
                              "joint velocity of the last step (rad/s or m/s)")
       .def_property_readonly("weights", [](const PyClik& c) { return VecX(c.clik().weights()); },

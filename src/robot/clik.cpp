@@ -416,8 +416,14 @@ ClikResult Clik::step(const Eigen::Ref<const VecX>& q, const PoseTarget* targets
 
 ClikResult Clik::solve(VecX& q, const PoseTarget* targets, const GazeTarget& gaze, int max_steps, double position_tol,
                        double orientation_tol) {
-  VecX q_next = q;
   ClikResult result;
+  // The caps of docs/bad_input.md: a bounded number of steps, tolerances that compare.
+  if (max_steps < 1 || max_steps > kMaxClikSolveSteps || !(position_tol >= 0.0) || !(orientation_tol >= 0.0)) {
+    result.status = ClikStatus::kInvalidInput;
+    result.iterations = 0;
+    return result;
+  }
+  VecX q_next = q;
   int k = 0;
   for (; k < max_steps; ++k) {
     result = step(q, targets, gaze, q_next);

@@ -134,6 +134,10 @@ struct GazeTarget {
   Vec3 world_v = Vec3::Zero();
 };
 
+/// The most steps one Clik::solve takes (about 1 s per 25,000 steps of the 21-joint
+/// robot): docs/bad_input.md.
+inline constexpr int kMaxClikSolveSteps = 100000;
+
 struct ClikResult {
   ClikStatus status = ClikStatus::kOk;
   int iterations = 1;                  ///< CLIK steps taken (1 for step())
@@ -174,6 +178,8 @@ class Clik {
   /// Converge to fixed poses (zero target velocity) from q: repeated steps until every
   /// position error < position_tol and orientation error < orientation_tol, or max_steps.
   /// Setup-time helper (the rest configuration); result.iterations = steps taken.
+  /// max_steps outside [1, kMaxClikSolveSteps] or a tolerance that is NaN or negative:
+  /// kInvalidInput, no step taken, q unchanged (docs/bad_input.md).
   ClikResult solve(VecX& q, const PoseTarget* targets, const GazeTarget& gaze, int max_steps = 20000,
                    double position_tol = 1e-10, double orientation_tol = 1e-10);
 
