@@ -70,3 +70,16 @@ endif()
 add_test(NAME no_outside_paths COMMAND ${JUGGLER_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/check_paths.py ${CMAKE_SOURCE_DIR})
 add_test(NAME no_outside_paths_self_test COMMAND ${JUGGLER_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/check_paths.py --self-test)
 set_tests_properties(no_outside_paths PROPERTIES PASS_REGULAR_EXPRESSION "paths: [0-9]+ files, 0 outside")
+
+# The hostile-input corpus (docs/bad_input.md): fuzz/hostile.py regenerates every bad or
+# hostile input of the reliability review into build/hostile and runs each through
+# run_scenario, juggler_sweep or the Python module (10 s hang timeout, 2 GiB address
+# space); fails on any crash, hang, silent acceptance or wrong verdict and prints
+# RESULT fuzz_hostile inputs=... crashes=0 hangs=0 silent=0 worst_s=... (the Python
+# inputs are skipped, and said so, when the module is not built).
+if(TARGET run_scenario AND TARGET juggler_sweep)
+  add_test(NAME fuzz_hostile
+           COMMAND ${JUGGLER_PYTHON3} ${CMAKE_SOURCE_DIR}/fuzz/hostile.py ${CMAKE_BINARY_DIR}/hostile --run
+                   --bin $<TARGET_FILE_DIR:run_scenario> --python ${CMAKE_BINARY_DIR}/python)
+  set_tests_properties(fuzz_hostile PROPERTIES TIMEOUT 900)
+endif()

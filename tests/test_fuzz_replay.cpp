@@ -9,7 +9,12 @@
 // nesting) and the one that is not a file's content (a directory) are built here.
 #include <gtest/gtest.h>
 
+#include <gmock/gmock.h>
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -150,8 +155,69 @@ TEST(FuzzRegressions, ADirectoryGivenAsTheRobotFileIsNamedAsSuch) {
     juggler::robot::load_urdf_file(dir);
     ADD_FAILURE() << "a directory loaded as a URDF";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "URDF: '" + dir + "' is a directory, not a URDF file");
+    EXPECT_EQ(std::string(e.what()), "URDF: file '" + dir + "': is a folder (directory), not a regular file");
   }
+}
+
+// The time review's reproducers that are not stored: a 3.2 MB attribute flood (more than
+// a minute in TinyXML's quadratic duplicate check), 4 MiB of empty elements (3.5 s), and
+// the inputs that are not regular files or too large to read (a FIFO blocked forever,
+// /dev/zero read until memory ran out, a 16 MB scenario): each refused in well under 1 s.
+TEST(FuzzRegressions, FloodsAndFilesThatAreNotFilesAreRefusedFast) {
+  std::string flood = "<robot name=\"r\"><link name=\"a\" ";
+  for (int i = 0; i < 300000; ++i) flood += "a" + std::to_string(i) + "=\"\" ";
+  flood += "/></robot>";
+  std::string empties = "<robot name=\"r\"><link name=\"a\"/>";
+  while (empties.size() < (std::size_t{4} << 20) - 16) empties += "<x/>";
+  empties += "</robot>";
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string broken;
+  EXPECT_THAT(outcome_of(&juggler::fuzz::urdf_entry, flood, &broken),
+              ::testing::HasSubstr("error: URDF: an element at line 1, column 17 has more than 64 attributes"));
+  EXPECT_EQ(broken, "");
+  EXPECT_THAT(outcome_of(&juggler::fuzz::urdf_entry, empties, &broken),
+              ::testing::HasSubstr("more than 200000 XML elements and attributes"));
+  EXPECT_EQ(broken, "");
+
+  const std::string dir = std::string(JUGGLER_BINARY_DIR) + "/test_fuzz_replay_files";
+  fs::create_directories(dir);
+  const std::string fifo = dir + "/fifo";
+  std::remove(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const std::string big = dir + "/big.yaml";
+  {
+    std::ofstream f(big, std::ios::binary);
+    f << "name: big\nball: {position: [";
+    for (int i = 0; i < 8000000; ++i) f << "0,";
+    f << "0]}\n";
+  }
+  auto urdf_error = [](const std::string& path) {
+    try {
+      juggler::robot::load_urdf_file(path);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(loaded)");
+  };
+  auto scenario_error = [](const std::string& path) {
+    try {
+      juggler::sim::load_scenario(path);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("(loaded)");
+  };
+  EXPECT_EQ(urdf_error(fifo), "URDF: file '" + fifo + "': is a FIFO (named pipe), not a regular file");
+  EXPECT_EQ(urdf_error("/dev/zero"), "URDF: file '/dev/zero': is a character device, not a regular file");
+  EXPECT_EQ(scenario_error(fifo), "scenario file '" + fifo + "': is a FIFO (named pipe), not a regular file");
+  EXPECT_EQ(scenario_error("/dev/zero"), "scenario file '/dev/zero': is a character device, not a regular file");
+  EXPECT_EQ(scenario_error(dir), "scenario file '" + dir + "': is a folder (directory), not a regular file");
+  EXPECT_EQ(scenario_error(big), "scenario file '" + big + "': 16000032 bytes, more than the limit of 1048576 bytes");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(s, 2.0);
+  std::printf("floods and non-files refused in %.3f s\n", s);
+  std::remove(fifo.c_str());
+  std::remove(big.c_str());
 }
 
 INSTANTIATE_TEST_SUITE_P(Targets, FuzzReplay, ::testing::Values("urdf", "scenario", "impact"),

@@ -1,0 +1,1 @@
+<robot name="r"><link name="a"/><link name="b"></link><joint name="j" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.5"/><axis xyz="1e-7 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>
