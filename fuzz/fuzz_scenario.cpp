@@ -2,8 +2,24 @@
 // Built by fuzz/CMakeLists.txt, run by scripts/fuzz.sh.
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 #include "fuzz_entries.h"
+#include "mutators.h"
+
+// libFuzzer's own mutation, for the calls the structural mutations leave to it.
+extern "C" std::size_t LLVMFuzzerMutate(std::uint8_t* data, std::size_t size, std::size_t max_size);
+
+// One call in three: a structural mutation of fuzz/mutators.h (here: duplicate keys, a
+// second document, long lists).
+extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size, std::size_t max_size,
+                                               unsigned int seed) {
+  if (seed % 3 != 0) return LLVMFuzzerMutate(data, size, max_size);
+  std::string text(reinterpret_cast<const char*>(data), size);
+  juggler::fuzz::mutate_structure(text, juggler::fuzz::pick_mutation("scenario", seed), seed, max_size);
+  std::memcpy(data, text.data(), text.size());
+  return text.size();
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string broken = juggler::fuzz::scenario_entry(data, size);

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "../fuzz/fuzz_entries.h"
+#include "../fuzz/mutators.h"
 
 namespace {
 
@@ -218,6 +219,43 @@ TEST(FuzzRegressions, FloodsAndFilesThatAreNotFilesAreRefusedFast) {
   std::printf("floods and non-files refused in %.3f s\n", s);
   std::remove(fifo.c_str());
   std::remove(big.c_str());
+}
+
+// The custom mutators build what they claim (fuzz/mutators.h), and the entries refuse it
+// for that reason or accept it within the invariants.
+TEST(FuzzMutators, StructuralMutationsBuildFloodsDuplicatesAndDocuments) {
+  using juggler::fuzz::Mutation;
+  const std::string root = std::string(JUGGLER_SOURCE_DIR) + "/fuzz/corpus/";
+  const std::string chain = read_bytes(root + "urdf/chain3.urdf");
+  const std::string yaml = read_bytes(root + "scenario/kinematic_explicit.yaml");
+  int floods = 0, second_robots = 0, twice = 0;
+  for (std::uint32_t seed = 1; seed <= 100; ++seed) {
+    for (const Mutation m : {Mutation::kAttributeFlood, Mutation::kDuplicateTag, Mutation::kElementFlood}) {
+      std::string t = chain;
+      juggler::fuzz::mutate_structure(t, m, seed, 1 << 20);
+      EXPECT_GT(t.size(), chain.size());
+      std::string broken;
+      const std::string outcome = outcome_of(&juggler::fuzz::urdf_entry, t, &broken);
+      EXPECT_EQ(broken, "") << outcome;
+      floods += outcome.find("has more than 64 attributes") != std::string::npos;
+      second_robots += outcome.find("a second <robot> element") != std::string::npos;
+      twice += outcome.find("is defined more than once") != std::string::npos;
+    }
+    for (const Mutation m : {Mutation::kDuplicateKey, Mutation::kSecondDocument, Mutation::kLongList}) {
+      std::string t = yaml;
+      juggler::fuzz::mutate_structure(t, m, seed, 1 << 20);
+      if (m == Mutation::kSecondDocument) EXPECT_NE(t.find("\n---\n"), std::string::npos);
+      if (m == Mutation::kLongList) EXPECT_NE(t.find("[0"), std::string::npos);
+      if (m == Mutation::kDuplicateKey) EXPECT_GT(std::count(t.begin(), t.end(), '\n'), std::count(yaml.begin(), yaml.end(), '\n'));
+      std::string broken;
+      outcome_of(&juggler::fuzz::scenario_entry, t, &broken);
+      EXPECT_EQ(broken, "");
+    }
+  }
+  EXPECT_GT(floods, 10);
+  EXPECT_GT(second_robots, 0);
+  EXPECT_GT(twice, 0);
+  std::printf("mutations: %d attribute floods, %d second robots, %d duplicates refused\n", floods, second_robots, twice);
 }
 
 INSTANTIATE_TEST_SUITE_P(Targets, FuzzReplay, ::testing::Values("urdf", "scenario", "impact"),
