@@ -25,10 +25,10 @@ namespace juggler::fuzz {
 
 enum class Mutation : int { kAttributeFlood, kDuplicateTag, kElementFlood, kDuplicateKey, kSecondDocument, kLongList };
 
-/// A small deterministic generator (xorshift32 from the seed times 2^32 / phi; 0 -> 1).
+/// A small deterministic generator (xorshift32 from the seed times 2^32 / phi, made odd).
 struct Rng {
   std::uint32_t s;
-  explicit Rng(std::uint32_t seed) : s(seed * 2654435761u ? seed * 2654435761u : 1u) {}
+  explicit Rng(std::uint32_t seed) : s(static_cast<std::uint32_t>(seed * 2654435761u) | 1u) {}
   std::uint32_t next() {
     s ^= s << 13;
     s ^= s >> 17;
