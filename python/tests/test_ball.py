@@ -72,6 +72,23 @@ def test_bad_flight_input_is_a_status():
     assert j.FlightStatus.invalid_state.description == "invalid state: NaN or infinite component"
 
 
+def test_a_plane_that_is_not_one_raises():
+    """docs/bad_input.md: a NaN or zero normal used to be ignored and the flight reported ok."""
+    m = j.drag_free_model()
+    x = j.BallState([0, 0, 1.0], [0, 0, 0])
+    for normal in ([math.nan, 0, 1], [0, 0, 0], [0, 0, 2], [math.inf, 0, 0]):
+        with pytest.raises(ValueError, match="integrate plane normal: expected a finite unit vector"):
+            j.integrate(m, x, 1.0, plane=([0, 0, 0], normal, 0.02))
+    with pytest.raises(ValueError, match="integrate plane point"):
+        j.integrate(m, x, 1.0, plane=([math.nan, 0, 0], [0, 0, 1], 0.02))
+    with pytest.raises(ValueError, match="integrate plane ball radius"):
+        j.integrate(m, x, 1.0, plane=([0, 0, 0], [0, 0, 1], -0.02))
+    # A valid plane: the ball dropped from 1 m touches z = 0.02 (its radius) at sqrt(2 * 0.98 / g).
+    r = j.integrate(m, x, 1.0, plane=([0, 0, 0], [0, 0, 1], 0.02))
+    assert r.status == j.FlightStatus.event
+    assert abs(r.t - math.sqrt(2 * 0.98 / 9.81)) < 1e-6
+
+
 def test_elastic_racket_matrices_and_inverse():
     b = j.BallParams()
     r = j.elastic_racket(1.9e-3, 0.8, b)

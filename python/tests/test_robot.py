@@ -3,6 +3,7 @@ Denavit-Hartenberg parameters, and the Jacobian against central differences."""
 import math
 import os
 import pathlib
+import time
 
 import numpy as np
 import pytest
@@ -78,3 +79,75 @@ def test_robot_bad_input_raises_the_cpp_messages(panda):
     with pytest.raises(RuntimeError) as e:
         j.Robot.from_urdf_string("<robot name='r'><link name='a'/>")
     assert str(e.value).startswith("URDF: ")
+
+
+def test_robot_objects_cannot_be_poisoned(panda):
+    """docs/bad_input.md: a failed call leaves the object as it was; every float argument,
+    rotation and count is validated."""
+    clik = j.Clik(panda, ["panda_link8"])
+    q = panda.neutral_configuration()
+    T = panda.forward_kinematics(q, "panda_link8")
+    target = j.PoseTarget(T[:3, 3], T[:3, :3])
+    # A wrong-size q: invalid_input, q_next = q; the next call is as if it never happened.
+    q_bad, r_bad = clik.step(np.zeros(3), [target])
+    assert r_bad.status == j.ClikStatus.invalid_input and q_bad.shape == (3,)
+    q_next, r = clik.step(q, [target])
+    assert r.status == j.ClikStatus.ok and q_next.shape == (panda.nq,)
+    assert np.max(np.abs(q_next - q)) < 1e-12  # at the target already: no motion
+    # solve: bounded steps, tolerances that compare.
+    with pytest.raises(ValueError, match=r"Clik.solve max_steps = 2000000: expected \[1, 100000\]"):
+        clik.solve(q, [target], max_steps=2000000)
+    for tol in (math.nan, -1.0):
+        with pytest.raises(ValueError, match="position_tol"):
+            clik.solve(q, [target], max_steps=10, position_tol=tol)
+        with pytest.raises(ValueError, match="orientation_tol"):
+            clik.solve(q, [target], max_steps=10, orientation_tol=tol)
+    with pytest.raises(ValueError, match="Clik gaze"):
+        clik.step(q, [target], gaze=[math.nan, 0, 0])
+    # Still usable: a solve towards a moved target converges.
+    moved = j.PoseTarget(T[:3, 3] + np.array([0.02, 0, 0]), T[:3, :3])
+    q_sol, r = clik.solve(q, [moved], max_steps=5000, position_tol=1e-9, orientation_tol=1e-9)
+    assert r.max_position_error < 1e-9
+    assert np.max(np.abs(panda.forward_kinematics(q_sol, "panda_link8")[:3, 3] - moved.position)) < 2e-9
+    # Rotations: 2R, -R (det -1), 0 and NaN are not rotations; a rotation about z is.
+    R = T[:3, :3]
+    for bad in (2 * R, -R, np.zeros((3, 3)), np.full((3, 3), math.nan)):
+        with pytest.raises(ValueError, match="PoseTarget rotation: expected a rotation matrix"):
+            j.PoseTarget([0, 0, 0], bad)
+    c, s = math.cos(0.3), math.sin(0.3)
+    assert np.allclose(j.PoseTarget([0, 0, 0], np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])).rotation[0, 1], -s)
+    with pytest.raises(ValueError, match="PoseTarget position"):
+        j.PoseTarget([math.nan, 0, 0])
+    # A Jacobian at a NaN point raises instead of returning NaN.
+    with pytest.raises(ValueError, match="Robot.jacobian point: expected 3 finite numbers"):
+        panda.jacobian(q, "panda_link8", [math.nan, 0, 0])
+
+
+def test_urdf_files_that_are_not_files_are_refused_fast(tmp_path):
+    """A FIFO, /dev/zero and a folder given as the URDF: refused after open + fstat (a FIFO
+    used to block forever, /dev/zero to read until memory ran out)."""
+    fifo = tmp_path / "robot.urdf"
+    os.mkfifo(fifo)
+    t0 = time.monotonic()
+    with pytest.raises(RuntimeError, match="is a FIFO"):
+        j.Robot.from_urdf_file(str(fifo))
+    with pytest.raises(RuntimeError, match="is a character device"):
+        j.Robot.from_urdf_file("/dev/zero")
+    with pytest.raises(RuntimeError, match="is a folder"):
+        j.Robot.from_urdf_file(str(tmp_path))
+    assert time.monotonic() - t0 < 1.0
+    # A file that is not XML is not quoted (an /etc/shadow-like file was echoed).
+    shadow = tmp_path / "shadow"
+    shadow.write_text("root:$6$s3cr3t$h4sh:19000:0:99999:7:::\n")
+    with pytest.raises(RuntimeError) as e:
+        j.Robot.from_urdf_file(str(shadow))
+    assert "not XML" in str(e.value) and "s3cr3t" not in str(e.value) and "root:" not in str(e.value)
+
+
+def test_least_squares_iterations_are_capped():
+    o = j.LmOptions()
+    o.max_iterations = 1000000000
+    with pytest.raises(ValueError, match="LmOptions.max_iterations = 1000000000: expected at most 100000"):
+        j.least_squares(lambda x: x - 1.0, [0.0], options=o)
+    o.max_iterations = 100000
+    assert abs(j.least_squares(lambda x: x - 1.0, [0.0], options=o).x[0] - 1.0) < 1e-12
