@@ -269,6 +269,13 @@ print('OK', len(rows))""" % case1, "error: threads", after="schema")
              "T = r.forward_kinematics(q, 'panda_link8')\nt = j.PoseTarget(T[:3, 3], T[:3, :3])\n" % panda)
     c.python("python_clik_solve_2e6_steps", setup + "print('OK', c.solve(q, [t], max_steps=2000000)[1].status)",
              "error: max_steps")
+    humanoid = os.path.join(ROBOTS, "semi_humanoid.urdf")
+    c.python("python_clik_solve_at_the_cap", """r = j.Robot.from_urdf_file(%r)
+c = j.Clik(r, ['right_paddle', 'left_paddle'])
+q = r.neutral_configuration()
+far = [j.PoseTarget(r.forward_kinematics(q, f)[:3, 3] + np.array([5.0, 0, 0])) for f in ('right_paddle', 'left_paddle')]
+print('OK', c.solve(q, far, max_steps=25000)[1].iterations)""" % humanoid, "ok: OK 25000",
+             what="the worst accepted solve: 25,000 steps of the 21-joint robot towards targets out of reach")
     c.python("python_clik_solve_nan_tolerance", setup +
              "print('OK', c.solve(q, [t], max_steps=10, position_tol=math.nan)[1].status)", "error: position_tol")
     c.python("python_clik_step_wrong_size_then_right", setup + """bad = c.step(np.zeros(3), [t])[1].status

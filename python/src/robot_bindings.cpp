@@ -298,7 +298,7 @@ void bind_robot(py::module_& m) {
           py::arg("position_tol") = 1e-10, py::arg("orientation_tol") = 1e-10,
           "Repeated steps towards fixed targets until every error is below the tolerances (m, rad) or "
           "max_steps: returns (q, ClikResult) (iterations = steps; errors at the last step's input). "
-          "ValueError for max_steps outside [1, 100000] or a NaN or negative tolerance. Releases the GIL.")
+          "ValueError for max_steps outside [1, 25000] or a NaN or negative tolerance. Releases the GIL.")
       .def_property_readonly("qdot", [](const PyClik& c) { return VecX(c.clik().qdot()); },
                              "joint velocity of the last step (rad/s or m/s)")
       .def_property_readonly("weights", [](const PyClik& c) { return VecX(c.clik().weights()); },

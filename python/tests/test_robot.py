@@ -95,7 +95,7 @@ def test_robot_objects_cannot_be_poisoned(panda):
     assert r.status == j.ClikStatus.ok and q_next.shape == (panda.nq,)
     assert np.max(np.abs(q_next - q)) < 1e-12  # at the target already: no motion
     # solve: bounded steps, tolerances that compare.
-    with pytest.raises(ValueError, match=r"Clik.solve max_steps = 2000000: expected \[1, 100000\]"):
+    with pytest.raises(ValueError, match=r"Clik.solve max_steps = 2000000: expected \[1, 25000\]"):
         clik.solve(q, [target], max_steps=2000000)
     for tol in (math.nan, -1.0):
         with pytest.raises(ValueError, match="position_tol"):

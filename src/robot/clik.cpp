@@ -431,7 +431,7 @@ ClikResult Clik::solve(VecX& q, const PoseTarget* targets, const GazeTarget& gaz
     if (result.max_position_error < position_tol && result.max_orientation_error < orientation_tol) break;
     q = q_next;
   }
-  result.iterations = k + 1;
+  result.iterations = std::min(k + 1, max_steps);  // k = max_steps when no step converged
   return result;
 }
 

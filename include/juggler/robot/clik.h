@@ -134,9 +134,9 @@ struct GazeTarget {
   Vec3 world_v = Vec3::Zero();
 };
 
-/// The most steps one Clik::solve takes (about 1 s per 25,000 steps of the 21-joint
-/// robot): docs/bad_input.md.
-inline constexpr int kMaxClikSolveSteps = 100000;
+/// The most steps one Clik::solve takes: 1.25 times the default 20,000, about 1 s for the
+/// 21-joint robot with two end effectors (docs/bad_input.md).
+inline constexpr int kMaxClikSolveSteps = 25000;
 
 struct ClikResult {
   ClikStatus status = ClikStatus::kOk;
