@@ -45,8 +45,9 @@ inline std::string check_message(const std::exception& e, const char* prefix) {
 
 // ---- urdf -----------------------------------------------------------------------------
 /// Loaded: the joint table matches the KDL tree, the model flattens, and forward
-/// kinematics at q = 0 is finite (origins are bounded by kMaxUrdfLength); total mass is
-/// finite and >= 0 (inertials are validated).
+/// kinematics at q = 0 and at q = 0.7 is finite (origins are bounded by kMaxUrdfLength,
+/// axes at least KDL's 1e-6 long); total mass is finite and >= 0 (inertials are
+/// validated); limits are finite and ordered, velocity and effort > 0.
 inline std::string urdf_entry(const std::uint8_t* data, std::size_t size, std::string* outcome = nullptr) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   robot::RobotDescription d;
@@ -63,12 +64,22 @@ inline std::string urdf_entry(const std::uint8_t* data, std::size_t size, std::s
   if (static_cast<unsigned>(d.num_joints()) != d.tree.getNrOfJoints()) return "joint table and KDL tree disagree";
   const double mass = d.total_mass();
   if (!std::isfinite(mass) || mass < 0.0) return "total mass " + std::to_string(mass);
+  // The limits (docs/bad_input.md): finite and ordered for a revolute or prismatic joint,
+  // velocity and effort > 0 (+inf when absent).
+  for (const auto& j : d.joints) {
+    if (j.kind != robot::JointKind::kContinuous &&
+        !(std::isfinite(j.lower) && std::isfinite(j.upper) && j.lower <= j.upper))
+      return "joint '" + j.name + "' has limits " + std::to_string(j.lower) + ", " + std::to_string(j.upper);
+    if (!(j.velocity > 0.0) || !(j.effort > 0.0)) return "joint '" + j.name + "' has a zero or NaN velocity or effort";
+  }
   try {
     const robot::RobotModel m(d);
     robot::KinematicsData k(m);
-    robot::forward_kinematics(m, k, robot::VecX::Zero(m.nq()));
-    for (const auto& T : k.world_T_frame)
-      if (!T.matrix().allFinite()) return "forward kinematics at q = 0 is not finite";
+    for (const double q : {0.0, 0.7}) {
+      robot::forward_kinematics(m, k, robot::VecX::Constant(m.nq(), q));
+      for (const auto& T : k.world_T_frame)
+        if (!T.matrix().allFinite()) return "forward kinematics at q = " + std::to_string(q) + " is not finite";
+    }
   } catch (const std::exception& e) {
     return std::string("a loaded description that RobotModel refuses: ") + e.what();
   }

@@ -252,7 +252,7 @@ print('OK', len(rows))""" % case1, "error: threads", after="schema")
           "ok: RESULT hostile", absent=[pwned], after="outputs")
     elsewhere = "/tmp/juggler_hostile_elsewhere"
     shutil.rmtree(elsewhere, ignore_errors=True)
-    escape = KINEMATIC + "output: ../../../../../../../../../../.." + elsewhere + "\n"
+    escape = KINEMATIC + "output: ../../../../../../../../../../.." + elsewhere + "\n"  # hostile: leaves the folder
     c.add("scenario_output_escapes", "run_scenario", [c.write("output_escape.yaml", escape), "--no-figures"],
           "error: output", after="outputs", absent=[elsewhere])
     outside = c.write("outside.txt", "keep me\n")
