@@ -49,6 +49,12 @@ robot::Iso3 iso_of(const Eigen::Matrix4d& T, const char* what) {
   return iso;
 }
 
+robot::UrdfLoadOptions load_options(bool strict) {
+  robot::UrdfLoadOptions o;
+  o.strict = strict;
+  return o;
+}
+
 /// A model and its kinematics workspace (one per Python object: not thread-safe).
 class Robot {
  public:
@@ -195,11 +201,16 @@ void bind_robot(py::module_& m) {
                     "root frame, 4x4 homogeneous matrices (m). Joint positions q in rad (revolute) or m "
                     "(prismatic), ordered as joint_names. Not thread-safe: one object per thread.")
       .def_static(
-          "from_urdf_file", [](const std::string& path) { return Robot(robot::load_urdf_file(path)); },
-          py::arg("path"), "Load a URDF file. RuntimeError with the loader's message on a broken file.")
+          "from_urdf_file",
+          [](const std::string& path, bool strict) { return Robot(robot::load_urdf_file(path, load_options(strict))); },
+          py::arg("path"), py::arg("strict") = true,
+          "Load a URDF file (a regular file of at most 4 MiB). RuntimeError with the loader's message on a broken "
+          "file. strict=False accepts an inertia that breaks the triangle inequality and reads a zero velocity or "
+          "effort limit as none (pr2.urdf, romeo.urdf; docs/bad_input.md).")
       .def_static(
-          "from_urdf_string", [](const std::string& xml) { return Robot(robot::load_urdf_string(xml)); },
-          py::arg("xml"), "Load URDF text. RuntimeError with the loader's message.")
+          "from_urdf_string",
+          [](const std::string& xml, bool strict) { return Robot(robot::load_urdf_string(xml, load_options(strict))); },
+          py::arg("xml"), py::arg("strict") = true, "Load URDF text. RuntimeError with the loader's message.")
       .def_property_readonly("name", &Robot::name, "<robot name=...>")
       .def_property_readonly("nq", [](const Robot& r) { return r.model().nq(); }, "number of movable joints")
       .def_property_readonly("joint_names", &Robot::joint_names, "movable joints, q order")

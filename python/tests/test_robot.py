@@ -151,3 +151,14 @@ def test_least_squares_iterations_are_capped():
         j.least_squares(lambda x: x - 1.0, [0.0], options=o)
     o.max_iterations = 100000
     assert abs(j.least_squares(lambda x: x - 1.0, [0.0], options=o).x[0] - 1.0) < 1e-12
+
+
+def test_public_files_with_unphysical_inertias_or_zero_limits_load_only_when_asked():
+    romeo = str(PANDA.parent / "romeo.urdf")
+    with pytest.raises(RuntimeError, match="a zero limit is refused|triangle inequality"):
+        j.Robot.from_urdf_file(romeo)
+    r = j.Robot.from_urdf_file(romeo, strict=False)
+    assert r.nq > 30 and np.all(r.velocity_limits > 0)
+    with pytest.raises(RuntimeError, match="link 'sensor_mount_link': <inertia> violates the triangle inequality"):
+        j.Robot.from_urdf_file(str(PANDA.parent / "pr2.urdf"))
+    assert j.Robot.from_urdf_file(str(PANDA.parent / "pr2.urdf"), strict=False).root_name == "base_footprint"
