@@ -204,6 +204,9 @@ def generate(root):
           "error: child link 'zz' is not defined", forbid=["n" * 65])
 
     # -- scenarios (the schema helper's parser) -------------------------------------------
+    c.add("scenario_long_unknown_key", "run_scenario", [c.write("long_key.yaml", KINEMATIC + "? " + "k" * 10000 + "\n: 1\n"),
+                                                        "--no-figures"], "error: " + "k" * 64, after="schema",
+          forbid=["k" * 65], what="a message quotes at most 64 characters of a key")
     c.add("scenario_duplicate_keys", "run_scenario", [c.write("duplicate_keys.yaml", KINEMATIC + "name: other\n"),
                                                       "--no-figures", "--out", c.path("out_dup")],
           "error: duplicate", after="schema")
