@@ -8,7 +8,7 @@ include(GoogleTest)
 file(GLOB JUGGLER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 set(JUGGLER_TEST_TARGETS
   test_core=juggler::core test_jet=juggler::core test_so3=juggler::core test_ball=juggler::ball
-  test_flight=juggler::ball test_nls=juggler::nls+juggler::viz test_nls_plain=juggler::nls test_nist=juggler::nls
+  test_flight=juggler::ball test_nls=juggler::nls+juggler::viz test_nls_plain=juggler::nls+juggler::viz test_nist=juggler::nls
   test_planning=juggler::planning test_batting=juggler::batting test_urdf=juggler::robot test_clik=juggler::robot
   test_estimation=juggler::estimation test_camera=juggler::sim test_juggling=juggler::juggling
   test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim test_perception=juggler::sim
