@@ -17,11 +17,9 @@ exist afterwards (a command that ran). Outcomes: pass, crash (killed by a signal
 (timeout), silent (accepted what must be refused), wrong (refused what must pass, the
 wrong message, a wrong result, a leak). The run prints one line per input and
 
-  RESULT fuzz_hostile inputs=N crashes=C hangs=H silent=S worst_s=T wrong=W pending=P
+  RESULT fuzz_hostile inputs=N crashes=C hangs=H silent=S worst_s=T wrong=W
 
-and exits 0 only when C = H = S = W = 0. Inputs whose verdict depends on work merged
-from other branches are marked `after` (the helper's name): one that fails on this
-branch is reported as "pending" and counted in P, not in the other counts.
+and exits 0 only when C = H = S = W = 0.
 
   /usr/bin/python3 fuzz/hostile.py OUT_DIR                     # generate only
   /usr/bin/python3 fuzz/hostile.py OUT_DIR --run --bin BUILD/examples --python BUILD/python
@@ -101,17 +99,17 @@ class Corpus:
         os.mkfifo(p, 0o600)
         return p
 
-    def add(self, name, program, args, expect, after=None, forbid=(), absent=(), what=""):
-        self.cases.append({"name": name, "program": program, "args": args, "expect": expect, "after": after,
+    def add(self, name, program, args, expect, forbid=(), absent=(), what=""):
+        self.cases.append({"name": name, "program": program, "args": args, "expect": expect,
                            "forbid": list(forbid), "absent": list(absent), "what": what})
 
-    def python(self, name, body, expect, after=None, forbid=(), what=""):
+    def python(self, name, body, expect, forbid=(), what=""):
         """A Python snippet: prints its result; a ValueError/RuntimeError is an error."""
         code = ("import math, sys\nimport numpy as np\nimport juggler as j\ntry:\n" + textwrap.indent(body, "    ") +
                 "\nexcept (ValueError, RuntimeError) as e:\n    print('ERROR', type(e).__name__, e)\n"
                 "    sys.exit(3)\n")
         self.write(name + ".py", code)
-        self.add(name, "python", [self.path(name + ".py")], expect, after, forbid, what=what)
+        self.add(name, "python", [self.path(name + ".py")], expect, forbid, what=what)
 
 
 def generate(root):
@@ -147,7 +145,7 @@ def generate(root):
     del big_list
     nodes = "name: nodes\nball: {position: [" + ",".join(["0"] * 400000) + "]}\n"  # 0.8 MB, 400,000 nodes
     c.add("scenario_400k_nodes", "run_scenario", [c.write("many_yaml_items.yaml", nodes), "--no-figures"],
-          "error: nodes", after="schema", what="under 1 MB, over 100,000 YAML nodes")
+          "error: nodes", what="under 1 MB, over 100,000 YAML nodes")
     c.add("urdf_5MB", "python_urdf", [c.write("big.urdf", urdf("<link name=\"a\"/>" + " " * (5 << 20)))],
           "error: more than the limit of 4194304 bytes")
 
@@ -205,14 +203,14 @@ def generate(root):
 
     # -- scenarios (the schema helper's parser) -------------------------------------------
     c.add("scenario_long_unknown_key", "run_scenario", [c.write("long_key.yaml", KINEMATIC + "? " + "k" * 10000 + "\n: 1\n"),
-                                                        "--no-figures"], "error: " + "k" * 64, after="schema",
+                                                        "--no-figures"], "error: " + "k" * 64,
           forbid=["k" * 65], what="a message quotes at most 64 characters of a key")
     c.add("scenario_duplicate_keys", "run_scenario", [c.write("duplicate_keys.yaml", KINEMATIC + "name: other\n"),
                                                       "--no-figures", "--out", c.path("out_dup")],
-          "error: duplicate", after="schema")
+          "error: duplicate")
     c.add("scenario_second_document", "run_scenario", [c.write("second_document.yaml", KINEMATIC + "---\nname: x\n"),
                                                        "--no-figures", "--out", c.path("out_doc")],
-          "error: document", after="schema")
+          "error: document")
     apex = KINEMATIC.replace("""schedule:
   intervals: [0.3, 0.5, 0.5]
   rule: previous_impact
@@ -228,42 +226,43 @@ def generate(root):
 timing: {mode: chosen}
 """)
     c.add("scenario_apex_negative", "run_scenario", [c.write("apex_negative.yaml", apex), "--no-figures", "--out",
-                                                     c.path("out_apex")], "error: apex", after="schema")
+                                                     c.path("out_apex")], "error: apex")
     far = KINEMATIC.replace("right: {position: [0.0, 0.0, -0.1]", "right: {position: [1e9, 0.0, -0.1]")
     c.add("scenario_rest_1e9_kinematic", "run_scenario", [c.write("rest_far.yaml", far), "--no-figures", "--out",
-                                                          c.path("out_far")], "error: rest", after="schema")
+                                                          c.path("out_far")], "error: rest")
     c.add("scenario_valid_kinematic", "run_scenario", [c.write("valid.yaml", KINEMATIC), "--no-figures", "--out",
                                                        c.path("out_valid")], "ok: impacts=3",
           what="the valid kinematic scenario runs its three impacts")
     c.add("sweep_samples_1e7", "juggler_sweep", [case1, "--samples", "10000000", "--kinematic", "--no-figures",
-                                                 "--out", c.path("out_samples")], "error: --samples", after="schema")
+                                                 "--out", c.path("out_samples")], "error: --samples")
     c.add("sweep_threads_600", "juggler_sweep", [case1, "--samples", "2", "--threads", "600", "--kinematic",
                                                  "--no-figures", "--quiet", "--out", c.path("out_threads")],
-          "error: --threads", after="schema")
+          "error: --threads")
     c.python("python_run_sweep_4096", """spec = j.SweepSpec(scenario_path=%r, samples=2, kinematic=True)
 rows = j.run_sweep(spec, 4096)
-print('OK', len(rows))""" % case1, "error: threads", after="schema")
+print('OK', len(rows))""" % case1, "error: threads")
 
     # -- outputs (the outputs helper) ------------------------------------------------------
     pwned = c.path("PWNED")
     shell = KINEMATIC.replace("name: hostile", "name: shell") + "output: \"%s/a'; touch %s; echo '\"\n" % (
         c.path("out_shell"), pwned)
     c.add("scenario_shell_output", "run_scenario", [c.write("shell_output.yaml", shell)], "ok: RESULT shell",
-          absent=[pwned], after="outputs", what="a hostile output: with gnuplot on must run nothing")
+          absent=[pwned], what="a hostile output: with gnuplot on must run nothing")
     c.add("run_scenario_shell_out", "run_scenario", [c.write("valid2.yaml", KINEMATIC), "--out",
                                                      c.path("o") + "'; touch " + pwned + "; echo '"],
-          "ok: RESULT hostile", absent=[pwned], after="outputs")
+          "ok: RESULT hostile", absent=[pwned])
     elsewhere = "/tmp/juggler_hostile_elsewhere"
     shutil.rmtree(elsewhere, ignore_errors=True)
     escape = KINEMATIC + "output: ../../../../../../../../../../.." + elsewhere + "\n"  # hostile: leaves the folder
     c.add("scenario_output_escapes", "run_scenario", [c.write("output_escape.yaml", escape), "--no-figures"],
-          "error: output", after="outputs", absent=[elsewhere])
+          "error: output", absent=[elsewhere])
     outside = c.write("outside.txt", "keep me\n")
     os.makedirs(c.path("out_link/hostile"))
     os.symlink(outside, c.path("out_link/hostile/hostile_ball.csv"))
     c.add("planted_symlink_output", "run_scenario", [c.write("valid3.yaml", KINEMATIC), "--no-figures", "--out",
-                                                     c.path("out_link")], "error: symlink", after="outputs",
-          what="out/k/k_ball.csv planted as a symlink to a file outside")
+                                                     c.path("out_link")], "ok: RESULT hostile",
+          what="out/k/k_ball.csv planted as a symlink to a file outside: the run replaces the folder whole and "
+               "never follows the link (the outside file is unchanged)")
     c.cases[-1]["unchanged"] = {outside: "keep me\n"}
 
     # -- Python objects that cannot be poisoned -----------------------------------------------
@@ -308,7 +307,7 @@ print('OK', j.least_squares(lambda x: x - 1, [0.0], options=o).x)""", "error: ma
         json.dump(c.cases, f, indent=1)
     with open(os.path.join(root, "verdicts.tsv"), "w") as f:
         for k in c.cases:
-            f.write("%s\t%s\t%s\n" % (k["name"], k["expect"], k["after"] or ""))
+            f.write("%s\t%s\n" % (k["name"], k["expect"]))
     return c.cases
 
 
@@ -370,9 +369,8 @@ def run(cases, bin_dir, python_dir, root):
     env = dict(os.environ)
     env["PYTHONPATH"] = python_dir + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     env["PYTHONDONTWRITEBYTECODE"] = "1"
-    counts = {"pass": 0, "crash": 0, "hang": 0, "silent": 0, "wrong": 0, "pending": 0}
+    counts = {"pass": 0, "crash": 0, "hang": 0, "silent": 0, "wrong": 0}
     worst = (0.0, "")
-    pending = []
     # A build without the Python module has no Python entry points: those inputs are
     # skipped, and said so.
     if not any(f.startswith("_juggler") for f in os.listdir(os.path.join(python_dir, "juggler"))
@@ -395,20 +393,14 @@ def run(cases, bin_dir, python_dir, root):
         elapsed = time.monotonic() - t0
         out = out.decode("utf-8", "replace")
         outcome, why = judge(case, rc, out, elapsed)
-        if outcome != "pass" and case["after"]:
-            pending.append("%s (%s)" % (case["name"], case["after"]))
-            outcome, why = "pending", "%s [expected after the %s merge]" % (why, case["after"])
         counts[outcome] += 1
-        if case["after"] is None or outcome == "pass":
-            worst = max(worst, (elapsed, case["name"]))
+        worst = max(worst, (elapsed, case["name"]))
         last = out.strip().splitlines()[-1][:150] if out.strip() else ""
         print("%-40s %-7s %6.3f s  %s%s" % (case["name"], outcome, elapsed, why + " | " if why else "", last))
     shutil.rmtree("/tmp/juggler_hostile_elsewhere", ignore_errors=True)  # where an escaping output went
     print("worst: %s (%.3f s)" % (worst[1], worst[0]))
-    if pending:
-        print("pending (expected after merge): " + ", ".join(pending))
-    print("RESULT fuzz_hostile inputs=%d crashes=%d hangs=%d silent=%d worst_s=%.3f wrong=%d pending=%d" % (
-        len(cases), counts["crash"], counts["hang"], counts["silent"], worst[0], counts["wrong"], counts["pending"]))
+    print("RESULT fuzz_hostile inputs=%d crashes=%d hangs=%d silent=%d worst_s=%.3f wrong=%d" % (
+        len(cases), counts["crash"], counts["hang"], counts["silent"], worst[0], counts["wrong"]))
     return 0 if counts["crash"] == counts["hang"] == counts["silent"] == counts["wrong"] == 0 else 1
 
 

@@ -244,9 +244,15 @@ TEST(FuzzMutators, StructuralMutationsBuildFloodsDuplicatesAndDocuments) {
     for (const Mutation m : {Mutation::kDuplicateKey, Mutation::kSecondDocument, Mutation::kLongList}) {
       std::string t = yaml;
       juggler::fuzz::mutate_structure(t, m, seed, 1 << 20);
-      if (m == Mutation::kSecondDocument) EXPECT_NE(t.find("\n---\n"), std::string::npos);
-      if (m == Mutation::kLongList) EXPECT_NE(t.find("[0"), std::string::npos);
-      if (m == Mutation::kDuplicateKey) EXPECT_GT(std::count(t.begin(), t.end(), '\n'), std::count(yaml.begin(), yaml.end(), '\n'));
+      if (m == Mutation::kSecondDocument) {
+        EXPECT_NE(t.find("\n---\n"), std::string::npos);
+      }
+      if (m == Mutation::kLongList) {
+        EXPECT_NE(t.find("[0"), std::string::npos);
+      }
+      if (m == Mutation::kDuplicateKey) {
+        EXPECT_GT(std::count(t.begin(), t.end(), '\n'), std::count(yaml.begin(), yaml.end(), '\n'));
+      }
       std::string broken;
       outcome_of(&juggler::fuzz::scenario_entry, t, &broken);
       EXPECT_EQ(broken, "");

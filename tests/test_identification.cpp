@@ -158,7 +158,9 @@ TEST(Identification, SafeguardsHoldTheModelUntilTheEvidenceIsThere) {
       EXPECT_FALSE(e.drag.identified);
       EXPECT_DOUBLE_EQ(e.model_kd, nominal.kd());
     }
-    if (e.impacts_fitted < o.min_impacts) EXPECT_DOUBLE_EQ(e.model_e, 0.8);
+    if (e.impacts_fitted < o.min_impacts) {
+      EXPECT_DOUBLE_EQ(e.model_e, 0.8);
+    }
     // change-rate limit: at most 1 % per impact
     EXPECT_LE(std::abs(e.model_kd - kd_before), 0.01 * kd_before * (1 + 1e-12));
     EXPECT_LE(std::abs(e.model_e - e_before), 0.01 * e_before * (1 + 1e-12));
