@@ -35,7 +35,7 @@ const FlightModel<>& model() {
   return m;
 }
 BallState start() { return BallState(Vec3(0.25, 0.0, 0.4), Vec3(1.65, -0.2, 0.05)); }
-Dopri5Options ours_options(ErrorNorm norm = ErrorNorm::rms) {
+Dopri5Options ours_options(ErrorNorm norm = ErrorNorm::kRms) {
   Dopri5Options o;
   o.rtol = kTol;
   o.atol = kTol;
@@ -43,7 +43,7 @@ Dopri5Options ours_options(ErrorNorm norm = ErrorNorm::rms) {
   return o;
 }
 
-FlightResult run_ours(ErrorNorm norm = ErrorNorm::rms) {
+FlightResult run_ours(ErrorNorm norm = ErrorNorm::kRms) {
   return integrate_dopri5(model(), start(), 0.0, kDuration, ours_options(norm));
 }
 
@@ -65,7 +65,7 @@ struct OdeintSystem {
 };
 double odeint_dt0() {
   // our automatic starting step, handed to odeint (which has no heuristic of its own)
-  const Dopri5Options o = ours_options(ErrorNorm::max);
+  const Dopri5Options o = ours_options(ErrorNorm::kMax);
   const detail::PlainSystem<FlightModel<>> f{model(), Vec3::Zero()};
   detail::VecN<6> y, f0;
   y << start().p, start().v;
@@ -94,7 +94,7 @@ BENCHMARK(BM_FlightOurs)->Repetitions(15)->ReportAggregatesOnly(true)->ComputeSt
 
 void BM_FlightOursMaxNorm(benchmark::State& st) {
   for (auto _ : st) {
-    FlightResult r = run_ours(ErrorNorm::max);
+    FlightResult r = run_ours(ErrorNorm::kMax);
     benchmark::DoNotOptimize(r);
   }
 }
@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
   Dopri5Options tight;
   tight.rtol = tight.atol = 1e-14;
   const FlightResult ref = integrate_dopri5(model(), start(), 0.0, kDuration, tight);
-  const FlightResult mine = run_ours(), mine_max = run_ours(ErrorNorm::max);
+  const FlightResult mine = run_ours(), mine_max = run_ours(ErrorNorm::kMax);
   std::printf("ours (rms norm):    status=%s steps=%d rejected=%d evaluations=%d |x - ref|=%.3e\n",
               to_string(mine.status), mine.steps, mine.rejected, mine.evaluations,
               (mine.state.vector() - ref.state.vector()).norm());

@@ -117,7 +117,7 @@ Drive drive(const sim::Scenario& s, int impacts, int reps) {
       state = ball::BallState(rec->plan.p_imp, rec->plan.v_plus, rec->plan.w_plus);
       t_state = t_imp;
       const double c0 = cpu_us();
-      st = loop->on_impact_state(j, t_imp, t_imp, state, t_imp);
+      st = loop->on_impact_state(j, t_imp, t_imp, state, t_imp).status;
       const double c = cpu_us() - c0;
       const std::size_t i = static_cast<std::size_t>(j - 1);
       if (r == 0) out.step_cpu_us.push_back(c);

@@ -47,7 +47,7 @@ int main() {
   // where the ball meets a horizontal paddle surface at z = -0.1 m (ball radius 0.02 m)
   const auto paddle_plane = plane_contact_event(Vec3(0, 0, -0.1), Vec3::UnitZ(), ball.radius);
   const FlightResult contact = integrate_dopri5(drag, start, 0.0, 2.0, Dopri5Options(), paddle_plane);
-  if (contact.status == FlightStatus::event)
+  if (contact.event_hit())
     std::printf("contact with the plane z = -0.1 m at t = %.12f s, p = (%+.6f, %+.6f, %+.6f) m\n",
                 contact.t, contact.state.p.x(), contact.state.p.y(), contact.state.p.z());
   return 0;

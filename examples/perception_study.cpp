@@ -55,16 +55,16 @@ class LoggingLoop final : public juggling::Loop {
   juggling::JugglerStatus start(double t_state, const ball::BallState& x) override {
     samples.clear();
     const auto s = inner_->start(t_state, x);
-    log(2, t_state, t_state, s);
+    log(2, t_state, t_state, {s});
     return s;
   }
-  juggling::JugglerStatus on_impact_state(int j, double t_impact, double t_state, const ball::BallState& x,
-                                          double t_now) override {
+  juggling::LoopOutcome on_impact_state(int j, double t_impact, double t_state, const ball::BallState& x,
+                                        double t_now) override {
     const auto s = inner_->on_impact_state(j, t_impact, t_state, x, t_now);
     log(0, t_now, t_state, s);
     return s;
   }
-  juggling::JugglerStatus replan(double t_state, const ball::BallState& x, double t_now) override {
+  juggling::LoopOutcome replan(double t_state, const ball::BallState& x, double t_now) override {
     const auto s = inner_->replan(t_state, x, t_now);
     log(1, t_now, t_state, s);
     return s;
@@ -77,15 +77,15 @@ class LoggingLoop final : public juggling::Loop {
   double latest_impact_time(int j) const override { return inner_->latest_impact_time(j); }
 
  private:
-  void log(int kind, double t_now, double t_state, juggling::JugglerStatus s) {
-    if (inner_->planned_impacts() != impact_ || !juggling::usable(s)) return;
+  void log(int kind, double t_now, double t_state, juggling::LoopOutcome s) {
+    if (inner_->planned_impacts() != impact_ || !juggling::usable(s.status)) return;
     const juggling::ImpactRecord* r = inner_->record(impact_);
     if (!r) return;
     PlanSample p;
     p.t_now = t_now;
     p.t_state = t_state;
     p.kind = kind;
-    p.committed = s == juggling::JugglerStatus::kCommitted;
+    p.committed = s.action == juggling::LoopAction::kCommitted;
     p.p_imp = r->plan.p_imp;
     if (camera) {
       ball::BallState x;

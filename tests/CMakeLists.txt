@@ -12,6 +12,7 @@ set(JUGGLER_TEST_TARGETS
   test_planning=juggler::core test_batting=juggler::batting test_urdf=juggler::robot test_clik=juggler::robot
   test_estimation=juggler::estimation test_camera=juggler::sim test_juggling=juggler::juggling
   test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim test_perception=juggler::sim
+  test_status=juggler::sim  # every status enum: names, kCamel, normal outcomes not coded as degradations
   test_timing=juggler::sim  # issue 13: the interval choice, the preview, patterns (docs/timing.md)
   test_soak=juggler::sim    # issue 14: long runs, streamed error windows (docs/soak.md)
   test_sweep=juggler::sim   # issue 14: Monte-Carlo sweeps (docs/sweep.md)

@@ -213,7 +213,7 @@ TEST(Rebound, MirrorMatrixIsTheMirrorReflection) {
   const Vec3 vp = m.apply(R, vc, vm, wm).v;
   Vec3 v_ip;
   double residual = -1;
-  EXPECT_EQ(m.paddle_velocity_checked(R, vm, vp, wm, v_ip, residual), ReboundStatus::least_squares);
+  EXPECT_EQ(m.paddle_velocity_checked(R, vm, vp, wm, v_ip, residual), ReboundStatus::kLeastSquares);
   EXPECT_LT(residual, 1e-12);                                // v+ is still met
   EXPECT_NEAR(R.col(2).dot(v_ip), R.col(2).dot(vc), 1e-12);  // its normal part is the true one
 }
@@ -238,7 +238,7 @@ TEST(Rebound, InverseReproducesThePaddleVelocity) {
   Vec3 v_ip;
   double residual = -1;
   EXPECT_EQ(own.paddle_velocity_checked(R, vm, own.apply(R, vc, vm, wm).v, wm, v_ip, residual),
-            ReboundStatus::ok);
+            ReboundStatus::kOk);
   EXPECT_LT((v_ip - vc).norm(), 1e-12);
   EXPECT_LT(residual, 1e-12);
 }
@@ -267,10 +267,10 @@ TEST(Rebound, BadInputIsReported) {
   double residual;
   EXPECT_EQ(racket.paddle_velocity_checked(Mat3::Identity(), Vec3(NAN, 0, 0), Vec3::Zero(),
                                            Vec3::Zero(), v_ip, residual),
-            ReboundStatus::invalid_input);
+            ReboundStatus::kInvalidInput);
   EXPECT_EQ(racket.paddle_velocity_checked(Mat3::Identity() * INFINITY, Vec3::Zero(), Vec3::Zero(),
                                            Vec3::Zero(), v_ip, residual),
-            ReboundStatus::invalid_input);
+            ReboundStatus::kInvalidInput);
   EXPECT_NE(message_of([] { elastic_racket(-1.0, 0.8); }).find("k_p"), std::string::npos);
   EXPECT_NE(message_of([] { elastic_racket(1.9e-3, 1.5); }).find(" e "), std::string::npos);
   Mat3 nan_matrix = Mat3::Identity();
@@ -280,7 +280,7 @@ TEST(Rebound, BadInputIsReported) {
   TableContact tc;
   tc.friction = -0.1;
   EXPECT_NE(message_of([&] { tc.validate(); }).find("friction"), std::string::npos);
-  EXPECT_STRNE(to_string(ReboundStatus::ok), to_string(ReboundStatus::least_squares));
+  EXPECT_STRNE(to_string(ReboundStatus::kOk), to_string(ReboundStatus::kLeastSquares));
 }
 
 // Ball on table: impulses act at the contact point, so the angular momentum about the
@@ -301,7 +301,7 @@ TEST(Rebound, TableSlipRollPhysics) {
     const Vec3 wm = random_vec(k % 2 ? 30.0 : 300.0), vt = random_vec(0.5) - n.dot(random_vec(0.5)) * n * 0.0;
     const Vec3 v_table = vt - n.dot(vt) * n;  // the table slides in its own plane
     const TableRebound tr = table_slip_roll(tc, ball, R, v_table, vm, wm);
-    ASSERT_EQ(tr.status, ReboundStatus::ok);
+    ASSERT_EQ(tr.status, ReboundStatus::kOk);
     const Vec3 um = vm - v_table, up = tr.out.v - v_table;
     EXPECT_NEAR(n.dot(up), -tc.restitution * n.dot(um), 1e-12);
     const Vec3 rc = r * n;  // contact point -> centre
@@ -311,7 +311,7 @@ TEST(Rebound, TableSlipRollPhysics) {
     const Vec3 slip_t = slip - n.dot(slip) * n;
     const Vec3 Pt = m * ((up - n.dot(up) * n) - (um - n.dot(um) * n));
     const double Pn = m * (1 + tc.restitution) * std::abs(n.dot(um));
-    if (tr.regime == TableRegime::rolling) {
+    if (tr.regime == TableRegime::kRolling) {
       ++rolling;
       EXPECT_LT(slip_t.norm(), 1e-12);
       EXPECT_LE(Pt.norm(), tc.friction * Pn * (1 + 1e-12));
@@ -326,10 +326,10 @@ TEST(Rebound, TableSlipRollPhysics) {
   EXPECT_GT(slipping, 10);
   // not approaching: no impact
   const TableRebound away = table_slip_roll(tc, ball, Mat3::Identity(), Vec3::Zero(), Vec3(1, 0, 0.5), Vec3::Zero());
-  EXPECT_EQ(away.status, ReboundStatus::not_approaching);
+  EXPECT_EQ(away.status, ReboundStatus::kNotApproaching);
   EXPECT_EQ(away.out.v, Vec3(1, 0, 0.5));
   const TableRebound bad = table_slip_roll(tc, ball, Mat3::Identity(), Vec3::Zero(), Vec3(NAN, 0, -1), Vec3::Zero());
-  EXPECT_EQ(bad.status, ReboundStatus::invalid_input);
+  EXPECT_EQ(bad.status, ReboundStatus::kInvalidInput);
 }
 
 TEST(Rebound, RacketIsTheTableStructureWithAlphaKvAndSurfaceVelocity) {

@@ -371,8 +371,8 @@ TEST(Camera, BadInputGivesNoFrame) {
   EXPECT_EQ(cam.counters().invalid, 6);
   EXPECT_TRUE(cam.expose(0.04, Vec3(0, 0, 1), nullptr, 0, nullptr, f));  // recovers
   EXPECT_STREQ(sim::to_string(sim::FrameFate::kOccluded), "occluded: near or behind a paddle");
-  EXPECT_TRUE(juggler::usable(sim::FrameFate::kOutlier));
-  EXPECT_FALSE(juggler::usable(sim::FrameFate::kDropped));
+  EXPECT_TRUE(sim::delivered(sim::FrameFate::kOutlier));
+  EXPECT_FALSE(sim::delivered(sim::FrameFate::kDropped));
 }
 
 TEST(Camera, BadOptionsNameTheField) {

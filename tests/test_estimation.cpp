@@ -93,7 +93,7 @@ ball::BallState truth_at(const ball::BallState& x0, double t0, double t) {
   o.rtol = o.atol = 1e-12;
   if (t == t0) return x0;
   const ball::FlightResult r = ball::integrate_dopri5(model(), x0, t0, t - t0, o);
-  EXPECT_EQ(r.status, ball::FlightStatus::ok);
+  EXPECT_EQ(r.status, ball::FlightStatus::kOk);
   return r.state;
 }
 
@@ -167,7 +167,7 @@ EstimatorStatus run_flight(BallEstimator& e, const Flight& f, const estimation::
     }
     last = e.update(f.t[k], f.z[k], camera_cov());
     EXPECT_TRUE(estimation::usable(last)) << estimation::to_string(last) << " at frame " << k;
-    if (breaks != nullptr && last == EstimatorStatus::kNewWindow) {
+    if (breaks != nullptr && e.new_window()) {
       ++*breaks;
       std::printf("break at frame %zu of %zu (outliers before it:", k, f.t.size());
       for (std::size_t j = 0; j <= k; ++j)
@@ -208,7 +208,7 @@ TEST(EstimationFlight, FixedStepsMatchTheAdaptiveIntegrator) {
     o.rtol = o.atol = 1e-13;
     o.sensitivities = true;
     const ball::FlightResult r = ball::integrate_dopri5(model(), x0, 0.0, T, o);
-    ASSERT_EQ(r.status, ball::FlightStatus::ok);
+    ASSERT_EQ(r.status, ball::FlightStatus::kOk);
     EXPECT_LT((x1.p - r.state.p).norm(), 1e-10) << T;
     EXPECT_LT((x1.v - r.state.v).norm(), 1e-10) << T;
     EXPECT_LT((phi - r.sensitivity).cwiseAbs().maxCoeff(), 1e-8) << T;
@@ -404,7 +404,7 @@ TEST(Estimator, ImpactsAreDetectedAsBreaks) {
     for (std::size_t k = 0; k < s.t.size(); ++k) {
       const EstimatorStatus st = e.update(s.t[k], s.z[k], camera_cov());
       ASSERT_TRUE(estimation::usable(st)) << estimation::to_string(st);
-      if (st != EstimatorStatus::kNewWindow) continue;
+      if (!e.new_window()) continue;
       ++breaks_here;
       const std::size_t first_b = static_cast<std::size_t>(std::find(s.which.begin(), s.which.end(), 1) - s.which.begin());
       if (s.which[k] == 1 && k == first_b + static_cast<std::size_t>(o.break_frames) - 1) {
@@ -444,10 +444,15 @@ TEST(Estimator, ImpactKnownToTheCallerStartsAWindow) {
   EXPECT_EQ(e.window_frames(), 0);
   ball::BallState x;
   EXPECT_EQ(e.state_at(s.t[k], x), EstimatorStatus::kEmptyWindow);
-  EXPECT_EQ(e.update(s.t[k], s.z[k], camera_cov()), EstimatorStatus::kCollecting);
-  EXPECT_EQ(e.update(s.t[k + 1], s.z[k + 1], camera_cov()), EstimatorStatus::kCollecting);
+  // collecting is kOk (a normal outcome), with no estimate yet
+  EXPECT_EQ(e.update(s.t[k], s.z[k], camera_cov()), EstimatorStatus::kOk);
+  EXPECT_FALSE(e.has_estimate());
+  EXPECT_EQ(e.update(s.t[k + 1], s.z[k + 1], camera_cov()), EstimatorStatus::kOk);
+  EXPECT_FALSE(e.has_estimate());
   EXPECT_EQ(e.state_at(s.t[k], x), EstimatorStatus::kWindowTooShort);
   EXPECT_EQ(e.update(s.t[k + 2], s.z[k + 2], camera_cov()), EstimatorStatus::kOk);
+  EXPECT_TRUE(e.has_estimate());
+  EXPECT_FALSE(e.new_window());  // started by the caller, not by a break
   EXPECT_EQ(e.estimate().windows, 2);
   EXPECT_EQ(e.counters().breaks, 0);
 }
@@ -534,7 +539,7 @@ TEST(Estimator, WindowSpanAndGapsAreBounded) {
   EXPECT_GE(e.estimate().t - e.estimate().window_start, 0.2 - 0.005 - 1e-12);
   EXPECT_EQ(e.window_frames(), e.estimate().frames);
   EXPECT_EQ(e.estimate().windows, 1);
-  EXPECT_EQ(e.update(f.t.back() + 0.25, f.z.back(), camera_cov()), EstimatorStatus::kCollecting);
+  EXPECT_EQ(e.update(f.t.back() + 0.25, f.z.back(), camera_cov()), EstimatorStatus::kOk);  // collecting again
   EXPECT_EQ(e.window_frames(), 1);
   EXPECT_FALSE(e.has_estimate());
   EXPECT_EQ(e.estimate().windows, 2);
@@ -547,8 +552,10 @@ TEST(Estimator, CopiesAreIndependent) {
   for (std::size_t k = 0; k < 30; ++k) a.update(f.t[k], f.z[k], camera_cov());
   BallEstimator b = a;
   for (std::size_t k = 30; k < 40; ++k) {
-    a.update(f.t[k], f.z[k], camera_cov());
-    b.update(f.t[k], f.z[k], camera_cov());
+    const EstimatorStatus sa = a.update(f.t[k], f.z[k], camera_cov());
+    const EstimatorStatus sb = b.update(f.t[k], f.z[k], camera_cov());
+    EXPECT_TRUE(estimation::usable(sa)) << estimation::to_string(sa) << " at frame " << k;
+    EXPECT_EQ(sb, sa) << "frame " << k;  // the copy answers as the original
   }
   EXPECT_EQ(a.estimate().state.p, b.estimate().state.p);
   EXPECT_EQ(a.estimate().covariance, b.estimate().covariance);
@@ -572,7 +579,8 @@ TEST(Estimator, CovarianceIsTheLmsGaussNewtonCovariance) {
   for (std::size_t k = 0; k < 60; ++k) {
     Vec3 z = f.z[k];
     if (k % 15 == 7) z = f.truth[k].p + Vec3(3.6e-3, 0, 0);  // beyond the loss scale, inside the gate
-    ASSERT_EQ(e.update(f.t[k], z, camera_cov()), k < 2 ? EstimatorStatus::kCollecting : EstimatorStatus::kOk) << k;
+    ASSERT_EQ(e.update(f.t[k], z, camera_cov()), EstimatorStatus::kOk) << k;
+    ASSERT_EQ(e.has_estimate(), k >= 2) << k;  // collecting over the first two frames
     estimation::WindowFrame w;
     w.t = f.t[k];
     w.world_p = z;
@@ -742,12 +750,14 @@ TEST(Estimator, UpdateAndQueryDoNotAllocate) {
   ball::BallState x;
   Mat9 P;
   int statuses[8] = {};
+  int new_windows = 0;
   test::AllocationCounter counter;
   for (std::size_t k = 1; k < s.t.size(); ++k) {
     Vec3 z = s.z[k];
     if (k % 17 == 0) z += Vec3(0.04, 0.0, 0.0);  // outliers: suspects, discarded
     const EstimatorStatus st = e.update(s.t[k], z, camera_cov());
     ++statuses[static_cast<int>(st) >= 0 ? static_cast<int>(st) : 7];
+    new_windows += e.new_window();
     e.state_at(s.t[k] + 0.2, x, &P);
     e.update(s.t[k], z, camera_cov());  // rejected: time not increasing
     if (k == 40) e.set_next_spin_prior({s.b.x0.w, Mat3::Identity() * 100.0});
@@ -759,6 +769,6 @@ TEST(Estimator, UpdateAndQueryDoNotAllocate) {
   EXPECT_EQ(allocations, 0u);
   EXPECT_GT(statuses[static_cast<int>(EstimatorStatus::kOk)], 50);
   EXPECT_GT(statuses[static_cast<int>(EstimatorStatus::kSuspect)], 3);
-  EXPECT_EQ(statuses[static_cast<int>(EstimatorStatus::kNewWindow)], 1);
+  EXPECT_EQ(new_windows, 1);
   EXPECT_EQ(statuses[7], 0);
 }

@@ -81,10 +81,10 @@ TEST(Flight, DragFreeEqualsTheParabola) {
   for (double T : {0.3, 0.5, 1.0, -0.4}) {
     const BallState exact = drag_free_flight(kCase1, T);
     BallState rk;
-    ASSERT_EQ(integrate_rk4(vacuum, kCase1, T, 7, rk), FlightStatus::ok);
+    ASSERT_EQ(integrate_rk4(vacuum, kCase1, T, 7, rk), FlightStatus::kOk);
     EXPECT_LT(dist(rk, exact), 1e-12) << "T = " << T;
     const FlightResult dp = integrate_dopri5(vacuum, kCase1, 0.0, T, tol(1e-10));
-    ASSERT_EQ(dp.status, FlightStatus::ok);
+    ASSERT_EQ(dp.status, FlightStatus::kOk);
     EXPECT_LT(dist(dp.state, exact), 1e-12) << "T = " << T;
     EXPECT_DOUBLE_EQ(dp.t, T);
   }
@@ -97,7 +97,7 @@ TEST(Flight, DragMatchesTheVerticalFallClosedForm) {
   const VerticalFall fall{kd, 2.0, -1.0};
   const BallState x0(Vec3(0, 0, fall.z0), Vec3(0, 0, fall.v0));
   const FlightResult r = integrate_dopri5(model, x0, 0.0, 1.5, tol(1e-12));
-  ASSERT_EQ(r.status, FlightStatus::ok);
+  ASSERT_EQ(r.status, FlightStatus::kOk);
   EXPECT_NEAR(r.state.p.z(), fall.z(1.5), 1e-10);
   EXPECT_NEAR(r.state.v.z(), fall.v(1.5), 1e-10);
 }
@@ -107,7 +107,7 @@ TEST(Flight, EnergyDecreasesMonotonicallyAndSpeedTendsToTerminal) {
   std::vector<BallSample> samples(4000);
   SampleRecorder rec(samples.data(), static_cast<int>(samples.size()), 0.01);
   const FlightResult r = integrate_dopri5(model, kSpinning, 0.0, 30.0, tol(1e-10), NoEvents(), rec);
-  ASSERT_EQ(r.status, FlightStatus::ok);
+  ASSERT_EQ(r.status, FlightStatus::kOk);
   ASSERT_GT(rec.count, 2900);
   EXPECT_EQ(rec.dropped, 0);
   double worst_increase = -1e300;
@@ -116,7 +116,7 @@ TEST(Flight, EnergyDecreasesMonotonicallyAndSpeedTendsToTerminal) {
   EXPECT_LT(worst_increase, 0.0);  // strictly decreasing (Magnus does no work)
   // without spin (Magnus lift would change the balance) the speed tends to sqrt(g/k_d)
   const FlightResult fall = integrate_dopri5(model, kCase1, 0.0, 30.0, tol(1e-10));
-  ASSERT_EQ(fall.status, FlightStatus::ok);
+  ASSERT_EQ(fall.status, FlightStatus::kOk);
   const double vt = terminal_speed(model.coefficients.drag);
   EXPECT_NEAR(vt, 8.745, 1e-3);
   EXPECT_NEAR(fall.state.v.norm() / vt, 1.0, 1e-9);
@@ -127,14 +127,14 @@ TEST(Flight, BackwardUndoesForward) {
   const FlightModel<> model = make_flight_model(BallParams());
   for (const BallState& x0 : {kCase1, kSpinning}) {
     const FlightResult fwd = integrate_dopri5(model, x0, 0.0, 0.5, tol(1e-13));
-    ASSERT_EQ(fwd.status, FlightStatus::ok);
+    ASSERT_EQ(fwd.status, FlightStatus::kOk);
     const FlightResult back = integrate_dopri5(model, fwd.state, 0.5, -0.5, tol(1e-13));
-    ASSERT_EQ(back.status, FlightStatus::ok);
+    ASSERT_EQ(back.status, FlightStatus::kOk);
     EXPECT_LT(dist(back.state, x0), 1e-10);
     EXPECT_NEAR(back.t, 0.0, 1e-15);
     BallState a, b;
-    ASSERT_EQ(integrate_rk4(model, x0, 0.5, 400, a), FlightStatus::ok);
-    ASSERT_EQ(integrate_rk4(model, a, -0.5, 400, b), FlightStatus::ok);
+    ASSERT_EQ(integrate_rk4(model, x0, 0.5, 400, a), FlightStatus::kOk);
+    ASSERT_EQ(integrate_rk4(model, a, -0.5, 400, b), FlightStatus::kOk);
     EXPECT_LT(dist(b, x0), 1e-10);
     EXPECT_LT(dist(a, fwd.state), 1e-10);  // the two integrators agree
   }
@@ -201,12 +201,12 @@ TEST(Flight, FloatAndJetRk4) {
   BallState xd;
   BallStateF xf;
   integrate_rk4(model, kSpinning, 0.5, 100, xd);
-  ASSERT_EQ(integrate_rk4<float>(model, kSpinning.cast<float>(), 0.5f, 100, xf), FlightStatus::ok);
+  ASSERT_EQ(integrate_rk4<float>(model, kSpinning.cast<float>(), 0.5f, 100, xf), FlightStatus::kOk);
   EXPECT_LT(dist(xf.cast<double>(), xd), 1e-5);
   // Jet: the derivative of the discrete map equals central differences of it
   BallState x1;
   BallJacobian J;
-  ASSERT_EQ(flow_jacobian_rk4(model, kSpinning, 0.5, 200, x1, J), FlightStatus::ok);
+  ASSERT_EQ(flow_jacobian_rk4(model, kSpinning, 0.5, 200, x1, J), FlightStatus::kOk);
   EXPECT_LT(dist(x1, [&] { BallState y; integrate_rk4(model, kSpinning, 0.5, 200, y); return y; }()), 1e-15);
   EXPECT_LT(worst_fd_error(J, kSpinning, 1e-6, [&](const BallState& x0, BallState& x) {
               integrate_rk4(model, x0, 0.5, 200, x);
@@ -220,7 +220,7 @@ void check_sensitivity(const Model& model, const BallState& x0, double T) {
   Dopri5Options o = tol(1e-12);
   o.sensitivities = true;
   const FlightResult r = integrate_dopri5(model, x0, 0.0, T, o);
-  ASSERT_EQ(r.status, FlightStatus::ok);
+  ASSERT_EQ(r.status, FlightStatus::kOk);
   ASSERT_TRUE(r.has_sensitivity);
   // against central differences of a fine fixed-step flow (smooth in x0)
   const double worst = worst_fd_error(r.sensitivity, x0, 1e-5, [&](const BallState& y0, BallState& y) {
@@ -251,7 +251,8 @@ TEST(Events, ParabolaCrossingAPlaneIsTheAnalyticRoot) {
   const double r = 0.02, plane = -0.1;
   const auto floor = plane_contact_event(Vec3(0, 0, plane), Vec3::UnitZ(), r);
   const FlightResult res = integrate_dopri5(vacuum, kCase1, 0.0, 2.0, tol(1e-10), floor);
-  ASSERT_EQ(res.status, FlightStatus::event);
+  ASSERT_EQ(res.status, FlightStatus::kOk);  // stopped at the event: kOk, event_hit()
+  ASSERT_TRUE(res.event_hit());
   const double z0 = kCase1.p.z() - plane - r, vz = kCase1.v.z();
   const double root = (vz + std::sqrt(vz * vz + 2 * kGravity * z0)) / kGravity;
   EXPECT_NEAR(res.t, root, 1e-12);
@@ -263,9 +264,10 @@ TEST(Events, ParabolaCrossingAPlaneIsTheAnalyticRoot) {
   const Vec3 n = Vec3(0.3, 0.1, 1.0).normalized();
   const Vec3 point(0.0, 0.0, 0.3);
   auto clearance = [&](double t) { return n.dot(drag_free_flight(kCase1, t).p - point) - r; };
-  const auto tilted = make_event(PlaneClearance{point, n, r}, EventDirection::falling);
+  const auto tilted = make_event(PlaneClearance{point, n, r}, EventDirection::kFalling);
   const FlightResult back = integrate_dopri5(vacuum, kCase1, 0.0, -1.0, tol(1e-10), tilted);
-  ASSERT_EQ(back.status, FlightStatus::event);
+  ASSERT_EQ(back.status, FlightStatus::kOk);  // stopped at the event: kOk, event_hit()
+  ASSERT_TRUE(back.event_hit());
   EXPECT_LT(std::abs(clearance(back.t)), 1e-11);
   EXPECT_LT(back.t, 0.0);
 }
@@ -275,29 +277,34 @@ TEST(Events, DirectionsEarliestComponentAndDrag) {
   const BallState up(Vec3(0, 0, 0), Vec3(0.5, 0, 3.0));
   // apex: v_z goes from > 0 to <= 0
   auto vz = [](double, const BallState& x) { return x.v.z(); };
-  const FlightResult apex = integrate_dopri5(model, up, 0.0, 2.0, tol(1e-12), make_event(vz, EventDirection::falling));
-  ASSERT_EQ(apex.status, FlightStatus::event);
+  const FlightResult apex = integrate_dopri5(model, up, 0.0, 2.0, tol(1e-12), make_event(vz, EventDirection::kFalling));
+  ASSERT_EQ(apex.status, FlightStatus::kOk);  // stopped at the event: kOk, event_hit()
+  ASSERT_TRUE(apex.event_hit());
   EXPECT_LT(std::abs(apex.state.v.z()), 1e-10);
   // a rising-only event on the same function never fires in this flight
-  const FlightResult none = integrate_dopri5(model, up, 0.0, 0.5, tol(1e-12), make_event(vz, EventDirection::rising));
-  EXPECT_EQ(none.status, FlightStatus::ok);
+  const FlightResult none = integrate_dopri5(model, up, 0.0, 0.5, tol(1e-12), make_event(vz, EventDirection::kRising));
+  EXPECT_EQ(none.status, FlightStatus::kOk);
+  EXPECT_FALSE(none.event_hit());  // no rising crossing: the whole duration
   // two components: plane z = 0.2 going up (first) and the apex
   auto both = make_events<2>([](double, const BallState& x) { return Eigen::Vector2d(x.p.z() - 0.2, x.v.z()); },
-                             {EventDirection::rising, EventDirection::falling});
+                             {EventDirection::kRising, EventDirection::kFalling});
   const FlightResult first = integrate_dopri5(model, up, 0.0, 2.0, tol(1e-12), both);
-  ASSERT_EQ(first.status, FlightStatus::event);
+  ASSERT_EQ(first.status, FlightStatus::kOk);  // stopped at the event: kOk, event_hit()
+  ASSERT_TRUE(first.event_hit());
   EXPECT_EQ(first.event_index, 0);
   EXPECT_NEAR(first.state.p.z(), 0.2, 1e-10);
   // the event time is located to 1e-12 s: re-integrating to it gives the same state
   const FlightResult to_apex = integrate_dopri5(model, up, 0.0, apex.t, tol(1e-13));
   EXPECT_LT(dist(to_apex.state, apex.state), 1e-10);
   // restarting at the event does not stop again at its first point
-  const FlightResult again = integrate_dopri5(model, apex.state, apex.t, 0.2, tol(1e-12), make_event(vz, EventDirection::any));
-  EXPECT_EQ(again.status, FlightStatus::ok);
+  const FlightResult again = integrate_dopri5(model, apex.state, apex.t, 0.2, tol(1e-12), make_event(vz, EventDirection::kAny));
+  EXPECT_EQ(again.status, FlightStatus::kOk);
+  EXPECT_FALSE(again.event_hit());
   // a time-dependent event: a plane moving up at 1 m/s from z = -0.5
-  auto moving = make_event([](double t, const BallState& x) { return x.p.z() - (-0.5 + 1.0 * t); }, EventDirection::falling);
+  auto moving = make_event([](double t, const BallState& x) { return x.p.z() - (-0.5 + 1.0 * t); }, EventDirection::kFalling);
   const FlightResult hit = integrate_dopri5(drag_free_model(), kCase1, 0.0, 2.0, tol(1e-10), moving);
-  ASSERT_EQ(hit.status, FlightStatus::event);
+  ASSERT_EQ(hit.status, FlightStatus::kOk);  // stopped at the event: kOk, event_hit()
+  ASSERT_TRUE(hit.event_hit());
   EXPECT_NEAR(hit.state.p.z(), -0.5 + hit.t, 1e-10);
 }
 
@@ -338,11 +345,12 @@ TEST(Flight, NoHeapAllocationInsideAnIntegration) {
     EXPECT_EQ(counter.count(), 0u);  // operator new
   }
   EXPECT_EQ(juggler_test::eigen_assert_failures(), baseline);  // Eigen's malloc
-  EXPECT_EQ(a.status, FlightStatus::event);
-  EXPECT_EQ(b.status, FlightStatus::ok);
-  EXPECT_EQ(s1, FlightStatus::ok);
-  EXPECT_EQ(s2, FlightStatus::ok);
-  EXPECT_EQ(s3, FlightStatus::ok);
+  EXPECT_EQ(a.status, FlightStatus::kOk);  // stopped at the event: kOk, event_hit()
+  ASSERT_TRUE(a.event_hit());
+  EXPECT_EQ(b.status, FlightStatus::kOk);
+  EXPECT_EQ(s1, FlightStatus::kOk);
+  EXPECT_EQ(s2, FlightStatus::kOk);
+  EXPECT_EQ(s3, FlightStatus::kOk);
   EXPECT_GT(rec.count, 3);
 }
 
@@ -352,28 +360,31 @@ TEST(FlightBadInput, StatusesNeverCrashOrHang) {
   BallState nan_state = kCase1, inf_state = kCase1;
   nan_state.v.x() = NAN;
   inf_state.p.z() = INFINITY;
-  EXPECT_EQ(integrate_dopri5(model, nan_state, 0.0, 0.5).status, FlightStatus::invalid_state);
-  EXPECT_EQ(integrate_dopri5(model, inf_state, 0.0, 0.5).status, FlightStatus::invalid_state);
-  EXPECT_EQ(integrate_dopri5(model, kCase1, 0.0, NAN).status, FlightStatus::invalid_duration);
-  EXPECT_EQ(integrate_dopri5(model, kCase1, INFINITY, 0.5).status, FlightStatus::invalid_duration);
+  EXPECT_EQ(integrate_dopri5(model, nan_state, 0.0, 0.5).status, FlightStatus::kInvalidState);
+  EXPECT_EQ(integrate_dopri5(model, inf_state, 0.0, 0.5).status, FlightStatus::kInvalidState);
+  EXPECT_EQ(integrate_dopri5(model, kCase1, 0.0, NAN).status, FlightStatus::kInvalidDuration);
+  EXPECT_EQ(integrate_dopri5(model, kCase1, INFINITY, 0.5).status, FlightStatus::kInvalidDuration);
   Dopri5Options forward_only;
   forward_only.allow_backward = false;
-  EXPECT_EQ(integrate_dopri5(model, kCase1, 0.0, -0.5, forward_only).status, FlightStatus::invalid_duration);
+  EXPECT_EQ(integrate_dopri5(model, kCase1, 0.0, -0.5, forward_only).status, FlightStatus::kInvalidDuration);
   const FlightResult zero = integrate_dopri5(model, kCase1, 0.0, 0.0);
-  EXPECT_EQ(zero.status, FlightStatus::zero_duration);
+  EXPECT_EQ(zero.status, FlightStatus::kOk);  // duration 0: the state unchanged, not a degradation
+  EXPECT_FALSE(zero.event_hit());
+  EXPECT_EQ(zero.t, 0.0);
   EXPECT_EQ(zero.state.vector(), kCase1.vector());
   EXPECT_TRUE(usable(zero.status));
   // RK4
   BallState x;
-  EXPECT_EQ(integrate_rk4(model, nan_state, 0.5, 10, x), FlightStatus::invalid_state);
-  EXPECT_EQ(integrate_rk4(model, kCase1, NAN, 10, x), FlightStatus::invalid_duration);
-  EXPECT_EQ(integrate_rk4(model, kCase1, 0.5, 0, x), FlightStatus::invalid_options);
-  EXPECT_EQ(integrate_rk4(model, kCase1, 0.0, 10, x), FlightStatus::zero_duration);
-  EXPECT_EQ(integrate_dopri5_fixed(model, kCase1, 0.5, -3, x), FlightStatus::invalid_options);
+  EXPECT_EQ(integrate_rk4(model, nan_state, 0.5, 10, x), FlightStatus::kInvalidState);
+  EXPECT_EQ(integrate_rk4(model, kCase1, NAN, 10, x), FlightStatus::kInvalidDuration);
+  EXPECT_EQ(integrate_rk4(model, kCase1, 0.5, 0, x), FlightStatus::kInvalidOptions);
+  EXPECT_EQ(integrate_rk4(model, kCase1, 0.0, 10, x), FlightStatus::kOk);  // duration 0
+  EXPECT_EQ(x.vector(), kCase1.vector());
+  EXPECT_EQ(integrate_dopri5_fixed(model, kCase1, 0.5, -3, x), FlightStatus::kInvalidOptions);
   // invalid model parameters
   const FlightModel<> negative(ConstantCoefficients(-0.1, 0.0));
-  EXPECT_EQ(integrate_dopri5(negative, kCase1, 0.0, 0.5).status, FlightStatus::invalid_model);
-  EXPECT_EQ(integrate_rk4(negative, kCase1, 0.5, 10, x), FlightStatus::invalid_model);
+  EXPECT_EQ(integrate_dopri5(negative, kCase1, 0.0, 0.5).status, FlightStatus::kInvalidModel);
+  EXPECT_EQ(integrate_rk4(negative, kCase1, 0.5, 10, x), FlightStatus::kInvalidModel);
   // invalid options: a status from the integrator, a named field from validate()
   struct Case { const char* field; void (*set)(Dopri5Options&); };
   const Case cases[] = {
@@ -389,7 +400,7 @@ TEST(FlightBadInput, StatusesNeverCrashOrHang) {
   for (const Case& c : cases) {
     Dopri5Options o;
     c.set(o);
-    EXPECT_EQ(integrate_dopri5(model, kCase1, 0.0, 0.5, o).status, FlightStatus::invalid_options) << c.field;
+    EXPECT_EQ(integrate_dopri5(model, kCase1, 0.0, 0.5, o).status, FlightStatus::kInvalidOptions) << c.field;
     try {
       o.validate();
       ADD_FAILURE() << "validate() accepted a bad " << c.field;
@@ -415,24 +426,24 @@ TEST(FlightBadInput, FailuresInFlightEndQuickly) {
   // a NaN from the very first evaluation
   auto nan_model = make_flight_model([](const auto&, const auto&) { return NAN; },
                                      [](const auto&, const auto&) { return 0.0; });
-  EXPECT_EQ(integrate_dopri5(nan_model, kCase1, 0.0, 0.5).status, FlightStatus::non_finite);
+  EXPECT_EQ(integrate_dopri5(nan_model, kCase1, 0.0, 0.5).status, FlightStatus::kNonFinite);
   // max steps and step-size underflow
   Dopri5Options few = tol(1e-12);
   few.max_steps = 3;
   const FlightResult capped = integrate_dopri5(make_flight_model(BallParams()), kCase1, 0.0, 0.5, few);
-  EXPECT_EQ(capped.status, FlightStatus::max_steps_exceeded);
+  EXPECT_EQ(capped.status, FlightStatus::kMaxStepsExceeded);
   EXPECT_LT(capped.t, 0.5);
   Dopri5Options coarse = tol(1e-14);
   coarse.min_step = 0.2;
   coarse.initial_step = 0.25;
   const FlightResult under = integrate_dopri5(FlightModel<>(ConstantCoefficients(5.0, 0.0)), kSpinning, 0.0, 2.0, coarse);
-  EXPECT_EQ(under.status, FlightStatus::step_size_underflow);
+  EXPECT_EQ(under.status, FlightStatus::kStepSizeUnderflow);
   // every status has a distinct message
-  const FlightStatus all[] = {FlightStatus::ok, FlightStatus::event, FlightStatus::zero_duration,
-                              FlightStatus::invalid_state, FlightStatus::invalid_duration,
-                              FlightStatus::invalid_options, FlightStatus::invalid_model,
-                              FlightStatus::step_size_underflow, FlightStatus::max_steps_exceeded,
-                              FlightStatus::non_finite};
+  const FlightStatus all[] = {FlightStatus::kOk,
+                              FlightStatus::kInvalidState, FlightStatus::kInvalidDuration,
+                              FlightStatus::kInvalidOptions, FlightStatus::kInvalidModel,
+                              FlightStatus::kStepSizeUnderflow, FlightStatus::kMaxStepsExceeded,
+                              FlightStatus::kNonFinite};
   for (FlightStatus a : all) {
     for (FlightStatus b : all) {
       if (a != b) {
@@ -508,7 +519,7 @@ TEST(FlightMesh, GradedFlightMeetsItsTolerance) {
   for (const MeshCase& c : mesh_cases(1000, 23)) {
     const BallState ref = integrate_dopri5(model, c.x0, 0.0, c.T, o).state;
     BallState x1;
-    ASSERT_EQ(integrate_dopri5_fixed_dv(model, c.x0, mesh_for(model, c, tolerance, 0.1), x1), FlightStatus::ok);
+    ASSERT_EQ(integrate_dopri5_fixed_dv(model, c.x0, mesh_for(model, c, tolerance, 0.1), x1), FlightStatus::kOk);
     (c.vertical ? worst_vertical : worst) = std::max(c.vertical ? worst_vertical : worst, (x1.p - ref.p).norm());
   }
   EXPECT_LT(worst, tolerance);
@@ -524,7 +535,7 @@ TEST(FlightMesh, TemplatedFlightMatchesTheSensitivityFlight) {
                                                model.coefficients.lift, 1e-10, 0.025);
   BallState x1;
   Mat3 P, V;
-  ASSERT_EQ(integrate_dopri5_fixed_dv(model, kSpinning, mesh, x1, &P, &V), FlightStatus::ok);
+  ASSERT_EQ(integrate_dopri5_fixed_dv(model, kSpinning, mesh, x1, &P, &V), FlightStatus::kOk);
   Vec3 p1, v1;
   ASSERT_TRUE(integrate_dopri5_mesh<double>(model, kSpinning.p, kSpinning.v, kSpinning.w, mesh, p1, v1));
   EXPECT_LT((p1 - x1.p).norm(), 1e-14);
@@ -546,11 +557,11 @@ TEST(FlightMesh, BadMeshesGetAStatus) {
   BallState x1;
   FlightSteps bad = FlightSteps::graded(0.5, kCase1.v, kCase1.w, model.gravity, model.coefficients.drag,
                                         model.coefficients.lift, 1e-10, 0.0);  // h_max = 0
-  EXPECT_EQ(integrate_dopri5_fixed_dv(model, kCase1, bad, x1), FlightStatus::invalid_options);
+  EXPECT_EQ(integrate_dopri5_fixed_dv(model, kCase1, bad, x1), FlightStatus::kInvalidOptions);
   bad = FlightSteps::graded(std::nan(""), kCase1.v, kCase1.w, model.gravity, model.coefficients.drag,
                             model.coefficients.lift, 1e-10, 0.025);
-  EXPECT_EQ(integrate_dopri5_fixed_dv(model, kCase1, bad, x1), FlightStatus::invalid_duration);
-  EXPECT_EQ(integrate_dopri5_fixed_dv(model, kCase1, 0.5, 0, x1), FlightStatus::invalid_options);
+  EXPECT_EQ(integrate_dopri5_fixed_dv(model, kCase1, bad, x1), FlightStatus::kInvalidDuration);
+  EXPECT_EQ(integrate_dopri5_fixed_dv(model, kCase1, 0.5, 0, x1), FlightStatus::kInvalidOptions);
   EXPECT_EQ(integrate_dopri5_fixed_dv(model, kCase1, FlightSteps::equal(0.5, FlightSteps::kMaxSteps + 1), x1),
-            FlightStatus::invalid_options);
+            FlightStatus::kInvalidOptions);
 }

@@ -48,10 +48,10 @@ struct Juggle {
     const double T = 0.5, dt = 0.005;
     ball::BallState s = x;
     for (int i = 1; i * dt < T - 1e-9; ++i) {
-      ASSERT_EQ(ball::integrate_dopri5_fixed(truth, s, dt, 4, s), ball::FlightStatus::ok);
+      ASSERT_EQ(ball::integrate_dopri5_fixed(truth, s, dt, 4, s), ball::FlightStatus::kOk);
       id.add_frame(t + i * dt, s.p + Vec3(n(rng), n(rng), n(rng)), cov);
     }
-    ASSERT_EQ(ball::integrate_dopri5_fixed(truth, s, T - std::floor(T / dt - 1e-9) * dt, 4, s), ball::FlightStatus::ok);
+    ASSERT_EQ(ball::integrate_dopri5_fixed(truth, s, T - std::floor(T / dt - 1e-9) * dt, 4, s), ball::FlightStatus::kOk);
     t += T;
     // The impact sends the ball back towards the other paddle, 0.7 m away (the soak's
     // alternating pattern): the paddle's normal along the velocity change.

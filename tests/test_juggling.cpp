@@ -114,13 +114,13 @@ TEST(Juggler, FirstPlanIsTheSolversPlanAndBadInputIsRefused) {
 
   ball::BallState after = fly(kCase1Start, 0.3);
   after.v = r.plan.v_plus;
-  EXPECT_EQ(j.on_impact_state(2, 0.3, 0.3, after, 0.301), juggling::JugglerStatus::kInvalidInput);  // out of order
+  EXPECT_EQ(j.on_impact_state(2, 0.3, 0.3, after, 0.301).status, juggling::JugglerStatus::kInvalidInput);  // out of order
   ball::BallState nan = after;
   nan.p.x() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(j.on_impact_state(1, 0.3, 0.3, nan, 0.301), juggling::JugglerStatus::kInvalidInput);
-  EXPECT_EQ(j.on_impact_state(1, 0.3, 0.3, after, 0.9), juggling::JugglerStatus::kTooLate);
-  EXPECT_EQ(j.on_impact_state(1, 0.3, 0.31, after, 0.301), juggling::JugglerStatus::kInvalidInput);  // t_now < t_state
-  ASSERT_TRUE(juggling::usable(j.on_impact_state(1, 0.3, 0.3, after, 0.301)));
+  EXPECT_EQ(j.on_impact_state(1, 0.3, 0.3, nan, 0.301).status, juggling::JugglerStatus::kInvalidInput);
+  EXPECT_EQ(j.on_impact_state(1, 0.3, 0.3, after, 0.9).status, juggling::JugglerStatus::kTooLate);
+  EXPECT_EQ(j.on_impact_state(1, 0.3, 0.31, after, 0.301).status, juggling::JugglerStatus::kInvalidInput);  // t_now < t_state
+  ASSERT_TRUE(juggling::usable(j.on_impact_state(1, 0.3, 0.3, after, 0.301).status));
   EXPECT_EQ(j.record(2)->paddle, juggling::kRight);
   EXPECT_EQ(j.record(2)->target, after.p);           // case 1: aimed at the previous impact point
   EXPECT_EQ(j.record(2)->expected_position, r.target);
@@ -137,7 +137,7 @@ TEST(Juggler, ReplanKeepsThePaddleContinuousAndCommits) {
   const ball::BallState at_t = fly(kCase1Start, t);
   planning::MotionSample before, after;
   j.reference(juggling::kLeft, t, before);
-  ASSERT_EQ(j.replan(t, at_t, t), juggling::JugglerStatus::kOk);
+  ASSERT_EQ(j.replan(t, at_t, t).status, juggling::JugglerStatus::kOk);
   j.reference(juggling::kLeft, t, after);
   EXPECT_LT((before.position - after.position).norm(), 1e-12);          // no jump in pose
   EXPECT_LT((before.linear_velocity - after.linear_velocity).norm(), 1e-12);  // nor in twist
@@ -154,18 +154,40 @@ TEST(Juggler, ReplanKeepsThePaddleContinuousAndCommits) {
   EXPECT_LT((after.position - re.plan.world_p_paddle).norm(), 1e-12);   // the paddle reaches the new impact state
   // Within commit_time (0.05 s) of the impact nothing changes.
   const ball::BallState late = fly(kCase1Start, 0.26);
-  EXPECT_EQ(j.replan(0.26, late, 0.26), juggling::JugglerStatus::kCommitted);
+  EXPECT_EQ(j.replan(0.26, late, 0.26).action, juggling::LoopAction::kCommitted);
   EXPECT_EQ(j.record(1)->replans, 1);
   // A worse estimate moves the plan, and the other paddle's reference does not change.
   planning::MotionSample right_before, right_after;
   j.reference(juggling::kRight, 0.2, right_before);
   ball::BallState off = fly(kCase1Start, 0.15);
   off.v.x() += 0.05;
-  ASSERT_TRUE(juggling::usable(j.replan(0.15, off, 0.15)));
+  ASSERT_TRUE(juggling::usable(j.replan(0.15, off, 0.15).status));
   EXPECT_GT((j.record(1)->plan.p_imp - first.plan.p_imp).norm(), 1e-3);
   j.reference(juggling::kRight, 0.2, right_after);
   EXPECT_EQ(right_before.position, right_after.position);
-  EXPECT_EQ(j.replan(0.2, off, 0.1), juggling::JugglerStatus::kInvalidInput);  // delivered before measured
+  EXPECT_EQ(j.replan(0.2, off, 0.1).status, juggling::JugglerStatus::kInvalidInput);  // delivered before measured
+}
+
+TEST(Juggler, TheLastImpactIsFinishedNotAStatus) {
+  // After the last impact nothing is left to plan: kOk (a normal outcome, not a
+  // degradation), the detail in LoopOutcome::action (docs/architecture.md, "Statuses").
+  juggling::JugglerConfig c = case1();
+  c.schedule.intervals.assign(2, 0.5);
+  c.schedule.intervals[0] = 0.3;
+  juggling::Juggler j = juggling::make_default_juggler(c);
+  ASSERT_TRUE(juggling::usable(j.start(0.0, kCase1Start)));
+  double t = 0.3;
+  for (int k = 1; k <= 2; ++k) {
+    const juggling::ImpactRecord r = *j.record(k);
+    const ball::BallState after(r.plan.p_imp, r.plan.v_plus, r.plan.w_plus);
+    const juggling::LoopOutcome o = j.on_impact_state(k, t, t, after, t);
+    ASSERT_TRUE(juggling::usable(o.status)) << k << ": " << juggling::to_string(o.status);
+    if (k == 2) EXPECT_EQ(o.status, juggling::JugglerStatus::kOk);
+    EXPECT_EQ(o.action, k < 2 ? juggling::LoopAction::kPlanned : juggling::LoopAction::kFinished) << k;
+    t += 0.5;
+  }
+  EXPECT_EQ(j.planned_impacts(), 2);  // nothing planned after the last impact
+  EXPECT_STREQ(juggling::to_string(juggling::LoopAction::kFinished), "finished: last impact reached");
 }
 
 TEST(Juggler, HistoryIsBounded) {
@@ -181,7 +203,7 @@ TEST(Juggler, HistoryIsBounded) {
   for (int k = 1; k < 40; ++k) {
     const juggling::ImpactRecord r = *j.record(k);
     ball::BallState after(r.plan.p_imp, r.plan.v_plus, r.plan.w_plus);
-    ASSERT_TRUE(juggling::usable(j.on_impact_state(k, t, t, after, t))) << k;
+    ASSERT_TRUE(juggling::usable(j.on_impact_state(k, t, t, after, t).status)) << k;
     t += 0.5;
   }
   EXPECT_EQ(j.planned_impacts(), 40);

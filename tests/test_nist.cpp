@@ -120,7 +120,7 @@ TEST(Nist, DefaultOptionsSolveTheSuite) {
                 o.summary.jacobian_evaluations, o.summary.solve_time_s * 1e6);
     // Every solve converges, and a solve that claims convergence is at the certified
     // optimum (MGH17 from start 1 walks its valley for ~400 iterations: within the cap).
-    EXPECT_TRUE(juggler::nls::converged(o.summary.status)) << o.name << " start " << o.start << ": "
+    EXPECT_TRUE(juggler::nls::is_ok(o.summary.status)) << o.name << " start " << o.start << ": "
                                                           << juggler::nls::to_string(o.summary.status);
     EXPECT_GE(o.lre_params, 6.0) << o.name << " start " << o.start << " claims "
                                  << juggler::nls::to_string(o.summary.status);

@@ -107,7 +107,7 @@ TEST(LevenbergMarquardt, RosenbrockReachesItsMinimum) {
   LevenbergMarquardt<Rosenbrock> solver;
   Eigen::Vector2d x(-1.2, 1.0);
   const auto s = solver.solve(Rosenbrock{}, x);
-  EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+  EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(s.status);
   // The step criterion (step_tolerance 1e-10, relative) stops within ~1e-10 of the minimum.
   EXPECT_NEAR(x[0], 1.0, 1e-10);
   EXPECT_NEAR(x[1], 1.0, 1e-10);
@@ -121,7 +121,7 @@ TEST(LevenbergMarquardt, MoreGarbowHillstromProblems) {
     LevenbergMarquardt<HelicalValley> solver;
     Eigen::Vector3d x(-1, 0, 0);
     const auto s = solver.solve(HelicalValley{}, x);
-    EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+    EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(s.status);
     EXPECT_NEAR((x - Eigen::Vector3d(1, 0, 0)).norm(), 0, 1e-9);
   }
   {
@@ -136,7 +136,7 @@ TEST(LevenbergMarquardt, MoreGarbowHillstromProblems) {
     LevenbergMarquardt<BrownBadlyScaled> solver;
     Eigen::Vector2d x(1, 1);
     const auto s = solver.solve(BrownBadlyScaled{}, x);
-    EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+    EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(s.status);
     EXPECT_NEAR(x[0] / 1e6, 1.0, 1e-10);
     EXPECT_NEAR(x[1] / 2e-6, 1.0, 1e-10);
   }
@@ -144,7 +144,7 @@ TEST(LevenbergMarquardt, MoreGarbowHillstromProblems) {
     LevenbergMarquardt<Meyer> solver;
     Eigen::Vector3d x(0.02, 4000, 250);
     const auto s = solver.solve(Meyer{}, x);
-    EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+    EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(s.status);
     EXPECT_NEAR(2.0 * s.final_cost, 87.9458, 1e-3);  // MGH: f = 87.9458...
   }
 }
@@ -162,9 +162,9 @@ TEST(LevenbergMarquardt, ThreeJacobianModesAgree) {
   const auto sa = an.solve(RosenbrockAnalytic{}, xa);
   const auto sd = ad.solve(Rosenbrock{}, xd);
   const auto sc = cd.solve(Rosenbrock{}, xc);
-  EXPECT_TRUE(juggler::nls::converged(sa.status));
-  EXPECT_TRUE(juggler::nls::converged(sd.status));
-  EXPECT_TRUE(juggler::nls::converged(sc.status));
+  EXPECT_TRUE(juggler::nls::is_ok(sa.status));
+  EXPECT_TRUE(juggler::nls::is_ok(sd.status));
+  EXPECT_TRUE(juggler::nls::is_ok(sc.status));
   EXPECT_NEAR((xa - xd).norm(), 0, 1e-12);
   EXPECT_NEAR((xa - xc).norm(), 0, 1e-8);
   EXPECT_EQ(sa.iterations, sd.iterations);  // identical Jacobians: identical path
@@ -236,7 +236,7 @@ TEST(LevenbergMarquardt, ResidualFailureIsHonoured) {
     LevenbergMarquardt<Domain> solver;
     Eigen::Matrix<double, 1, 1> x(0.6);
     const auto s = solver.solve(Domain{}, x);
-    EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+    EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(s.status);
     EXPECT_NEAR(x[0], 2.25, 1e-9);
   }
 }
@@ -264,7 +264,7 @@ TEST(LevenbergMarquardt, NonFiniteInputAndValues) {
   // NaN residuals at some trial points only: rejected like a failure, solve converges.
   xn << -1.2, 1.0;
   s = nsolver.solve(NanAt{}, xn);
-  EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+  EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(s.status);
   EXPECT_NEAR(xn[0], 1.0, 1e-10);
 }
 
@@ -293,7 +293,8 @@ TEST(LevenbergMarquardt, ZeroResidualAndRankDeficient) {
     LevenbergMarquardt<Rosenbrock> solver;
     Eigen::Vector2d x(1.0, 1.0);  // start at the zero-residual solution
     const auto s = solver.solve(Rosenbrock{}, x);
-    EXPECT_EQ(s.status, LmStatus::kConvergedGradient);
+    EXPECT_EQ(s.status, LmStatus::kOk);
+    EXPECT_EQ(s.converged_by, juggler::nls::LmCriterion::kGradient);
     EXPECT_EQ(s.iterations, 0);
     EXPECT_EQ(s.final_cost, 0.0);
   }
@@ -301,14 +302,14 @@ TEST(LevenbergMarquardt, ZeroResidualAndRankDeficient) {
     LevenbergMarquardt<RankOne> solver;
     Eigen::Vector2d x(3.0, 2.0);
     const auto s = solver.solve(RankOne{}, x);
-    EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+    EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(s.status);
     EXPECT_NEAR(x[0] * x[1], 1.0, 1e-9);
   }
   {
     LevenbergMarquardt<ZeroColumn> solver;
     Eigen::Vector2d x(0.0, 7.0);
     const auto s = solver.solve(ZeroColumn{}, x);
-    EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+    EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(s.status);
     EXPECT_NEAR(x[0], 0.6, 1e-12);  // least squares of (x-1, 2x-1)
     EXPECT_DOUBLE_EQ(x[1], 7.0);    // undetermined parameter left alone
     EXPECT_NEAR(2.0 * s.final_cost, 0.2 + 0.25, 1e-12);
@@ -361,7 +362,7 @@ TEST(LevenbergMarquardt, QrMatchesEigenLeastSquaresForEverySize) {
         LevenbergMarquardt<DenseLinear> solver;
         Eigen::VectorXd x = Eigen::VectorXd::Constant(n, 0.5);
         const auto s = solver.solve(f, x);
-        EXPECT_TRUE(juggler::nls::converged(s.status)) << "n " << n << " m " << m << " zero " << zero_col << ": "
+        EXPECT_TRUE(juggler::nls::is_ok(s.status)) << "n " << n << " m " << m << " zero " << zero_col << ": "
                                                        << to_string(s.status);
         EXPECT_LE((x - ref).norm(), 1e-10 * ref.norm()) << "n " << n << " m " << m << " zero " << zero_col;
         if (zero_col >= 0) {
@@ -379,7 +380,7 @@ TEST(LevenbergMarquardt, BoxBounds) {
   solver.set_bounds(Eigen::Vector2d(-5, -5), Eigen::Vector2d(0.5, 5));
   Eigen::Vector2d x(-1.2, 1.0);
   const auto s = solver.solve(Rosenbrock{}, x);
-  EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+  EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(s.status);
   EXPECT_DOUBLE_EQ(x[0], 0.5);  // the bound is active
   EXPECT_NEAR(x[1], 0.25, 1e-10);
   EXPECT_THROW(solver.set_bounds(Eigen::Vector2d(1, 0), Eigen::Vector2d(0, 1)), std::invalid_argument);
@@ -401,7 +402,8 @@ TEST(LevenbergMarquardt, OptionValidationNamesTheField) {
   o.step_tolerance = -1;
   EXPECT_THROW(LevenbergMarquardt<Rosenbrock>{o}, std::invalid_argument);
   EXPECT_NO_THROW(LmOptions().validate());
-  EXPECT_STREQ(to_string(LmStatus::kConvergedStep), "converged: step");
+  EXPECT_STREQ(to_string(LmStatus::kOk), "converged");
+  EXPECT_STREQ(to_string(juggler::nls::LmCriterion::kStep), "step");
 }
 
 // The shape of the impact solver's problem: 3 unknowns, 3 residuals, a smooth nonlinear map.
@@ -439,7 +441,7 @@ TEST(LevenbergMarquardt, FixedSizeSolveAllocatesNothing) {
       Eigen::internal::set_is_malloc_allowed(true);
       EXPECT_EQ(counter.count(), 0u);
     }
-    EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+    EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(s.status);
     double r[3];
     f(x.data(), r);
     EXPECT_LT(Eigen::Vector3d(r[0], r[1], r[2]).norm(), 1e-9);  // metres
@@ -469,7 +471,7 @@ TEST(LevenbergMarquardt, BoundedDynamicSolveAllocatesNothing) {
     Eigen::internal::set_is_malloc_allowed(true);
     EXPECT_EQ(counter.count(), 0u);
   }
-  EXPECT_TRUE(juggler::nls::converged(s.status));
+  EXPECT_TRUE(juggler::nls::is_ok(s.status));
   EXPECT_NEAR(x[0], 2.0, 1e-10);
   EXPECT_NEAR(x[1], -0.3, 1e-10);
 }
@@ -594,7 +596,7 @@ TEST(RobustLoss, LocationEstimatesSatisfyTheirEstimatingEquation) {
     LevenbergMarquardt<Location> solver(o);
     Eigen::Matrix<double, 1, 1> m(0.0);
     const auto s = solver.solve(Location{y}, m);
-    EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(k) << ": " << to_string(s.status);
+    EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(k) << ": " << to_string(s.status);
     double psi = 0, scale = 0;
     for (double yi : y) {
       const double ri = m[0] - yi;
@@ -683,7 +685,7 @@ TEST(RobustLoss, BlockCauchyFitAndCovarianceAllocateNothing) {
     Eigen::internal::set_is_malloc_allowed(true);
     EXPECT_EQ(counter.count(), 0u);
   }
-  EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+  EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(s.status);
   EXPECT_EQ(c.status, CovarianceStatus::kOk);
   EXPECT_EQ(c.rank, 6);
   // The outliers are ignored: the estimate is within a few standard errors of the truth
@@ -754,7 +756,7 @@ TEST(RobustLoss, FixedSizeHuberFitAndCovarianceAllocateNothing) {
     EXPECT_TRUE(sd.allFinite());
     EXPECT_TRUE(corr.allFinite());
   }
-  EXPECT_TRUE(juggler::nls::converged(s.status)) << to_string(s.status);
+  EXPECT_TRUE(juggler::nls::is_ok(s.status)) << to_string(s.status);
   EXPECT_EQ(c.status, CovarianceStatus::kOk);
   EXPECT_NEAR(x[8], -9.81, 0.5);  // the fitted gravity
 }
@@ -860,7 +862,7 @@ TEST(RobustFit, CauchyRecoversMisra1aDespiteOutliers) {
   clean.solve(MisraFit{c.p.x1.data(), c.y.data(), w.data()}, bc);
   LmStatus st;
   const Eigen::Vector2d cauchy = robust_misra(c, LossKind::kCauchy, nullptr, &st);
-  EXPECT_TRUE(juggler::nls::converged(st)) << to_string(st);
+  EXPECT_TRUE(juggler::nls::is_ok(st)) << to_string(st);
   const Eigen::Vector2d soft = robust_misra(c, LossKind::kSoftL1);
   const double cauchy_err = max_rel_error(cauchy, c.p.certified), soft_err = max_rel_error(soft, c.p.certified);
   std::printf("Misra1a, outliers at points %d and %d, f_scale %.2f: max relative parameter error\n", c.outlier[0] + 1,
@@ -961,7 +963,7 @@ TEST(Covariance, LinearProblemMatchesTheClosedForm) {
   Eigen::MatrixXd cov;
   EXPECT_EQ(solver.covariance(cov).status, CovarianceStatus::kNotSolved);  // before any solve
   Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-  ASSERT_TRUE(juggler::nls::converged(solver.solve(f, x).status));
+  ASSERT_TRUE(juggler::nls::is_ok(solver.solve(f, x).status));
   const Eigen::MatrixXd AtA_inv = (A.transpose() * A).ldlt().solve(Eigen::MatrixXd::Identity(n, n));
   const double s2 = (A * x - b).squaredNorm() / (m - n);
   auto c = solver.covariance(cov);
@@ -1078,7 +1080,7 @@ TEST(Covariance, StatusesForUnsolvedAndSquareProblems) {
   EXPECT_EQ(solver.covariance(cov).status, CovarianceStatus::kNotSolved);
   EXPECT_TRUE(cov.array().isNaN().all());
   Eigen::Vector2d x(-1.2, 1.0);
-  ASSERT_TRUE(juggler::nls::converged(solver.solve(Rosenbrock{}, x).status));
+  ASSERT_TRUE(juggler::nls::is_ok(solver.solve(Rosenbrock{}, x).status));
   // m = n: no residual variance.
   EXPECT_EQ(solver.covariance(cov).status, CovarianceStatus::kTooFewResiduals);
   // Unscaled: (J^T J)^-1 = (J^T J)^-1 at (1, 1), J = [-20 10; -1 0].
@@ -1118,8 +1120,8 @@ TEST(LmStatusPattern, FollowsCoreStatus) {
   static_assert(juggler::is_status_enum_v<CovarianceStatus>);
   EXPECT_TRUE(juggler::nls::usable(LmStatus::kMaxIterations));
   EXPECT_FALSE(juggler::nls::usable(LmStatus::kNonFinite));
-  EXPECT_TRUE(juggler::nls::converged(LmStatus::kConvergedStep));
-  EXPECT_FALSE(juggler::nls::converged(LmStatus::kStalled));
+  EXPECT_TRUE(juggler::nls::is_ok(LmStatus::kOk));
+  EXPECT_FALSE(juggler::nls::is_ok(LmStatus::kStalled));
   EXPECT_TRUE(juggler::is_degraded(LmStatus::kStalled));
   EXPECT_STREQ(to_string(LmStatus::kStalled), "stalled: no cost reduction possible");
   EXPECT_STREQ(to_string(static_cast<LmStatus>(42)), "unknown status");

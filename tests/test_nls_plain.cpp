@@ -123,7 +123,7 @@ TEST(PlainKernels, NistSuiteAsAccurateAsTheDefault) {
         const NistRun plain = nist_solve<PlainKernels, Model>(p, start);
         ++count;
         solved += plain.lre >= 6.0;
-        converged += juggler::nls::converged(plain.status);
+        converged += juggler::nls::is_ok(plain.status);
         min_sd = std::min(min_sd, plain.sd_lre);
         // Honest statuses: usable always, converged only at the certified optimum. (A
         // solve may stop by a different criterion, or stall at the precision of the cost

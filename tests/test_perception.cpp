@@ -399,7 +399,7 @@ TEST(Replanning, AccelerationJumpIsTheClosedFormOfTheChangedGoal) {
     x.v += Vec3(0.01, 0.005, -0.01);
     planning::MotionSample s0[2], s1[2];
     for (int k = 0; k < 2; ++k) loop.reference(k, t_now, s0[k]);
-    ASSERT_TRUE(juggling::usable(loop.replan(t_now, x, t_now)));
+    ASSERT_TRUE(juggling::usable(loop.replan(t_now, x, t_now).status));
     const juggling::ImpactRecord& after = *loop.record(1);
     for (int k = 0; k < 2; ++k) loop.reference(k, t_now, s1[k]);
     const double tau = before.planned_time - t_now;
@@ -418,7 +418,9 @@ TEST(Replanning, AccelerationJumpIsTheClosedFormOfTheChangedGoal) {
   }
   // within the commit time the loop refuses: the jump is bounded by the closed form at tau >= commit_time
   const ball::BallState x = x0;
-  EXPECT_EQ(loop.replan(0.26, x, 0.26), juggling::JugglerStatus::kCommitted);
+  const juggling::LoopOutcome committed = loop.replan(0.26, x, 0.26);
+  EXPECT_EQ(committed.status, juggling::JugglerStatus::kOk);  // a normal outcome, not a degradation
+  EXPECT_EQ(committed.action, juggling::LoopAction::kCommitted);
   std::printf("largest jump %.3f m/s^2\n", worst);
 }
 
@@ -480,13 +482,13 @@ class JumpLoop final : public juggling::Loop {
   std::vector<double> jumps;
   const juggling::JugglerConfig& config() const override { return inner_->config(); }
   juggling::JugglerStatus start(double t, const ball::BallState& x) override { return inner_->start(t, x); }
-  juggling::JugglerStatus on_impact_state(int j, double ti, double ts, const ball::BallState& x, double tn) override {
+  juggling::LoopOutcome on_impact_state(int j, double ti, double ts, const ball::BallState& x, double tn) override {
     return inner_->on_impact_state(j, ti, ts, x, tn);
   }
-  juggling::JugglerStatus replan(double ts, const ball::BallState& x, double tn) override {
+  juggling::LoopOutcome replan(double ts, const ball::BallState& x, double tn) override {
     const juggling::ImpactRecord before = *inner_->record(inner_->planned_impacts());
     const auto s = inner_->replan(ts, x, tn);
-    if (s == juggling::JugglerStatus::kCommitted || !juggling::usable(s)) return s;
+    if (s.action == juggling::LoopAction::kCommitted || !juggling::usable(s.status)) return s;
     const juggling::ImpactRecord& after = *inner_->record(inner_->planned_impacts());
     const double tau = before.planned_time - tn;
     jumps.push_back((6.0 * (after.plan.world_p_paddle - before.plan.world_p_paddle) / (tau * tau) -

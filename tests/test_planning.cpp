@@ -412,7 +412,7 @@ TEST(BadInput, StatusesNeverCrashes) {
   } else {
     EXPECT_LT(static_cast<int>(r.status), 0);
   }
-  EXPECT_STRNE(to_string(r.status), "unknown PlanStatus");
+  EXPECT_STRNE(to_string(r.status), "unknown status");  // status_name's text for a value its table lacks
 }
 
 TEST(BadInput, OptionsValidateNamesTheField) {

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -152,6 +153,63 @@ TEST(Simulator, BadInputIsReported) {
   expect_message([&] { sim::Simulator x(sim::make_world(s), nullptr, sim::make_paddles(s), sim::make_sensor(s), s.options); },
                  "no juggling loop");
   EXPECT_STREQ(sim::to_string(sim::SimStatus::kDropped), "dropped");
+}
+
+namespace {
+/// A recorder whose row() (or end()) fails as a full disk would.
+class FailingRecorder final : public sim::Recorder {
+ public:
+  explicit FailingRecorder(bool at_end) : at_end_(at_end) {}
+  void row(const sim::TraceRow&) override {
+    if (!at_end_) throw std::runtime_error("disk full");
+  }
+  void end(const sim::SimResult&) override {
+    if (at_end_) throw std::runtime_error("cannot close the file");
+  }
+
+ private:
+  bool at_end_;
+};
+
+/// Kinematic paddles that fail the way an allocation would, at t >= 0.1 s.
+class ThrowingPaddles final : public sim::PaddleSource {
+ public:
+  void reset(const juggling::Loop& loop, double t0) override { inner_.reset(loop, t0); }
+  sim::PaddleStepStatus advance(const juggling::Loop& loop, double t0, double dt, const ball::BallState& ball,
+                                double bound, sim::PaddleStats& stats, std::string& message) override {
+    if (t0 >= 0.1) throw std::length_error("trace too long");
+    return inner_.advance(loop, t0, dt, ball, bound, stats, message);
+  }
+  void pose(int k, double t, Vec3& p, Mat3& R) const override { inner_.pose(k, t, p, R); }
+  void twist(int k, double t, Vec3& v, Vec3& w) const override { inner_.twist(k, t, v, w); }
+  const char* name() const override { return "kinematic"; }
+
+ private:
+  sim::KinematicPaddles inner_;
+};
+}  // namespace
+
+TEST(Simulator, AnExceptionIsAnInternalErrorOrAnOutputFailureWithItsMessage) {
+  // Neither is a planning failure (docs/architecture.md, "Statuses"): a recorder's error
+  // is kOutputFailed, any other exception kInternalError, each with the exception's text.
+  sim::Scenario s = kinematic();
+  sim::Simulator simulator = sim::make_simulator(s);
+  FailingRecorder rows(false);
+  const sim::SimResult r = simulator.run(s.initial, &rows);
+  EXPECT_EQ(r.status, sim::SimStatus::kOutputFailed);
+  EXPECT_THAT(r.message, HasSubstr("output failed: disk full"));
+  EXPECT_STREQ(sim::to_string(r.status), "output_failed");
+  FailingRecorder end(true);
+  const sim::SimResult e = simulator.run(s.initial, &end);  // a completed run whose output failed at the end
+  EXPECT_EQ(e.impact_count, 10);
+  EXPECT_EQ(e.status, sim::SimStatus::kOutputFailed);
+  EXPECT_THAT(e.message, HasSubstr("output failed: cannot close the file"));
+  sim::Simulator throwing(sim::make_world(s), sim::make_loop(s), std::make_unique<ThrowingPaddles>(), sim::make_sensor(s),
+                          s.options);
+  const sim::SimResult i = throwing.run(s.initial);
+  EXPECT_EQ(i.status, sim::SimStatus::kInternalError);
+  EXPECT_THAT(i.message, HasSubstr("internal error: trace too long"));
+  EXPECT_TRUE(sim::is_failure(i.status) && sim::is_failure(r.status));
 }
 
 TEST(Recorder, MemoryIsBoundedAndEvenlyThinned) {

@@ -538,7 +538,7 @@ TEST(TimedLoop, CandidatesPlanTheImpactTheLoopsSolverPlans) {
     chosen += rec->timing.chosen && rec->timing.interval != rec->timing.lo;
     state = ball::BallState(rec->plan.p_imp, rec->plan.v_plus, rec->plan.w_plus);
     t_state = rec->planned_time;
-    ASSERT_TRUE(juggling::usable(loop->on_impact_state(j, t_state, t_state, state, t_state)));
+    ASSERT_TRUE(juggling::usable(loop->on_impact_state(j, t_state, t_state, state, t_state).status));
   }
   std::printf("%s: committed plans vs the loop's solver at the chosen intervals: |dp_imp| <= %.2e m, |dv+| <= "
               "%.2e m/s (%d chosen)\n",
@@ -601,8 +601,9 @@ TEST(ClikBounds, NeverLeavesPositionOrVelocityBounds) {
     const robot::ClikResult r = clik->step(q, t, robot::GazeTarget(), q_next);
     ASSERT_GE(static_cast<int>(r.status), 0) << robot::to_string(r.status);
     limited += r.status == robot::ClikStatus::kVelocityLimited;
-    saturated += r.status == robot::ClikStatus::kJointSaturated;
-    worse += r.status != robot::ClikStatus::kOk;
+    // saturation (joints at a bound, the task met by the others) is kOk with saturated_joints
+    saturated += r.saturated_joints > 0 && r.status != robot::ClikStatus::kVelocityLimited;
+    worse += r.status != robot::ClikStatus::kOk || r.saturated_joints > 0;
     for (int i = 0; i < m.nq(); ++i) {
       worst_speed = std::max(worst_speed, std::abs(q_next[i] - q[i]) / dt / vmax[i]);
       if (std::isfinite(lo[i])) worst_excess = std::max(worst_excess, lo[i] - q_next[i]);
@@ -612,7 +613,7 @@ TEST(ClikBounds, NeverLeavesPositionOrVelocityBounds) {
     }
     q = q_next;
   }
-  std::printf("CLIK on impossible targets: %ld velocity-limited, %ld saturated, %ld not ok of 3000 steps; peak "
+  std::printf("CLIK on impossible targets: %ld velocity-limited, %ld saturated, %ld not ok or saturated of 3000 steps; peak "
               "|dq|/dt / vmax %.6f, worst excess beyond a position limit %.3g rad, closest approach %.3g rad\n",
               limited, saturated, worse, worst_speed, worst_excess, closest);
   EXPECT_GT(worse, 100);      // the bounds were exercised: the velocity bound
@@ -683,7 +684,7 @@ TEST(TimingRealTime, ChoiceAllocatesOnlyInsideNlopt) {
       const double t = rec->planned_time;
       juggling::JugglerStatus st = juggling::JugglerStatus::kOk;
       Eigen::internal::set_is_malloc_allowed(j < 3);  // warm-up on the first two
-      const unsigned long mallocs = count([&] { st = loop->on_impact_state(j, t, t, after, t); }, news);
+      const unsigned long mallocs = count([&] { st = loop->on_impact_state(j, t, t, after, t).status; }, news);
       Eigen::internal::set_is_malloc_allowed(true);
       ASSERT_TRUE(juggling::usable(st)) << f << " impact " << j + 1 << ": " << juggling::to_string(st);
       if (j < 3) continue;

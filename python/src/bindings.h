@@ -13,18 +13,33 @@
 namespace juggler::python {
 namespace py = pybind11;
 
+/// The Python name of a C++ enumerator: without the k prefix, in snake case
+/// ("kOutOfEnvelope" -> "out_of_envelope").
+inline std::string python_enum_name(const char* id) {
+  std::string out;
+  const char* c = id;
+  if (c[0] == 'k' && c[1] >= 'A' && c[1] <= 'Z') ++c;
+  for (; *c; ++c) {
+    if (*c >= 'A' && *c <= 'Z') {
+      if (!out.empty()) out += '_';
+      out += static_cast<char>(*c - 'A' + 'a');
+    } else {
+      out += *c;
+    }
+  }
+  return out;
+}
+
 /// A status enum of include/juggler/core/status.h as a Python enum, from the enum's
-/// StatusName table (values and texts) and the Python names, one per table row in the
-/// table's order (the C++ names without the k prefix, in snake case; the counts must
-/// match at compile time). Adds `description` (the table's text, as to_string),
-/// `usable`, `is_ok`, `is_degraded` and `is_failure` (KDL sign convention: 0 ok, > 0
-/// degraded but usable, < 0 failure). Not `ok`: a property of that name would hide the
-/// enum value `ok`.
+/// StatusName table (values, C++ names, texts): the Python names are the C++ ones
+/// without the k prefix, in snake case (python_enum_name). Adds `description` (the
+/// table's text, as to_string), `usable`, `is_ok`, `is_degraded` and `is_failure` (KDL
+/// sign convention: 0 ok, > 0 degraded but usable, < 0 failure). Not `ok`: a property of
+/// that name would hide the enum value `ok`.
 template <typename E, std::size_t N>
-py::enum_<E> status_enum(py::module_& m, const char* name, const char* doc, const StatusName<E> (&table)[N],
-                         const char* const (&names)[N]) {
+py::enum_<E> status_enum(py::module_& m, const char* name, const char* doc, const StatusName<E> (&table)[N]) {
   py::enum_<E> e(m, name, doc);
-  for (std::size_t i = 0; i < N; ++i) e.value(names[i], table[i].value, table[i].text);
+  for (std::size_t i = 0; i < N; ++i) e.value(python_enum_name(table[i].id).c_str(), table[i].value, table[i].text);
   e.def_property_readonly(
       "description", [&table](E s) { return std::string(status_name(table, s)); },
       "The C++ status text (to_string).");

@@ -33,15 +33,12 @@ using Solver = batting::ImpactSolver<>;
 
 void bind_ball(py::module_& m) {
   status_enum(m, "FlightStatus", "Outcome of a flight integration (juggler::ball::FlightStatus).",
-              ball::kFlightStatusNames,
-              {"ok", "event", "zero_duration", "invalid_state", "invalid_duration", "invalid_options",
-               "invalid_model", "step_size_underflow", "max_steps_exceeded", "non_finite"});
+              ball::kFlightStatusNames);
   status_enum(m, "ReboundStatus", "Outcome of the inverse reset map (juggler::ball::ReboundStatus).",
-              ball::kReboundStatusNames,
-              {"ok", "least_squares", "not_approaching", "invalid_input"});
+              ball::kReboundStatusNames);
   py::enum_<ball::ErrorNorm>(m, "ErrorNorm", "Error norm of the step-size control.")
-      .value("rms", ball::ErrorNorm::rms)
-      .value("max", ball::ErrorNorm::max);
+      .value("rms", ball::ErrorNorm::kRms)
+      .value("max", ball::ErrorNorm::kMax);
 
   py::class_<BallParams>(m, "BallParams",
                          "Physical parameters of the ball (docs/model.md section 1). Defaults: a table-tennis "
@@ -136,7 +133,9 @@ void bind_ball(py::module_& m) {
       .def_readonly("status", &FlightResult::status)
       .def_readonly("state", &FlightResult::state, "at time t (the end, the event, or the last accepted point)")
       .def_readonly("t", &FlightResult::t, "time reached (absolute, s)")
-      .def_readonly("event_index", &FlightResult::event_index)
+      .def_readonly("event_index", &FlightResult::event_index, "which event component fired (-1: none)")
+      .def_property_readonly("event_hit", &FlightResult::event_hit,
+                             "the flight stopped early at an event (status ok; state and t are the event's)")
       .def_readonly("event_value", &FlightResult::event_value, "g at the returned state (m)")
       .def_readonly("steps", &FlightResult::steps)
       .def_readonly("rejected", &FlightResult::rejected)
@@ -251,11 +250,7 @@ void bind_ball(py::module_& m) {
 
 void bind_batting(py::module_& m) {
   status_enum(m, "ImpactStatus", "Outcome of the per-impact computation (juggler::batting::ImpactStatus).",
-              batting::kImpactStatusNames,
-              {"ok", "not_converged", "invalid_measurement", "invalid_interval", "invalid_target",
-               "unphysical_throw", "no_normal", "orientation_out_of_range", "paddle_too_fast",
-               "not_approaching", "prediction_failed", "throw_failed", "orientation_failed", "invalid_options",
-               "work_limit"});
+              batting::kImpactStatusNames);
   py::enum_<batting::PredictionMethod>(m, "PredictionMethod")
       .value("least_squares", batting::PredictionMethod::kLeastSquares)
       .value("forward", batting::PredictionMethod::kForward);

@@ -196,13 +196,14 @@ LmResult least_squares(const py::function& fun, const py::object& x0_obj, const 
 
 void bind_nls(py::module_& m) {
   status_enum(m, "LmStatus", "Why a least-squares solve stopped (juggler::nls::LmStatus, docs/nls.md).",
-              nls::kLmStatusNames,
-              {"converged_gradient", "converged_function", "converged_step", "max_iterations", "stalled",
-               "residual_failed", "non_finite", "invalid_input"});
+              nls::kLmStatusNames);
   status_enum(m, "CovarianceStatus", "Outcome of the covariance at a solution (juggler::nls::CovarianceStatus).",
-              nls::kCovarianceStatusNames,
-              {"ok", "pseudo_inverse", "rank_deficient", "not_solved", "non_finite", "too_few_residuals",
-               "invalid_options"});
+              nls::kCovarianceStatusNames);
+  py::enum_<nls::LmCriterion>(m, "LmCriterion", "Which convergence criterion a solve met (not a status).")
+      .value("none", nls::LmCriterion::kNone)
+      .value("gradient", nls::LmCriterion::kGradient)
+      .value("function", nls::LmCriterion::kFunction)
+      .value("step", nls::LmCriterion::kStep);
   py::enum_<nls::JacobianMode>(m, "JacobianMode")
       .value("automatic", nls::JacobianMode::kAutomatic)
       .value("analytic", nls::JacobianMode::kAnalytic)
@@ -237,8 +238,10 @@ void bind_nls(py::module_& m) {
   py::class_<LmResult>(m, "LmResult", "Outcome of least_squares; x in the units of x0.")
       .def_readonly("x", &LmResult::x, "the returned parameters (the best point when usable)")
       .def_property_readonly("status", [](const LmResult& r) { return r.summary.status; })
-      .def_property_readonly("success", [](const LmResult& r) { return nls::converged(r.summary.status); },
-                             "a convergence criterion was met (status 0..2)")
+      .def_property_readonly("success", [](const LmResult& r) { return nls::is_ok(r.summary.status); },
+                             "a convergence criterion was met (status ok; converged_by says which)")
+      .def_property_readonly("converged_by", [](const LmResult& r) { return r.summary.converged_by; },
+                             "the convergence criterion met (LmCriterion; none unless status is ok)")
       .def_property_readonly("cost", [](const LmResult& r) { return r.summary.final_cost; },
                              "1/2 sum rho(|r_b(x)|^2) (1/2 |r(x)|^2 without a loss)")
       .def_property_readonly("initial_cost", [](const LmResult& r) { return r.summary.initial_cost; })

@@ -70,9 +70,7 @@ py::tuple sample_one(const F& f, double t) {
 
 void bind_planning(py::module_& m) {
   status_enum(m, "PlanStatus", "Outcome of planning or sampling a paddle motion (juggler::planning::PlanStatus).",
-              planning::kPlanStatusNames,
-              {"ok", "time_clamped", "tolerance_not_reached", "invalid_duration", "non_finite_input",
-               "not_rotation", "not_converged", "not_planned"});
+              planning::kPlanStatusNames);
   py::enum_<planning::SegmentKind>(m, "SegmentKind",
                                    "closed_form: rotation about one fixed axis; general: the Riemannian cubic's "
                                    "boundary value problem.")

@@ -198,9 +198,7 @@ void bind_robot(py::module_& m) {
            "A new Robot with the fixed frame `name` attached to `link` at link_T_frame (4x4, m): a paddle on "
            "a hand without editing the URDF. ValueError for an unknown link, a taken name or a bad transform.");
 
-  status_enum(m, "ClikStatus", "Outcome of a CLIK step (juggler::robot::ClikStatus).", robot::kClikStatusNames,
-              {"ok", "velocity_limited", "joint_limit_slowed", "near_singular", "secondary_limited",
-               "joint_saturated", "invalid_input", "numerical_failure"});
+  status_enum(m, "ClikStatus", "Outcome of a CLIK step (juggler::robot::ClikStatus).", robot::kClikStatusNames);
   py::class_<robot::ClikOptions>(m, "ClikOptions", "Options of CLIK (robot/clik.h, docs/model.md section 6).")
       .def(py::init<>())
       .def_readwrite("dt", &robot::ClikOptions::dt, "integration step, s, (0, 0.1]")

@@ -65,9 +65,7 @@ class ProgressRecorder final : public sim::Recorder {
 
 void bind_sim(py::module_& m) {
   status_enum(m, "SimStatus", "Outcome of a simulated run (juggler::sim::SimStatus).",
-              sim::kSimStatusNames,
-              {"ok", "out_of_envelope", "dropped", "planning_failed", "robot_failed", "flight_failed",
-               "invalid_input", "infeasible"});
+              sim::kSimStatusNames);
   py::enum_<sim::PaddleMode>(m, "PaddleMode", "How the paddles move: kinematic (exactly as planned) or robot (CLIK).")
       .value("kinematic", sim::PaddleMode::kKinematic)
       .value("robot", sim::PaddleMode::kRobot);

@@ -47,7 +47,7 @@ def test_plane_event_hits_at_the_parabola_time():
     # drop from z = 1 onto z = 0 with radius 0.02: contact at sqrt(2 (1 - 0.02) / g)
     r = j.integrate(j.drag_free_model(), j.BallState([0, 0, 1.0], [0, 0, 0]), 2.0,
                     plane=([0, 0, 0], [0, 0, 1], 0.02))
-    assert r.status == j.FlightStatus.event and r.status.usable and r.status.is_degraded
+    assert r.status == j.FlightStatus.ok and r.event_hit and r.event_index == 0  # an event is not a degradation
     assert r.t == pytest.approx(math.sqrt(2 * 0.98 / 9.81), abs=1e-11)
 
 

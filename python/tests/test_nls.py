@@ -62,7 +62,8 @@ def test_misra1a_certified_values_analytic_jacobian(misra1a, start):
     x, y, s1, s2, cert, sd, rss = misra1a
     r = juggler.least_squares(misra_fun(x, y), s1 if start == 1 else s2, jac=misra_jac(x))
     assert r.success, r.status
-    assert r.status.is_ok or r.status in (juggler.LmStatus.converged_function, juggler.LmStatus.converged_step)
+    assert r.status == juggler.LmStatus.ok and r.success
+    assert r.converged_by in (juggler.LmCriterion.gradient, juggler.LmCriterion.function, juggler.LmCriterion.step)
     assert lre(r.x, cert) >= 6.0
     assert lre(2.0 * r.cost, rss) >= 6.0
     assert r.covariance_status == juggler.CovarianceStatus.ok
@@ -159,9 +160,11 @@ def test_bad_input_raises_naming_the_field():
 
 
 def test_status_enums_from_the_tables():
-    assert juggler.LmStatus.converged_gradient.value == 0
+    assert juggler.LmStatus.ok.value == 0 and juggler.LmStatus.ok.description == "converged"
+    assert not hasattr(juggler.LmStatus, "converged_function")  # a criterion, not a status: LmCriterion
     assert juggler.LmStatus.invalid_input.value == -3
     assert juggler.LmStatus.stalled.is_degraded and juggler.LmStatus.non_finite.is_failure
     assert juggler.LmStatus.max_iterations.description == "iteration cap reached"
     assert juggler.ImpactStatus.work_limit.value == -13
-    assert juggler.FlightStatus.event.description == "event: stopped at an event"
+    assert juggler.FlightStatus.step_size_underflow.description == "step size underflow"
+    assert not hasattr(juggler.FlightStatus, "event")  # FlightResult.event_hit, with status ok

@@ -218,6 +218,7 @@ struct BallEstimator::Impl {
 
   bool has_fit = false;
   bool window_from_break = false;  // the current (collecting) window was started by a break
+  bool new_window = false;         // the last update() detected a break or fitted a window a break started
   BallEstimate est;
   SpinPrior prior, next_prior;
   bool next_prior_set = false;
@@ -256,6 +257,7 @@ struct BallEstimator::Impl {
     any_frame = false;
     has_fit = false;
     window_from_break = false;
+    new_window = false;
     est = BallEstimate();
     set_prior(o.default_spin_prior);
     next_prior_set = false;
@@ -339,7 +341,8 @@ struct BallEstimator::Impl {
           s = lm_more.solve(fn, theta);
           s.iterations += first;
         } else if (s.status == nls::LmStatus::kMaxIterations) {
-          s.status = nls::LmStatus::kConvergedFunction;
+          s.status = nls::LmStatus::kOk;  // the update's own criterion (update_tolerance)
+          s.converged_by = nls::LmCriterion::kFunction;
         }
       } else {
         s = lm_first.solve(fn, theta);
@@ -463,6 +466,7 @@ struct BallEstimator::Impl {
 
   EstimatorStatus update(double t, const Vec3& z, const Mat3& R) {
     ++counters.updates;
+    new_window = false;
     if (!std::isfinite(t) || !z.allFinite() || !R.allFinite()) {
       ++counters.rejected;
       return EstimatorStatus::kNonFiniteInput;
@@ -488,7 +492,7 @@ struct BallEstimator::Impl {
       if (count == 0 && !window_from_break && est.windows == 0) est.windows = 1;
       append(f);
       accept_time(t);
-      if (count < o.min_frames) return EstimatorStatus::kCollecting;
+      if (count < o.min_frames) return EstimatorStatus::kOk;  // collecting: no estimate yet (has_fit false)
       const EstimatorStatus st = fit(false);
       if (is_failure(st)) {
         --count;
@@ -503,11 +507,11 @@ struct BallEstimator::Impl {
         ++start;
         --count;
         ++counters.gated;
-        return EstimatorStatus::kCollecting;
+        return EstimatorStatus::kOk;  // collecting on
       }
-      const bool from_break = window_from_break;
+      new_window = window_from_break;  // the first fit of a window a break started
       window_from_break = false;
-      return from_break ? EstimatorStatus::kNewWindow : st;
+      return st;
     }
 
     const double d2 = innovation(t, z, R);
@@ -548,8 +552,9 @@ struct BallEstimator::Impl {
     const double before = newest().t;
     begin_window(true);
     for (int i = 0; i < n_pending; ++i) append(pending[i]);
+    EstimatorStatus st = EstimatorStatus::kOk;  // no fit yet when min_frames > break_frames
     if (count >= o.min_frames) {
-      const EstimatorStatus st = fit(false);
+      st = fit(false);
       if (is_failure(st)) {  // keep the old window and the suspects
         start = saved_start;
         count = saved_count;
@@ -568,7 +573,8 @@ struct BallEstimator::Impl {
     break_after = pending[0].t;
     n_pending = 0;
     ++counters.breaks;
-    return EstimatorStatus::kNewWindow;
+    new_window = true;
+    return st;
   }
 
   // Appends only add frames after the window, and a compaction moves the whole window
@@ -644,6 +650,7 @@ EstimatorStatus BallEstimator::state_at(double t, ball::BallState& x, Mat9* cova
 }
 const BallEstimate& BallEstimator::estimate() const { return impl_->est; }
 bool BallEstimator::has_estimate() const { return impl_->has_fit; }
+bool BallEstimator::new_window() const { return impl_->new_window; }
 namespace {
 EstimatorStatus check_prior(const SpinPrior& prior) {
   if (!prior.mean.allFinite() || !prior.covariance.allFinite()) return EstimatorStatus::kNonFiniteInput;

@@ -409,7 +409,6 @@ ClikResult Clik::step(const Eigen::Ref<const VecX>& q, const PoseTarget* targets
   if (alpha < 1.0) status = ClikStatus::kSecondaryLimited;
   if (min_sv < options_.singular_threshold) status = ClikStatus::kNearSingular;
   if (result.slowed_joints > 0) status = ClikStatus::kJointLimitSlowed;
-  if (saturated > 0) status = ClikStatus::kJointSaturated;
   if (scale < 1.0) status = ClikStatus::kVelocityLimited;
   return finish(status);
 }

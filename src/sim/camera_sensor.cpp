@@ -166,13 +166,14 @@ void CameraSensor::process(const CameraFrame& f) {
     return;
   }
   if (identifier_) identifier_->add_frame(f.t_exposure, f.world_p, f.covariance);
-  if (s == estimation::EstimatorStatus::kNewWindow) {
+  if (estimator_.new_window()) {
     before_valid_ = last_fit_valid_;
     if (before_valid_) before_break_ = last_fit_;
     break_pending_ = true;
   }
-  const bool fitted = s == estimation::EstimatorStatus::kOk || s == estimation::EstimatorStatus::kNotConverged ||
-                      (s == estimation::EstimatorStatus::kNewWindow && estimator_.has_estimate());
+  // Fitted: kOk or kNotConverged with an estimate (kOk without one: still collecting).
+  const bool fitted = (s == estimation::EstimatorStatus::kOk || s == estimation::EstimatorStatus::kNotConverged) &&
+                      estimator_.has_estimate();
   if (fitted) ++fits_;
   if (break_pending_ && estimator_.has_estimate() && fitted) on_break();
   if (fitted) maybe_report(f.t_delivery);

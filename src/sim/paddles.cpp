@@ -130,6 +130,7 @@ PaddleStepStatus RobotPaddles::advance(const juggling::Loop& loop, double t0, do
   }
   if (s > 0) ++stats.degraded_steps;
   if (s < static_cast<int>(stats.clik_status_counts.size())) ++stats.clik_status_counts[static_cast<std::size_t>(s)];
+  if (r.saturated_joints > 0) ++stats.saturated_steps;
   if (r.status == robot::ClikStatus::kVelocityLimited || r.velocity_scale < 1.0) ++stats.limited_steps;
   if (r.max_position_error > tracking_bound) ++stats.tracking_violations;
   stats.min_velocity_scale = std::min(stats.min_velocity_scale, r.velocity_scale);

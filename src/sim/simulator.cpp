@@ -12,6 +12,23 @@
 
 namespace juggler::sim {
 
+namespace {
+/// An exception of the recorder, told apart from the run's own: SimStatus::kOutputFailed
+/// (the others are kInternalError).
+struct OutputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+/// Calls the recorder; its exceptions become OutputError.
+template <typename F>
+void to_recorder(F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    throw OutputError(e.what());
+  }
+}
+}  // namespace
+
 ball::Dopri5Options SimOptions::tight_flight() {
   ball::Dopri5Options o;
   o.rtol = 1e-12;
@@ -91,11 +108,11 @@ class DelayedLoop final : public juggling::Loop {
   double delay = 0.0;
   const juggling::JugglerConfig& config() const override { return inner->config(); }
   juggling::JugglerStatus start(double, const ball::BallState&) override { return juggling::JugglerStatus::kInvalidInput; }
-  juggling::JugglerStatus on_impact_state(int, double, double, const ball::BallState&, double) override {
-    return juggling::JugglerStatus::kInvalidInput;
+  juggling::LoopOutcome on_impact_state(int, double, double, const ball::BallState&, double) override {
+    return {juggling::JugglerStatus::kInvalidInput};
   }
-  juggling::JugglerStatus replan(double, const ball::BallState&, double) override {
-    return juggling::JugglerStatus::kInvalidInput;
+  juggling::LoopOutcome replan(double, const ball::BallState&, double) override {
+    return {juggling::JugglerStatus::kInvalidInput};
   }
   planning::PlanStatus reference(int k, double t, planning::MotionSample& out) const override {
     return inner->reference(k, t - delay, out);
@@ -160,7 +177,7 @@ struct Simulator::Impl {
       row.paddle_ref[static_cast<std::size_t>(k)] = s.position;
     }
     if (!paddles->joints(t, row.q)) row.q.resize(0);
-    rec->row(row);
+    to_recorder([&] { rec->row(row); });
   }
 
   void run_loop(const ball::BallState& initial, Recorder* rec, const std::string& name, SimResult& res);
@@ -206,9 +223,12 @@ SimResult Simulator::run(const ball::BallState& initial, Recorder* recorder, con
   }
   try {
     impl_->run_loop(initial, recorder, name, res);
-  } catch (const std::exception& e) {  // allocation failure in the traces, a recorder's I/O error
-    res.status = SimStatus::kPlanningFailed;
-    res.message = std::string("exception: ") + e.what();
+  } catch (const OutputError& e) {  // a recorder's I/O error
+    res.status = SimStatus::kOutputFailed;
+    res.message = std::string("output failed: ") + e.what();
+  } catch (const std::exception& e) {  // e.g. an allocation failure in the traces
+    res.status = SimStatus::kInternalError;
+    res.message = std::string("internal error: ") + e.what();
   }
   // Long runs (issue 14): over every impact, streamed (errors may keep only the last ones).
   res.mean_error = res.error_windows.mean();
@@ -219,8 +239,8 @@ SimResult Simulator::run(const ball::BallState& initial, Recorder* recorder, con
     try {
       recorder->end(res);
     } catch (const std::exception& e) {
-      if (res.completed()) res.status = SimStatus::kPlanningFailed;
-      res.message += std::string("; recorder: ") + e.what();
+      if (res.completed()) res.status = SimStatus::kOutputFailed;
+      res.message += std::string(res.message.empty() ? "" : "; ") + "output failed: " + e.what();
     }
   }
   return res;
@@ -243,7 +263,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
     info.name = name;
     info.paddles = paddles->name();
     info.joint_names = paddles->joint_names();
-    rec->begin(info);
+    to_recorder([&] { rec->begin(info); });
   }
   TraceRow row;
   PaddleStats stats;
@@ -255,6 +275,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
   };
   auto finish_stats = [&]() {
     res.clik_status_counts = stats.clik_status_counts;
+    res.saturated_steps = stats.saturated_steps;
     res.max_tracking_error = stats.max_tracking_error;
     res.min_velocity_scale = stats.min_velocity_scale;
     res.counts.tracking_steps = stats.tracking_violations;
@@ -328,12 +349,14 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
       for (int p = 0; p < 2; ++p) L.reference(p, t0, before[p]);
       if (report.kind == BallReport::Kind::kAfterImpact) {
         if (report.impact != L.planned_impacts()) continue;  // stale: that impact is planned
-        js = L.on_impact_state(report.impact, report.t_impact, report.t_state, report.state, t0);
-        if (js == juggling::JugglerStatus::kFinished) continue;
+        const juggling::LoopOutcome o = L.on_impact_state(report.impact, report.t_impact, report.t_state, report.state, t0);
+        if (o.action == juggling::LoopAction::kFinished) continue;
+        js = o.status;
       } else {
         if (report.impact != contacts) continue;  // an estimate of a flight that has ended
-        js = L.replan(report.t_state, report.state, t0);
-        if (js == juggling::JugglerStatus::kCommitted) continue;
+        const juggling::LoopOutcome o = L.replan(report.t_state, report.state, t0);
+        if (o.action == juggling::LoopAction::kCommitted) continue;
+        js = o.status;
         if (juggling::usable(js)) ++res.replans;
       }
       if (js == juggling::JugglerStatus::kInfeasibleRefused) {
@@ -352,7 +375,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
         return;
       }
       if (js == juggling::JugglerStatus::kInfeasible) ++res.counts.infeasible_plans;
-      else if (juggling::is_degraded(js) && js != juggling::JugglerStatus::kFinished) ++res.counts.degraded_plans;
+      else if (juggling::is_degraded(js)) ++res.counts.degraded_plans;
       // Perception (issue 12): the sensor learns the plan; the estimate it was made from;
       // the jump of the references' acceleration at this instant (docs/perception.md).
       {
@@ -396,7 +419,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
       }
       ball = fr.state;
       t = fr.t;
-      if (fr.status != ball::FlightStatus::event) break;
+      if (!fr.event_hit()) break;
       if (fr.event_index == 0) {
         res.drop = DropReason::kFloor;
         res.drops = 1;
@@ -491,7 +514,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
       if (options.keep_impacts > 0 && static_cast<int>(res.impacts.size()) >= options.keep_impacts)
         res.impacts.erase(res.impacts.begin());
       res.impacts.push_back(o);
-      if (rec) rec->impact(o);
+      if (rec) to_recorder([&] { rec->impact(o); });
       ball.v = post.v;
       ball.w = post.w;
       if (contacts >= n) {

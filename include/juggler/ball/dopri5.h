@@ -39,12 +39,12 @@
 
 namespace juggler::ball {
 
-enum class ErrorNorm : int { rms = 0, max = 1 };
+enum class ErrorNorm : int { kRms = 0, kMax = 1 };
 
 struct Dopri5Options {
   double rtol = 1e-10;         ///< relative tolerance, in [0, 1); rtol + atol > 0
   double atol = 1e-10;         ///< absolute tolerance (m, m/s), >= 0
-  ErrorNorm norm = ErrorNorm::rms;
+  ErrorNorm norm = ErrorNorm::kRms;
   double initial_step = 0.0;   ///< s, >= 0; 0 = automatic (Hairer's heuristic, 1 extra evaluation)
   double max_step = 0.0;       ///< s, >= 0; 0 = |duration|
   double min_step = 0.0;       ///< s, >= 0; smaller requested steps fail (0: 16 eps |t|)
@@ -64,7 +64,7 @@ struct Dopri5Options {
     if (!finite(rtol) || rtol < 0.0 || rtol >= 1.0) return "Dopri5Options.rtol: expected a finite value in [0, 1)";
     if (!finite(atol) || atol < 0.0) return "Dopri5Options.atol: expected a finite value >= 0";
     if (!(rtol + atol > 0.0)) return "Dopri5Options.rtol/atol: expected rtol + atol > 0";
-    if (norm != ErrorNorm::rms && norm != ErrorNorm::max) return "Dopri5Options.norm: expected rms or max";
+    if (norm != ErrorNorm::kRms && norm != ErrorNorm::kMax) return "Dopri5Options.norm: expected rms or max";
     if (!finite(initial_step) || initial_step < 0.0) return "Dopri5Options.initial_step: expected a finite value >= 0 (0 = automatic)";
     if (!finite(max_step) || max_step < 0.0) return "Dopri5Options.max_step: expected a finite value >= 0 (0 = |duration|)";
     if (!finite(min_step) || min_step < 0.0) return "Dopri5Options.min_step: expected a finite value >= 0";
@@ -85,11 +85,11 @@ struct Dopri5Options {
 
 /// Outcome of one adaptive integration.
 struct FlightResult {
-  FlightStatus status = FlightStatus::ok;
+  FlightStatus status = FlightStatus::kOk;
   BallState state;            ///< at time t (the end, the event, or the last accepted point)
   double t = 0.0;             ///< time reached (absolute, s)
-  int event_index = -1;       ///< which event component fired (status == event)
-  double event_value = 0.0;   ///< g at the returned state (status == event)
+  int event_index = -1;       ///< which event component fired (-1: none, see event_hit())
+  double event_value = 0.0;   ///< g at the returned state (when event_hit())
   int steps = 0;              ///< accepted steps (the iterations)
   int rejected = 0;           ///< rejected steps
   int evaluations = 0;        ///< right-hand-side evaluations
@@ -97,6 +97,9 @@ struct FlightResult {
   double seconds = 0.0;       ///< wall time of the call
   bool has_sensitivity = false;
   BallJacobian sensitivity = BallJacobian::Identity();  ///< d state(t) / d state(t0)
+  /// The flight stopped early at an event (state and time are the event's); with kOk.
+  /// A duration of 0 is kOk too: the state returned unchanged, t = t0.
+  bool event_hit() const { return event_index >= 0; }
 };
 
 namespace detail {
@@ -247,10 +250,10 @@ inline double scaled_error(const VecN<6>& err, const VecN<6>& y0, const VecN<6>&
   for (int i = 0; i < 6; ++i) {
     const double q = err[i] / (o.atol + o.rtol * std::max(std::abs(y0[i]), std::abs(y1[i])));
     nan |= std::isnan(q);
-    acc = o.norm == ErrorNorm::rms ? acc + q * q : std::max(acc, std::abs(q));
+    acc = o.norm == ErrorNorm::kRms ? acc + q * q : std::max(acc, std::abs(q));
   }
   if (nan) return std::numeric_limits<double>::quiet_NaN();
-  return o.norm == ErrorNorm::rms ? std::sqrt(acc / 6.0) : acc;
+  return o.norm == ErrorNorm::kRms ? std::sqrt(acc / 6.0) : acc;
 }
 
 /// Hairer's starting step (DOPRI5 HINIT), order 5. One evaluation of f.
@@ -321,8 +324,8 @@ inline double brent_crossing(const F& f, double a, double b, double fa, double f
 inline bool crossed(double g0, double g1, EventDirection d) {
   const bool rising = g0 < 0 && g1 >= 0, falling = g0 > 0 && g1 <= 0;
   switch (d) {
-    case EventDirection::rising: return rising;
-    case EventDirection::falling: return falling;
+    case EventDirection::kRising: return rising;
+    case EventDirection::kFalling: return falling;
     default: return rising || falling;
   }
 }
@@ -457,7 +460,7 @@ void dopri5_run(const Sys& f, const BallState& x0, double t0, double duration,
   f(s.y0(), s.k1());
   r.evaluations = 1;
   if (!s.k1().allFinite()) {
-    r.status = FlightStatus::non_finite;
+    r.status = FlightStatus::kNonFinite;
     return;
   }
   double t = t0;
@@ -483,8 +486,8 @@ void dopri5_run(const Sys& f, const BallState& x0, double t0, double duration,
   for (;;) {
     if (attempts >= max_steps || std::abs(h) < hmin) {  // report the last accepted point
       write_state(s.y0(), t);
-      r.status = attempts >= max_steps ? FlightStatus::max_steps_exceeded
-                                         : FlightStatus::step_size_underflow;
+      r.status = attempts >= max_steps ? FlightStatus::kMaxStepsExceeded
+                                         : FlightStatus::kStepSizeUnderflow;
       return;
     }
     bool last = false;
@@ -550,7 +553,7 @@ void dopri5_run(const Sys& f, const BallState& x0, double t0, double duration,
           r.state = xe;
           r.event_index = fired;
           r.event_value = events.values(t_event, r.state)[fired];
-          r.status = r.state.is_finite() ? FlightStatus::event : FlightStatus::non_finite;
+          r.status = r.state.is_finite() ? FlightStatus::kOk : FlightStatus::kNonFinite;
           return;
         }
         g_prev = g_new;
@@ -563,7 +566,7 @@ void dopri5_run(const Sys& f, const BallState& x0, double t0, double duration,
       t = tnew;
       if (last) {
         write_state(s.y0(), t);
-        r.status = FlightStatus::ok;
+        r.status = FlightStatus::kOk;
         return;
       }
       if (std::abs(hnew) > hmax) hnew = dir * hmax;
@@ -591,15 +594,14 @@ FlightResult integrate_dopri5(const FlightModel<Coeffs>& model, const BallState&
   r.state = x0;
   r.t = t0;
   r.has_sensitivity = options.sensitivities;
-  FlightStatus bad = FlightStatus::ok;
-  if (options.check() != nullptr) bad = FlightStatus::invalid_options;
-  else if (!model.valid()) bad = FlightStatus::invalid_model;
+  FlightStatus bad = FlightStatus::kOk;
+  if (options.check() != nullptr) bad = FlightStatus::kInvalidOptions;
+  else if (!model.valid()) bad = FlightStatus::kInvalidModel;
   else if (!std::isfinite(t0) || !std::isfinite(duration) || !std::isfinite(t0 + duration) ||
            (duration < 0.0 && !options.allow_backward))
-    bad = FlightStatus::invalid_duration;
-  else if (!x0.is_finite()) bad = FlightStatus::invalid_state;
-  else if (duration == 0.0) bad = FlightStatus::zero_duration;
-  if (bad != FlightStatus::ok) {
+    bad = FlightStatus::kInvalidDuration;
+  else if (!x0.is_finite()) bad = FlightStatus::kInvalidState;
+  if (bad != FlightStatus::kOk || duration == 0.0) {  // duration 0: kOk, the state unchanged
     r.status = bad;
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return r;
@@ -625,11 +627,11 @@ template <typename Coeffs>
 FlightStatus integrate_dopri5_fixed(const FlightModel<Coeffs>& model, const BallState& x0,
                                     double duration, int steps, BallState& x1) {
   x1 = x0;
-  if (!model.valid()) return FlightStatus::invalid_model;
-  if (steps < 1) return FlightStatus::invalid_options;
-  if (!std::isfinite(duration)) return FlightStatus::invalid_duration;
-  if (!x0.is_finite()) return FlightStatus::invalid_state;
-  if (duration == 0.0) return FlightStatus::zero_duration;
+  if (!model.valid()) return FlightStatus::kInvalidModel;
+  if (steps < 1) return FlightStatus::kInvalidOptions;
+  if (!std::isfinite(duration)) return FlightStatus::kInvalidDuration;
+  if (!x0.is_finite()) return FlightStatus::kInvalidState;
+  if (duration == 0.0) return FlightStatus::kOk;  // the state unchanged
   const detail::PlainSystem<FlightModel<Coeffs>> f{model, x0.w};
   detail::VecN<6> y;
   y << x0.p, x0.v;
@@ -644,7 +646,7 @@ FlightStatus integrate_dopri5_fixed(const FlightModel<Coeffs>& model, const Ball
   y = s.y0();
   x1.p = y.head<3>();
   x1.v = y.tail<3>();
-  return x1.is_finite() ? FlightStatus::ok : FlightStatus::non_finite;
+  return x1.is_finite() ? FlightStatus::kOk : FlightStatus::kNonFinite;
 }
 
 // The default flight model's integrations are compiled once, in src/ball/dopri5.cpp (a

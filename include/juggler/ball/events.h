@@ -4,10 +4,10 @@
 // tolerance, default 1e-12 s).
 //
 //   auto floor = make_event([](double, const BallState& x) { return x.p.z() - 0.02; },
-//                           EventDirection::falling);
+//                           EventDirection::kFalling);
 //   auto both  = make_events<2>([&](double t, const BallState& x) {
 //                  return Eigen::Vector2d(x.p.z() - r, paddle_gap(t, x)); },
-//                  {EventDirection::falling, EventDirection::falling});
+//                  {EventDirection::kFalling, EventDirection::kFalling});
 //
 // Direction is taken along the integration: `falling` means g goes from > 0 to <= 0 as
 // the integrator advances (forward or backward in time). A component whose value is
@@ -23,7 +23,7 @@
 
 namespace juggler::ball {
 
-enum class EventDirection : int { falling = -1, any = 0, rising = 1 };
+enum class EventDirection : int { kFalling = -1, kAny = 0, kRising = 1 };
 
 /// No events (the default): compiled out of the integrator.
 struct NoEvents {
@@ -54,7 +54,7 @@ struct EventSet {
 };
 
 template <typename G>
-EventSet<1, std::decay_t<G>> make_event(G&& g, EventDirection direction = EventDirection::any) {
+EventSet<1, std::decay_t<G>> make_event(G&& g, EventDirection direction = EventDirection::kAny) {
   return EventSet<1, std::decay_t<G>>{std::forward<G>(g), {direction}};
 }
 template <int K, typename G>
@@ -74,7 +74,7 @@ struct PlaneClearance {
 /// "The ball touches the plane", approached from the normal's side (falling clearance).
 inline EventSet<1, PlaneClearance> plane_contact_event(const Vec3& point, const Vec3& unit_normal,
                                                        double ball_radius) {
-  return make_event(PlaneClearance{point, unit_normal, ball_radius}, EventDirection::falling);
+  return make_event(PlaneClearance{point, unit_normal, ball_radius}, EventDirection::kFalling);
 }
 
 }  // namespace juggler::ball

@@ -14,7 +14,7 @@
 //
 // When I - Avv is singular (a frictionless mirror: the tangential paddle velocity does
 // not reach the ball), Bvv is the pseudo-inverse: the minimum-norm v_c that meets v+ in
-// least squares (ReboundStatus::least_squares).
+// least squares (ReboundStatus::kLeastSquares).
 //
 // Factories:
 //  - elastic_racket(k_p, e, ball): Nakashima et al. (2010) racket model, docs/model.md defaults
@@ -131,13 +131,13 @@ struct ReboundModelT {
                                         Vec3T<S>& world_v_contact, S& residual) const {
     using std::isfinite;
     for (int i = 0; i < 9; ++i)
-      if (!isfinite(world_R_paddle.data()[i])) return ReboundStatus::invalid_input;
+      if (!isfinite(world_R_paddle.data()[i])) return ReboundStatus::kInvalidInput;
     for (int i = 0; i < 3; ++i)
       if (!isfinite(v_minus[i]) || !isfinite(v_plus[i]) || !isfinite(w_minus[i]))
-        return ReboundStatus::invalid_input;
+        return ReboundStatus::kInvalidInput;
     world_v_contact = paddle_velocity(world_R_paddle, v_minus, v_plus, w_minus);
     residual = (apply(world_R_paddle, world_v_contact, v_minus, w_minus).v - v_plus).norm();
-    return invertible ? ReboundStatus::ok : ReboundStatus::least_squares;
+    return invertible ? ReboundStatus::kOk : ReboundStatus::kLeastSquares;
   }
 
   template <typename T>
@@ -215,11 +215,11 @@ struct TableContact {
   }
 };
 
-enum class TableRegime : int { rolling = 0, slipping = 1 };
+enum class TableRegime : int { kRolling = 0, kSlipping = 1 };
 
 struct TableRebound {
-  ReboundStatus status = ReboundStatus::ok;
-  TableRegime regime = TableRegime::rolling;
+  ReboundStatus status = ReboundStatus::kOk;
+  TableRegime regime = TableRegime::kRolling;
   double alpha = 0.0;    ///< tangential impulse / (m |u_t|)
   ReboundModel model;    ///< constant matrices valid for this impact
   PostImpact out;        ///< the rebound (v+, w+), world frame
@@ -246,7 +246,7 @@ inline TableRebound table_slip_roll(const TableContact& contact, const BallParam
   t.out = PostImpact{v_minus, w_minus};
   if (!world_R_table.allFinite() || !world_v_table.allFinite() || !v_minus.allFinite() ||
       !w_minus.allFinite()) {
-    t.status = ReboundStatus::invalid_input;
+    t.status = ReboundStatus::kInvalidInput;
     return t;
   }
   const Vec3 u = world_R_table.transpose() * (v_minus - world_v_table);
@@ -256,15 +256,15 @@ inline TableRebound table_slip_roll(const TableContact& contact, const BallParam
   const double roll_alpha = kappa / (1.0 + kappa);
   const double cap = contact.friction * (1.0 + e) * std::abs(u.z());
   if (roll_alpha * ut <= cap) {
-    t.regime = TableRegime::rolling;
+    t.regime = TableRegime::kRolling;
     t.alpha = roll_alpha;
   } else {
-    t.regime = TableRegime::slipping;
+    t.regime = TableRegime::kSlipping;
     t.alpha = cap / ut;
   }
   t.model = tangential_impulse_rebound(t.alpha, e, ball);
   if (!(u.z() < 0.0)) {
-    t.status = ReboundStatus::not_approaching;
+    t.status = ReboundStatus::kNotApproaching;
     return t;
   }
   t.out = t.model.apply(world_R_table, world_v_table, v_minus, w_minus);

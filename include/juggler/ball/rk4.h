@@ -24,19 +24,19 @@ template <typename T> using type_identity_t = typename type_identity<T>::type;
 }  // namespace detail
 
 /// x1 = flight of x0 over `duration` (s, any sign) in `steps` RK4 steps (>= 1).
-/// Status: ok; zero_duration (x1 = x0); invalid_state / invalid_duration /
-/// invalid_options (steps < 1) / invalid_model / non_finite (then x1 is not usable).
+/// Status: kOk (a duration of 0: x1 = x0); kInvalidState / kInvalidDuration /
+/// kInvalidOptions (steps < 1) / kInvalidModel / kNonFinite (then x1 is not usable).
 template <typename S, typename Coeffs>
 FlightStatus integrate_rk4(const FlightModel<Coeffs>& model, const BallStateT<S>& x0,
                            const detail::type_identity_t<S>& duration, int steps,
                            BallStateT<S>& x1) {
   using std::isfinite;
   x1 = x0;
-  if (!model.valid()) return FlightStatus::invalid_model;
-  if (steps < 1) return FlightStatus::invalid_options;
-  if (!isfinite(value_of(duration))) return FlightStatus::invalid_duration;
-  if (!x0.is_finite()) return FlightStatus::invalid_state;
-  if (value_of(duration) == 0) return FlightStatus::zero_duration;
+  if (!model.valid()) return FlightStatus::kInvalidModel;
+  if (steps < 1) return FlightStatus::kInvalidOptions;
+  if (!isfinite(value_of(duration))) return FlightStatus::kInvalidDuration;
+  if (!x0.is_finite()) return FlightStatus::kInvalidState;
+  if (value_of(duration) == 0) return FlightStatus::kOk;  // the state unchanged
 
   const S h = duration / S(steps);
   const S half = S(0.5) * h, sixth = h / S(6);
@@ -55,7 +55,7 @@ FlightStatus integrate_rk4(const FlightModel<Coeffs>& model, const BallStateT<S>
   }
   x1.p = p;
   x1.v = v;
-  return x1.is_finite() ? FlightStatus::ok : FlightStatus::non_finite;
+  return x1.is_finite() ? FlightStatus::kOk : FlightStatus::kNonFinite;
 }
 
 /// RK4 flight in double with its exact derivative d x1 / d x0 (9x9, [p; v; w] order),

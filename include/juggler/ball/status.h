@@ -1,67 +1,47 @@
 #pragma once
 // Status codes of the ball module, KDL sign convention: 0 ok, > 0 degraded but usable,
-// < 0 failure (the output is not to be used).
-
-#include <type_traits>
+// < 0 failure (the output is not to be used). See core/status.h.
 
 #include <juggler/core/status.h>
 
 namespace juggler::ball {
 
+/// Outcome of a flight integration. Stopping at an event, and a duration of 0 (the state
+/// returned unchanged), are kOk: FlightResult::event_hit() says which.
 enum class FlightStatus : int {
-  ok = 0,                    ///< integrated over the whole duration
-  event = 1,                 ///< stopped early at an event (state and time are the event's)
-  zero_duration = 2,         ///< duration 0: the state is returned unchanged
-  invalid_state = -1,        ///< NaN or infinite initial state
-  invalid_duration = -2,     ///< NaN/infinite duration, or negative with backward disallowed
-  invalid_options = -3,      ///< options out of range (see the options' validate())
-  invalid_model = -4,        ///< non-finite or non-physical model parameters
-  step_size_underflow = -5,  ///< the error control asked for a step below min_step
-  max_steps_exceeded = -6,   ///< more than max_steps attempted steps
-  non_finite = -7,           ///< the state or its derivative became NaN/infinite in flight
+  kOk = 0,                  ///< integrated over the whole duration, or up to the first event
+  kInvalidState = -1,       ///< NaN or infinite initial state
+  kInvalidDuration = -2,    ///< NaN/infinite duration, or negative with backward disallowed
+  kInvalidOptions = -3,     ///< options out of range (see the options' validate())
+  kInvalidModel = -4,       ///< non-finite or non-physical model parameters
+  kStepSizeUnderflow = -5,  ///< the error control asked for a step below min_step
+  kMaxStepsExceeded = -6,   ///< more than max_steps attempted steps
+  kNonFinite = -7,          ///< the state or its derivative became NaN/infinite in flight
 };
+JUGGLER_STATUS_NAMES(FlightStatus,
+    JUGGLER_STATUS_ROW(kOk, "ok"),
+    JUGGLER_STATUS_ROW(kInvalidState, "invalid state: NaN or infinite component"),
+    JUGGLER_STATUS_ROW(kInvalidDuration, "invalid duration: NaN/infinite, or negative with backward integration disallowed"),
+    JUGGLER_STATUS_ROW(kInvalidOptions, "invalid options: out of range"),
+    JUGGLER_STATUS_ROW(kInvalidModel, "invalid model: non-finite or non-physical parameters"),
+    JUGGLER_STATUS_ROW(kStepSizeUnderflow, "step size underflow"),
+    JUGGLER_STATUS_ROW(kMaxStepsExceeded, "maximum number of steps exceeded"),
+    JUGGLER_STATUS_ROW(kNonFinite, "state became non-finite during integration"));
 
-inline constexpr StatusName<FlightStatus> kFlightStatusNames[] = {
-    {FlightStatus::ok, "ok"},
-    {FlightStatus::event, "event: stopped at an event"},
-    {FlightStatus::zero_duration, "zero duration: state unchanged"},
-    {FlightStatus::invalid_state, "invalid state: NaN or infinite component"},
-    {FlightStatus::invalid_duration, "invalid duration: NaN/infinite, or negative with backward integration disallowed"},
-    {FlightStatus::invalid_options, "invalid options: out of range"},
-    {FlightStatus::invalid_model, "invalid model: non-finite or non-physical parameters"},
-    {FlightStatus::step_size_underflow, "step size underflow"},
-    {FlightStatus::max_steps_exceeded, "maximum number of steps exceeded"},
-    {FlightStatus::non_finite, "state became non-finite during integration"},
-};
-inline const char* to_string(FlightStatus s) { return status_name(kFlightStatusNames, s); }
-
-
+/// Outcome of an inverse reset map or of the table rebound.
 enum class ReboundStatus : int {
-  ok = 0,
-  least_squares = 1,  ///< I - Avv singular: minimum-norm paddle velocity, v+ met in least squares
-  not_approaching = 2,///< table model: the ball does not move into the surface (no impact)
-  invalid_input = -1, ///< NaN or infinite input
+  kOk = 0,
+  kLeastSquares = 1,    ///< I - Avv singular: minimum-norm paddle velocity, v+ met in least squares
+  /// Table model: the ball does not move into the surface, so there is no impact and the
+  /// output is the incoming state. Degraded, not ok: what was asked (a rebound) is not
+  /// what is returned, and the caller must know it.
+  kNotApproaching = 2,
+  kInvalidInput = -1,   ///< NaN or infinite input
 };
+JUGGLER_STATUS_NAMES(ReboundStatus,
+    JUGGLER_STATUS_ROW(kOk, "ok"),
+    JUGGLER_STATUS_ROW(kLeastSquares, "least squares: I - Avv is singular, minimum-norm paddle velocity"),
+    JUGGLER_STATUS_ROW(kNotApproaching, "not approaching: the ball does not move into the surface"),
+    JUGGLER_STATUS_ROW(kInvalidInput, "invalid input: NaN or infinite component"));
 
-inline constexpr StatusName<ReboundStatus> kReboundStatusNames[] = {
-    {ReboundStatus::ok, "ok"},
-    {ReboundStatus::least_squares, "least squares: I - Avv is singular, minimum-norm paddle velocity"},
-    {ReboundStatus::not_approaching, "not approaching: the ball does not move into the surface"},
-    {ReboundStatus::invalid_input, "invalid input: NaN or infinite component"},
-};
-inline const char* to_string(ReboundStatus s) { return status_name(kReboundStatusNames, s); }
-
-}  // namespace juggler::ball
-
-template <>
-struct juggler::is_status_enum<juggler::ball::FlightStatus> : std::true_type {};
-
-template <>
-struct juggler::is_status_enum<juggler::ball::ReboundStatus> : std::true_type {};
-
-namespace juggler::ball {
-using juggler::is_degraded;
-using juggler::is_failure;
-using juggler::is_ok;
-using juggler::usable;
 }  // namespace juggler::ball

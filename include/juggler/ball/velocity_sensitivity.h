@@ -182,10 +182,10 @@ FlightStatus integrate_dopri5_fixed_dv(const FlightModel<Coeffs>& model, const B
   using T = detail::Dopri5Tableau;
   x1 = x0;
   const double duration = mesh.duration;
-  if (!model.valid()) return FlightStatus::invalid_model;
-  if (mesh.equal_steps < 0) return FlightStatus::invalid_options;
-  if (!std::isfinite(duration)) return FlightStatus::invalid_duration;
-  if (!x0.is_finite()) return FlightStatus::invalid_state;
+  if (!model.valid()) return FlightStatus::kInvalidModel;
+  if (mesh.equal_steps < 0) return FlightStatus::kInvalidOptions;
+  if (!std::isfinite(duration)) return FlightStatus::kInvalidDuration;
+  if (!x0.is_finite()) return FlightStatus::kInvalidState;
   const bool jac = dp_dv0 != nullptr && dv_dv0 != nullptr;
   Mat3 P = Mat3::Zero(), V = Mat3::Identity();
   if (duration == 0.0) {
@@ -193,7 +193,7 @@ FlightStatus integrate_dopri5_fixed_dv(const FlightModel<Coeffs>& model, const B
       *dp_dv0 = P;
       *dv_dv0 = V;
     }
-    return FlightStatus::zero_duration;
+    return FlightStatus::kOk;  // the state unchanged
   }
   const Vec3 w = x0.w;
   Vec3 p = x0.p, v = x0.v;
@@ -231,15 +231,15 @@ FlightStatus integrate_dopri5_fixed_dv(const FlightModel<Coeffs>& model, const B
       V += h * (T::b1 * A1 + T::b3 * A3 + T::b4 * A4 + T::b5 * A5 + T::b6 * A6);
     }
   });
-  if (!ok) return FlightStatus::invalid_options;
+  if (!ok) return FlightStatus::kInvalidOptions;
   x1.p = p;
   x1.v = v;
   if (jac) {
     *dp_dv0 = P;
     *dv_dv0 = V;
-    if (!P.allFinite() || !V.allFinite()) return FlightStatus::non_finite;
+    if (!P.allFinite() || !V.allFinite()) return FlightStatus::kNonFinite;
   }
-  return x1.is_finite() ? FlightStatus::ok : FlightStatus::non_finite;
+  return x1.is_finite() ? FlightStatus::kOk : FlightStatus::kNonFinite;
 }
 
 /// x1 = `steps` (>= 1) equal Dormand-Prince steps of x0 over `duration`; see above.
@@ -248,7 +248,7 @@ FlightStatus integrate_dopri5_fixed_dv(const FlightModel<Coeffs>& model, const B
                                        int steps, BallState& x1, Mat3* dp_dv0 = nullptr, Mat3* dv_dv0 = nullptr) {
   if (steps < 1) {
     x1 = x0;
-    return FlightStatus::invalid_options;
+    return FlightStatus::kInvalidOptions;
   }
   return integrate_dopri5_fixed_dv(model, x0, FlightSteps::equal(duration, steps), x1, dp_dv0, dv_dv0);
 }

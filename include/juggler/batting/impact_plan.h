@@ -62,24 +62,22 @@ enum class ImpactStatus : int {
                               ///< spin too high for flight_tolerance)
 };
 
-inline constexpr StatusName<ImpactStatus> kImpactStatusNames[] = {
-    {ImpactStatus::kOk, "ok"},
-    {ImpactStatus::kNotConverged, "not converged: a stage hit its iteration cap"},
-    {ImpactStatus::kInvalidMeasurement, "invalid measurement: NaN or infinite ball state"},
-    {ImpactStatus::kInvalidInterval, "invalid interval: dt_in or dt_out not finite or outside (min_interval, max_interval]"},
-    {ImpactStatus::kInvalidTarget, "invalid target: NaN or infinite"},
-    {ImpactStatus::kUnphysicalThrow, "unphysical throw: post-impact speed above max_throw_speed"},
-    {ImpactStatus::kNoNormal, "no normal: post-impact velocity equals the incoming one"},
-    {ImpactStatus::kOrientationOutOfRange, "orientation out of range: theta, phi or tilt outside the allowed ranges"},
-    {ImpactStatus::kPaddleTooFast, "paddle too fast: paddle speed above max_paddle_speed"},
-    {ImpactStatus::kNotApproaching, "not approaching: the ball would not move into the paddle"},
-    {ImpactStatus::kPredictionFailed, "prediction failed: stage 1 did not converge"},
-    {ImpactStatus::kThrowFailed, "throw failed: stage 2 did not converge"},
-    {ImpactStatus::kOrientationFailed, "orientation failed: the orientation rule's solve failed"},
-    {ImpactStatus::kInvalidOptions, "invalid options"},
-    {ImpactStatus::kWorkLimit, "work limit: a flight or the solve needs more Dormand-Prince steps than allowed"},
-};
-inline const char* to_string(ImpactStatus s) { return status_name(kImpactStatusNames, s); }
+JUGGLER_STATUS_NAMES(ImpactStatus,
+    JUGGLER_STATUS_ROW(kOk, "ok"),
+    JUGGLER_STATUS_ROW(kNotConverged, "not converged: a stage hit its iteration cap"),
+    JUGGLER_STATUS_ROW(kInvalidMeasurement, "invalid measurement: NaN or infinite ball state"),
+    JUGGLER_STATUS_ROW(kInvalidInterval, "invalid interval: dt_in or dt_out not finite or outside (min_interval, max_interval]"),
+    JUGGLER_STATUS_ROW(kInvalidTarget, "invalid target: NaN or infinite"),
+    JUGGLER_STATUS_ROW(kUnphysicalThrow, "unphysical throw: post-impact speed above max_throw_speed"),
+    JUGGLER_STATUS_ROW(kNoNormal, "no normal: post-impact velocity equals the incoming one"),
+    JUGGLER_STATUS_ROW(kOrientationOutOfRange, "orientation out of range: theta, phi or tilt outside the allowed ranges"),
+    JUGGLER_STATUS_ROW(kPaddleTooFast, "paddle too fast: paddle speed above max_paddle_speed"),
+    JUGGLER_STATUS_ROW(kNotApproaching, "not approaching: the ball would not move into the paddle"),
+    JUGGLER_STATUS_ROW(kPredictionFailed, "prediction failed: stage 1 did not converge"),
+    JUGGLER_STATUS_ROW(kThrowFailed, "throw failed: stage 2 did not converge"),
+    JUGGLER_STATUS_ROW(kOrientationFailed, "orientation failed: the orientation rule's solve failed"),
+    JUGGLER_STATUS_ROW(kInvalidOptions, "invalid options"),
+    JUGGLER_STATUS_ROW(kWorkLimit, "work limit: a flight or the solve needs more Dormand-Prince steps than allowed"));
 
 struct ImpactOptions {
   PredictionMethod prediction = PredictionMethod::kLeastSquares;
@@ -229,14 +227,4 @@ struct ImpactPlan {
   double solve_time_us = 0.0;
 };
 
-}  // namespace juggler::batting
-
-template <>
-struct juggler::is_status_enum<juggler::batting::ImpactStatus> : std::true_type {};
-
-namespace juggler::batting {
-using juggler::is_degraded;
-using juggler::is_failure;
-using juggler::is_ok;
-using juggler::usable;
 }  // namespace juggler::batting

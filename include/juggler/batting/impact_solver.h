@@ -410,7 +410,7 @@ class ImpactSolver {
       plan.p_imp = forward.p;
       plan.v_minus = forward.v;
       plan.w_minus = forward.w;
-      plan.stage1_status = nls::LmStatus::kConvergedStep;
+      plan.stage1_status = nls::LmStatus::kOk;  // no solve: the forward flight is the prediction
       return ImpactStatus::kOk;
     }
     const ball::BallState guess = guess_flight(measured, dt_in);
@@ -468,7 +468,7 @@ class ImpactSolver {
   /// A stage's outcome from its solver summary and its residual (see stage_tolerance).
   ImpactStatus stage_outcome(const nls::LmSummary& s, double residual, ImpactStatus failure) const {
     if (!(residual <= options_.stage_failure)) return failure;
-    if (residual <= options_.stage_tolerance || nls::converged(s.status)) return ImpactStatus::kOk;
+    if (residual <= options_.stage_tolerance || nls::is_ok(s.status)) return ImpactStatus::kOk;
     return ImpactStatus::kNotConverged;
   }
 

@@ -59,12 +59,17 @@ using Vec9 = Eigen::Matrix<double, 9, 1>;
 /// Suspects held before a break is declared (capacity of EstimatorOptions::break_frames).
 inline constexpr int kMaxPendingFrames = 8;
 
+/// Outcome of an estimator call. Normal outcomes of update() are kOk with the detail in
+/// the estimator's state: a frame stored while the window is still shorter than
+/// min_frames (collecting: has_estimate() is false, there is no estimate yet, not a worse
+/// one), and a break (BallEstimator::new_window(): the estimate, if any, is of the new
+/// flight).
 enum class EstimatorStatus : int {
-  kOk = 0,                   ///< frame fitted; the estimate is updated
-  kCollecting = 1,           ///< frame stored; the window is shorter than min_frames: no estimate yet
-  kSuspect = 2,              ///< frame far from the fitted flight: held (outlier, or the start of a break); estimate unchanged
-  kNewWindow = 3,            ///< a break (impact) was detected: the estimate is of the new flight
-  kNotConverged = 4,         ///< fitted, but the LM stopped at its iteration cap (best point kept)
+  kOk = 0,                   ///< frame taken: fitted (the estimate is updated) or stored while collecting
+  /// Frame far from the fitted flight: held (outlier, or the start of a break), the
+  /// estimate not updated with it. Degraded: the frame given was not used.
+  kSuspect = 1,
+  kNotConverged = 2,         ///< fitted, but the LM stopped at its iteration cap (best point kept)
   kNonFiniteInput = -1,      ///< NaN or infinite time, position or covariance
   kInvalidCovariance = -2,   ///< covariance not symmetric positive definite
   kTimeNotIncreasing = -3,   ///< exposure time not after the newest frame's
@@ -73,29 +78,17 @@ enum class EstimatorStatus : int {
   kFitFailed = -6,           ///< the fit failed (non-finite flight): the frame was discarded, the state kept
   kInvalidQuery = -7,        ///< query time non-finite or farther than max_prediction from the estimate
 };
-inline constexpr StatusName<EstimatorStatus> kEstimatorStatusNames[] = {
-    {EstimatorStatus::kOk, "ok"},
-    {EstimatorStatus::kCollecting, "collecting: window shorter than min_frames, no estimate yet"},
-    {EstimatorStatus::kSuspect, "suspect: frame far from the fitted flight, held"},
-    {EstimatorStatus::kNewWindow, "new window: a break in the flight (impact) was detected"},
-    {EstimatorStatus::kNotConverged, "not converged: iteration cap reached, best point kept"},
-    {EstimatorStatus::kNonFiniteInput, "non-finite input: time, position or covariance"},
-    {EstimatorStatus::kInvalidCovariance, "invalid covariance: not symmetric positive definite"},
-    {EstimatorStatus::kTimeNotIncreasing, "time not increasing: exposure not after the newest frame"},
-    {EstimatorStatus::kEmptyWindow, "empty window: no frame since the last start"},
-    {EstimatorStatus::kWindowTooShort, "window too short: fewer than min_frames frames"},
-    {EstimatorStatus::kFitFailed, "fit failed: frame discarded, previous estimate kept"},
-    {EstimatorStatus::kInvalidQuery, "invalid query: time non-finite or beyond max_prediction"},
-};
-inline const char* to_string(EstimatorStatus s) { return status_name(kEstimatorStatusNames, s); }
-}  // namespace juggler::estimation
-namespace juggler {
-template <> struct is_status_enum<estimation::EstimatorStatus> : std::true_type {};
-}  // namespace juggler
-namespace juggler::estimation {
-using juggler::is_failure;
-using juggler::is_ok;
-using juggler::usable;
+JUGGLER_STATUS_NAMES(EstimatorStatus,
+    JUGGLER_STATUS_ROW(kOk, "ok"),
+    JUGGLER_STATUS_ROW(kSuspect, "suspect: frame far from the fitted flight, held"),
+    JUGGLER_STATUS_ROW(kNotConverged, "not converged: iteration cap reached, best point kept"),
+    JUGGLER_STATUS_ROW(kNonFiniteInput, "non-finite input: time, position or covariance"),
+    JUGGLER_STATUS_ROW(kInvalidCovariance, "invalid covariance: not symmetric positive definite"),
+    JUGGLER_STATUS_ROW(kTimeNotIncreasing, "time not increasing: exposure not after the newest frame"),
+    JUGGLER_STATUS_ROW(kEmptyWindow, "empty window: no frame since the last start"),
+    JUGGLER_STATUS_ROW(kWindowTooShort, "window too short: fewer than min_frames frames"),
+    JUGGLER_STATUS_ROW(kFitFailed, "fit failed: frame discarded, previous estimate kept"),
+    JUGGLER_STATUS_ROW(kInvalidQuery, "invalid query: time non-finite or beyond max_prediction"));
 
 /// Robust loss on each frame's whitened 3-D residual r (s = |r|^2, c = loss_scale), as
 /// SciPy's least_squares: Huber rho = s (s <= c^2), 2 c sqrt(s) - c^2 beyond; Cauchy
@@ -192,7 +185,12 @@ class BallEstimator {
 
   /// The last fit (valid when has_estimate()).
   const BallEstimate& estimate() const;
+  /// A window has been fitted (false while collecting its first min_frames frames).
   bool has_estimate() const;
+  /// The last update() detected a break (an impact: the suspects started a new window),
+  /// or gave the first fit of a window a break started; its status is then that of the
+  /// fit (kOk, kNotConverged), or kOk with no estimate yet (has_estimate() false).
+  bool new_window() const;
 
   /// The flight model of the fits from the next one on (online identification,
   /// estimation/identification.h). kNonFiniteInput for a model that is not valid (nothing

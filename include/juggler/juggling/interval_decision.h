@@ -15,19 +15,11 @@ enum class IntervalStatus : int {
   kNoPlan = -1,        ///< no interval of the range gives a usable impact plan
   kInvalidRange = -2,  ///< the range is empty or not finite
 };
-inline constexpr StatusName<IntervalStatus> kIntervalStatusNames[] = {
-    {IntervalStatus::kOk, "ok"},
-    {IntervalStatus::kInfeasible, "infeasible: the plan is beyond the robot's limits"},
-    {IntervalStatus::kNoPlan, "no plan: no interval of the range gives a usable impact plan"},
-    {IntervalStatus::kInvalidRange, "invalid range: empty or not finite"},
-};
-inline const char* to_string(IntervalStatus s) { return status_name(kIntervalStatusNames, s); }
-}  // namespace juggler::juggling
-
-template <>
-struct juggler::is_status_enum<juggler::juggling::IntervalStatus> : std::true_type {};
-
-namespace juggler::juggling {
+JUGGLER_STATUS_NAMES(IntervalStatus,
+    JUGGLER_STATUS_ROW(kOk, "ok"),
+    JUGGLER_STATUS_ROW(kInfeasible, "infeasible: the plan is beyond the robot's limits"),
+    JUGGLER_STATUS_ROW(kNoPlan, "no plan: no interval of the range gives a usable impact plan"),
+    JUGGLER_STATUS_ROW(kInvalidRange, "invalid range: empty or not finite"));
 
 struct IntervalDecision {
   IntervalStatus status = IntervalStatus::kOk;

@@ -117,29 +117,29 @@ class BasicJuggler final : public Loop {
     return plan_next(1, t_state, measured, t_state, t_state + config_.schedule.dt_in(1));
   }
 
-  JugglerStatus on_impact_state(int j, double t_impact, double t_state, const ball::BallState& measured,
-                                double t_now) override {
+  LoopOutcome on_impact_state(int j, double t_impact, double t_state, const ball::BallState& measured,
+                              double t_now) override {
     if (j != planned_ || !std::isfinite(t_impact) || !std::isfinite(t_state) || !std::isfinite(t_now) ||
         !measured.is_finite() || t_now < t_state)
-      return JugglerStatus::kInvalidInput;
-    if (j >= total_impacts()) return JugglerStatus::kFinished;
+      return {JugglerStatus::kInvalidInput};
+    if (j >= total_impacts()) return {JugglerStatus::kOk, LoopAction::kFinished};
     const double t_next = t_impact + records_[slot(j)].next_interval;
-    if (t_next <= t_now + config_.min_lead_time) return JugglerStatus::kTooLate;
-    return plan_next(j + 1, t_state, measured, t_now, t_next);
+    if (t_next <= t_now + config_.min_lead_time) return {JugglerStatus::kTooLate};
+    return {plan_next(j + 1, t_state, measured, t_now, t_next)};
   }
 
-  JugglerStatus replan(double t_state, const ball::BallState& estimate, double t_now) override {
+  LoopOutcome replan(double t_state, const ball::BallState& estimate, double t_now) override {
     if (planned_ < 1 || !std::isfinite(t_state) || !std::isfinite(t_now) || !estimate.is_finite() || t_now < t_state)
-      return JugglerStatus::kInvalidInput;
+      return {JugglerStatus::kInvalidInput};
     const ImpactRecord& coming = records_[slot(planned_)];
-    if (t_now >= coming.planned_time - config_.commit_time) return JugglerStatus::kCommitted;
+    if (t_now >= coming.planned_time - config_.commit_time) return {JugglerStatus::kOk, LoopAction::kCommitted};
     const int replans = coming.replans + 1;
     const int j = planned_;
     --planned_;  // plan impact j again, in place
     const ImpactRecord previous = records_[slot(j)];
     const JugglerStatus s = plan_next(j, t_state, estimate, t_now, previous.planned_time, &previous);
     records_[slot(j)].replans = replans;
-    return s;
+    return {s};
   }
 
   planning::PlanStatus reference(int k, double t, planning::MotionSample& out) const override {

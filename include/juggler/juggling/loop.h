@@ -29,40 +29,45 @@ inline constexpr int kRight = 0;
 inline constexpr int kLeft = 1;
 inline const char* paddle_name(int k) { return k == kRight ? "right" : k == kLeft ? "left" : "none"; }
 
+/// How good the loop's plan is. The last impact reached, and a re-plan refused because
+/// the coming impact is committed, are kOk with the detail in LoopOutcome::action.
 enum class JugglerStatus : int {
   kOk = 0,
   kDegraded = 1,            ///< the impact plan or a segment is usable but degraded
-  kFinished = 2,            ///< the state after the last impact: nothing more to plan
-  kCommitted = 3,           ///< replan: the coming impact is committed (past its commit time); nothing changed
-  kInfeasible = 4,          ///< the plan is beyond the robot's limits (feasibility preview, docs/timing.md); kept, reported
+  kInfeasible = 2,          ///< the plan is beyond the robot's limits (feasibility preview, docs/timing.md); kept, reported
   kInvalidInput = -1,       ///< NaN state or time, impact index out of order
   kImpactFailed = -2,       ///< the impact solver refused (see the record's plan.status)
   kPlanningFailed = -3,     ///< a paddle segment could not be planned
   kTooLate = -4,            ///< the state arrived after the next impact's time
   kInfeasibleRefused = -5,  ///< the plan is beyond the robot's limits and the timing refuses it (docs/timing.md)
 };
-inline constexpr StatusName<JugglerStatus> kJugglerStatusNames[] = {
-    {JugglerStatus::kOk, "ok"},
-    {JugglerStatus::kDegraded, "degraded: impact plan or segment usable but not converged"},
-    {JugglerStatus::kFinished, "finished: last impact reached"},
-    {JugglerStatus::kCommitted, "committed: the coming impact is past its commit time, plan kept"},
-    {JugglerStatus::kInvalidInput, "invalid input: non-finite state or time, or impact out of order"},
-    {JugglerStatus::kImpactFailed, "impact solve failed"},
-    {JugglerStatus::kPlanningFailed, "paddle segment planning failed"},
-    {JugglerStatus::kTooLate, "ball state too late: the next impact's time has already passed"},
-    {JugglerStatus::kInfeasible, "infeasible: the plan is beyond the robot's limits (kept)"},
-    {JugglerStatus::kInfeasibleRefused, "infeasible, refused: the plan is beyond the robot's limits"},
+JUGGLER_STATUS_NAMES(JugglerStatus,
+    JUGGLER_STATUS_ROW(kOk, "ok"),
+    JUGGLER_STATUS_ROW(kDegraded, "degraded: impact plan or segment usable but not converged"),
+    JUGGLER_STATUS_ROW(kInfeasible, "infeasible: the plan is beyond the robot's limits (kept)"),
+    JUGGLER_STATUS_ROW(kInvalidInput, "invalid input: non-finite state or time, or impact out of order"),
+    JUGGLER_STATUS_ROW(kImpactFailed, "impact solve failed"),
+    JUGGLER_STATUS_ROW(kPlanningFailed, "paddle segment planning failed"),
+    JUGGLER_STATUS_ROW(kTooLate, "ball state too late: the next impact's time has already passed"),
+    JUGGLER_STATUS_ROW(kInfeasibleRefused, "infeasible, refused: the plan is beyond the robot's limits"));
+
+/// What a call of Loop::on_impact_state or Loop::replan did, beside its status: the
+/// detail of a kOk that planned nothing. Not a status.
+enum class LoopAction : int {
+  kPlanned = 0,    ///< it planned, or tried to (the status says how that went)
+  kFinished = 1,   ///< on_impact_state after the last impact: nothing more to plan (kOk)
+  kCommitted = 2,  ///< replan within commit_time of the coming impact: the plan kept, nothing changed (kOk)
 };
-inline const char* to_string(JugglerStatus s) { return status_name(kJugglerStatusNames, s); }
-}  // namespace juggler::juggling
+JUGGLER_ENUM_NAMES(LoopAction,
+    JUGGLER_STATUS_ROW(kPlanned, "planned"),
+    JUGGLER_STATUS_ROW(kFinished, "finished: last impact reached"),
+    JUGGLER_STATUS_ROW(kCommitted, "committed: the coming impact is past its commit time, plan kept"));
 
-template <>
-struct juggler::is_status_enum<juggler::juggling::JugglerStatus> : std::true_type {};
-
-namespace juggler::juggling {
-using juggler::is_degraded;
-using juggler::is_ok;
-using juggler::usable;
+/// The outcome of Loop::on_impact_state and Loop::replan.
+struct LoopOutcome {
+  JugglerStatus status = JugglerStatus::kOk;
+  LoopAction action = LoopAction::kPlanned;
+};
 
 /// What the loop decided for one impact (1-based index).
 struct ImpactRecord {
@@ -107,12 +112,13 @@ class Loop {
   /// The ball state after impact j (1-based) at t_state (the impact instant or later),
   /// delivered at t_now >= t_state; t_impact is when impact j really happened. Plans
   /// impact j + 1 and re-plans both paddles from t_now.
-  virtual JugglerStatus on_impact_state(int j, double t_impact, double t_state, const ball::BallState& measured,
-                                        double t_now) = 0;
+  /// After the last impact: kOk, LoopAction::kFinished (nothing planned).
+  virtual LoopOutcome on_impact_state(int j, double t_impact, double t_state, const ball::BallState& measured,
+                                      double t_now) = 0;
   /// A new estimate of the current flight (at t_state, delivered at t_now): re-solves the
   /// coming impact and re-plans the hitting paddle from its current pose and twist.
-  /// kCommitted (nothing changed) within commit_time of the impact.
-  virtual JugglerStatus replan(double t_state, const ball::BallState& estimate, double t_now) = 0;
+  /// Within commit_time of the impact: kOk, LoopAction::kCommitted (nothing changed).
+  virtual LoopOutcome replan(double t_state, const ball::BallState& estimate, double t_now) = 0;
   /// Reference of paddle k at time t: pose, twist, acceleration. No allocation.
   virtual planning::PlanStatus reference(int k, double t, planning::MotionSample& out) const = 0;
   /// The record of impact j, or nullptr when it is not planned (or no longer kept).

@@ -22,7 +22,7 @@
 //   juggler::nls::LevenbergMarquardt<Rosenbrock> solver;   // the workspace: keep and reuse
 //   Eigen::Vector2d x(-1.2, 1.0);
 //   const juggler::nls::LmSummary s = solver.solve(Rosenbrock{}, x);
-//   if (juggler::nls::converged(s.status)) ...
+//   if (juggler::nls::is_ok(s.status)) ...   // converged (s.converged_by: which criterion)
 //   Eigen::Matrix2d cov;
 //   if (juggler::nls::usable(solver.covariance(cov).status)) ...   // s2 (J^T J)^-1 at x
 //
@@ -509,15 +509,21 @@ class LevenbergMarquardt {
     s.relative_step = rel_step;
     s.relative_reduction = rel_red;
     if (!std::isfinite(rel_step) || !std::isfinite(rel_red)) return LmStatus::kNonFinite;
-    if (gcos <= options_.gradient_tolerance) return LmStatus::kConvergedGradient;
+    if (gcos <= options_.gradient_tolerance) return converged_by(s, LmCriterion::kGradient);
     if (rel_step <= options_.step_tolerance && unexplained <= options_.function_tolerance * cost_)
-      return LmStatus::kConvergedStep;
+      return converged_by(s, LmCriterion::kStep);
     return kNotYet;
   }
 
   void project(ParameterVector& x) const {
     if (!has_bounds_) return;
     x = x.cwiseMax(lower_).cwiseMin(upper_);
+  }
+
+  // A criterion was met: kOk, the criterion in the summary.
+  static LmStatus converged_by(LmSummary& s, LmCriterion c) {
+    s.converged_by = c;
+    return LmStatus::kOk;
   }
 
   // ---- the iteration ----------------------------------------------------------------------
@@ -747,7 +753,7 @@ class LevenbergMarquardt {
   // damping overflowed.
   LmStatus reject(LmSummary& s, Iteration& it) {
     if (it.last == Trial::kWorse && s.relative_reduction <= options_.function_tolerance)
-      return LmStatus::kConvergedFunction;
+      return converged_by(s, LmCriterion::kFunction);
     if (it.gn_trial) return kNotYet;
     it.lambda *= it.nu;
     it.nu *= 2.0;

@@ -14,50 +14,41 @@ namespace juggler::nls {
 
 // ---- solve status ---------------------------------------------------------------------------
 
-/// Why a solve stopped. KDL sign convention (core/status.h): 0..2 converged (the criterion
-/// named), 3..4 degraded but usable (the best point found is returned; no criterion met),
-/// < 0 failure (the returned x is the last point where the residual was valid, or the
-/// start point untouched for invalid input).
+/// Why a solve stopped. KDL sign convention (core/status.h): kOk converged (the criterion
+/// met is LmSummary::converged_by), > 0 degraded but usable (the best point found is
+/// returned; no criterion met), < 0 failure (the returned x is the last point where the
+/// residual was valid, or the start point untouched for invalid input).
+/// nls::usable(s): the returned parameters are a valid (best-so-far) point.
 enum class LmStatus : int {
-  kConvergedGradient = 0,  ///< relative gradient <= gradient_tolerance (incl. zero residual)
-  kConvergedFunction = 1,  ///< predicted relative cost reduction <= function_tolerance
-  kConvergedStep = 2,      ///< relative Gauss-Newton step <= step_tolerance
-  kMaxIterations = 3,      ///< iteration cap reached
-  kStalled = 4,            ///< no step reduces the cost (damping overflow), no criterion met
+  kOk = 0,                 ///< converged: a criterion was met (LmSummary::converged_by)
+  kMaxIterations = 1,      ///< iteration cap reached
+  kStalled = 2,            ///< no step reduces the cost (damping overflow), no criterion met
   kResidualFailed = -1,    ///< the residual functor reported failure (and could not be avoided)
   kNonFinite = -2,         ///< a non-finite residual, Jacobian, gradient or step was met
   kInvalidInput = -3,      ///< non-finite start, empty problem, bounds inconsistent, mode
                            ///< unavailable, residual count not a multiple of loss_block_size
 };
+JUGGLER_STATUS_NAMES(LmStatus,
+    JUGGLER_STATUS_ROW(kOk, "converged"),
+    JUGGLER_STATUS_ROW(kMaxIterations, "iteration cap reached"),
+    JUGGLER_STATUS_ROW(kStalled, "stalled: no cost reduction possible"),
+    JUGGLER_STATUS_ROW(kResidualFailed, "residual function failed"),
+    JUGGLER_STATUS_ROW(kNonFinite, "non-finite value"),
+    JUGGLER_STATUS_ROW(kInvalidInput, "invalid input"));
 
-inline constexpr StatusName<LmStatus> kLmStatusNames[] = {
-    {LmStatus::kConvergedGradient, "converged: gradient"},
-    {LmStatus::kConvergedFunction, "converged: function"},
-    {LmStatus::kConvergedStep, "converged: step"},
-    {LmStatus::kMaxIterations, "iteration cap reached"},
-    {LmStatus::kStalled, "stalled: no cost reduction possible"},
-    {LmStatus::kResidualFailed, "residual function failed"},
-    {LmStatus::kNonFinite, "non-finite value"},
-    {LmStatus::kInvalidInput, "invalid input"},
+/// Which convergence criterion a solve met (LmSummary::converged_by): the detail of
+/// LmStatus::kOk, not a status.
+enum class LmCriterion : int {
+  kNone = 0,      ///< none met (the status is not kOk)
+  kGradient = 1,  ///< relative gradient <= gradient_tolerance (incl. zero residual)
+  kFunction = 2,  ///< predicted relative cost reduction <= function_tolerance
+  kStep = 3,      ///< relative Gauss-Newton step <= step_tolerance
 };
-
-}  // namespace juggler::nls
-
-namespace juggler {
-template <>
-struct is_status_enum<nls::LmStatus> : std::true_type {};
-}  // namespace juggler
-
-namespace juggler::nls {
-
-using juggler::is_degraded;
-using juggler::is_failure;
-using juggler::is_ok;
-using juggler::usable;  ///< nls::usable(s): the returned parameters are a valid (best-so-far) point
-
-inline const char* to_string(LmStatus s) { return status_name(kLmStatusNames, s); }
-/// One of the three convergence criteria was met.
-constexpr bool converged(LmStatus s) { return static_cast<int>(s) >= 0 && static_cast<int>(s) <= 2; }
+JUGGLER_ENUM_NAMES(LmCriterion,
+    JUGGLER_STATUS_ROW(kNone, "none"),
+    JUGGLER_STATUS_ROW(kGradient, "gradient"),
+    JUGGLER_STATUS_ROW(kFunction, "function"),
+    JUGGLER_STATUS_ROW(kStep, "step"));
 
 // ---- Jacobian, scaling ----------------------------------------------------------------------
 
@@ -186,6 +177,7 @@ struct LmOptions {
 
 struct LmSummary {
   LmStatus status = LmStatus::kInvalidInput;
+  LmCriterion converged_by = LmCriterion::kNone;  ///< with kOk: the criterion met
   int iterations = 0;            ///< steps computed and tried
   int accepted_steps = 0;        ///< steps that reduced the cost
   int residual_evaluations = 0;  ///< residual-only evaluations (trial points, geodesic probes)
@@ -214,26 +206,14 @@ enum class CovarianceStatus : int {
   kInvalidOptions = -5,   ///< CovarianceOptions.rank_tolerance not in (0, 1)
 };
 
-inline constexpr StatusName<CovarianceStatus> kCovarianceStatusNames[] = {
-    {CovarianceStatus::kOk, "ok"},
-    {CovarianceStatus::kPseudoInverse, "rank deficient: pseudo-inverse"},
-    {CovarianceStatus::kRankDeficient, "rank deficient"},
-    {CovarianceStatus::kNotSolved, "no Jacobian at the returned point"},
-    {CovarianceStatus::kNonFinite, "non-finite value"},
-    {CovarianceStatus::kTooFewResiduals, "too few residuals (m <= n)"},
-    {CovarianceStatus::kInvalidOptions, "invalid options"},
-};
-
-}  // namespace juggler::nls
-
-namespace juggler {
-template <>
-struct is_status_enum<nls::CovarianceStatus> : std::true_type {};
-}  // namespace juggler
-
-namespace juggler::nls {
-
-inline const char* to_string(CovarianceStatus s) { return status_name(kCovarianceStatusNames, s); }
+JUGGLER_STATUS_NAMES(CovarianceStatus,
+    JUGGLER_STATUS_ROW(kOk, "ok"),
+    JUGGLER_STATUS_ROW(kPseudoInverse, "rank deficient: pseudo-inverse"),
+    JUGGLER_STATUS_ROW(kRankDeficient, "rank deficient"),
+    JUGGLER_STATUS_ROW(kNotSolved, "no Jacobian at the returned point"),
+    JUGGLER_STATUS_ROW(kNonFinite, "non-finite value"),
+    JUGGLER_STATUS_ROW(kTooFewResiduals, "too few residuals (m <= n)"),
+    JUGGLER_STATUS_ROW(kInvalidOptions, "invalid options"));
 
 struct CovarianceOptions {
   /// Multiply (J^T J)^-1 by the residual variance s2 = 2 cost / (m - n) (needs m > n);

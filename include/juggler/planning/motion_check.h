@@ -25,13 +25,11 @@ enum class MotionCheckStatus : int {
   kInvalidInput = -1,  ///< an unplanned trajectory, a non-finite sample, an empty or bad window
   kFailed = -2,        ///< a numerical failure (factorisation, non-finite joint values)
 };
-inline constexpr StatusName<MotionCheckStatus> kMotionCheckStatusNames[] = {
-    {MotionCheckStatus::kOk, "ok"},
-    {MotionCheckStatus::kNotReached, "not reached: a pose of the motion is beyond the preview's tolerance"},
-    {MotionCheckStatus::kInvalidInput, "invalid input: unplanned trajectory, non-finite sample or bad window"},
-    {MotionCheckStatus::kFailed, "failed: numerical failure in the preview"},
-};
-inline const char* to_string(MotionCheckStatus s) { return status_name(kMotionCheckStatusNames, s); }
+JUGGLER_STATUS_NAMES(MotionCheckStatus,
+    JUGGLER_STATUS_ROW(kOk, "ok"),
+    JUGGLER_STATUS_ROW(kNotReached, "not reached: a pose of the motion is beyond the preview's tolerance"),
+    JUGGLER_STATUS_ROW(kInvalidInput, "invalid input: unplanned trajectory, non-finite sample or bad window"),
+    JUGGLER_STATUS_ROW(kFailed, "failed: numerical failure in the preview"));
 
 /// A time window of the motion [t0, t1] (absolute time, s).
 struct MotionWindow {
@@ -69,6 +67,3 @@ class MotionCheck {
 };
 
 }  // namespace juggler::planning
-
-template <>
-struct juggler::is_status_enum<juggler::planning::MotionCheckStatus> : std::true_type {};

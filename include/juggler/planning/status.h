@@ -1,15 +1,15 @@
 #pragma once
-// Status codes of the planning module, with the KDL sign convention:
+// Status codes of the planning module, with the KDL sign convention (core/status.h):
 // 0 ok, > 0 degraded but usable, < 0 failure (the output must not be used).
-#include <type_traits>
-
 #include <juggler/core/status.h>
 
 namespace juggler::planning {
 
 enum class PlanStatus : int {
   kOk = 0,
-  /// Sampling: the time was outside the planned interval and was clamped to it.
+  /// Sampling: the time was outside the planned interval and was clamped to it. A genuine
+  /// degradation, not a normal outcome: the sample returned is the interval's end, not
+  /// the motion at the time asked for.
   kTimeClamped = 1,
   /// Planning: the boundary value solver stopped with a boundary residual above the
   /// requested tolerance but below 1e-6 (rad); the segment is usable.
@@ -25,28 +25,14 @@ enum class PlanStatus : int {
   /// Sampling a segment or trajectory that has not been planned successfully.
   kNotPlanned = -5,
 };
+JUGGLER_STATUS_NAMES(PlanStatus,
+    JUGGLER_STATUS_ROW(kOk, "ok"),
+    JUGGLER_STATUS_ROW(kTimeClamped, "time outside the planned interval, clamped"),
+    JUGGLER_STATUS_ROW(kToleranceNotReached, "boundary residual above tolerance (below 1e-6)"),
+    JUGGLER_STATUS_ROW(kInvalidDuration, "duration must be finite and > 0"),
+    JUGGLER_STATUS_ROW(kNonFiniteInput, "non-finite input (NaN or inf)"),
+    JUGGLER_STATUS_ROW(kNotRotation, "rotation not orthonormal with det +1"),
+    JUGGLER_STATUS_ROW(kNotConverged, "boundary value solver did not converge"),
+    JUGGLER_STATUS_ROW(kNotPlanned, "nothing planned"));
 
-inline constexpr StatusName<PlanStatus> kPlanStatusNames[] = {
-    {PlanStatus::kOk, "ok"},
-    {PlanStatus::kTimeClamped, "time outside the planned interval, clamped"},
-    {PlanStatus::kToleranceNotReached, "boundary residual above tolerance (below 1e-6)"},
-    {PlanStatus::kInvalidDuration, "duration must be finite and > 0"},
-    {PlanStatus::kNonFiniteInput, "non-finite input (NaN or inf)"},
-    {PlanStatus::kNotRotation, "rotation not orthonormal with det +1"},
-    {PlanStatus::kNotConverged, "boundary value solver did not converge"},
-    {PlanStatus::kNotPlanned, "nothing planned"},
-};
-inline const char* to_string(PlanStatus s) { return status_name(kPlanStatusNames, s); }
-
-
-}  // namespace juggler::planning
-
-template <>
-struct juggler::is_status_enum<juggler::planning::PlanStatus> : std::true_type {};
-
-namespace juggler::planning {
-using juggler::is_degraded;
-using juggler::is_failure;
-using juggler::is_ok;
-using juggler::usable;
 }  // namespace juggler::planning

@@ -22,7 +22,7 @@
 //   range. The lower-priority motion (gaze, null space) is cut first; if the primary
 //   motion alone breaks a bound, the most overdriven joint is saturated at its bound and
 //   the other joints take over its share of the task (saturation in the null space,
-//   Flacco, De Luca, Khatib 2012), up to max_saturations joints (kJointSaturated: the task
+//   Flacco, De Luca, Khatib 2012), up to max_saturations joints (ClikResult::saturated_joints: the task
 //   is met). If that cannot meet the task within the bounds, the primary motion is scaled
 //   uniformly (direction kept; kVelocityLimited: the task is slowed).
 // - first-order integration q_next = q + dt qdot (1 kHz, K = 500 1/s by default).
@@ -56,31 +56,20 @@ enum class ClikStatus : int {
   kJointLimitSlowed = 2,   ///< a joint moving towards a near limit was slowed (weighting)
   kNearSingular = 3,       ///< smallest singular value below the threshold, damping active
   kSecondaryLimited = 4,   ///< gaze / null-space motion cut by velocity limits (primary intact)
-  kJointSaturated = 5,     ///< joints ran at a velocity or position bound; the others met the task
   kInvalidInput = -1,      ///< NaN/inf or wrong size in q or a target: q_next = q
   kNumericalFailure = -2,  ///< factorisation failed or a non-finite result: q_next = q
 };
-inline constexpr StatusName<ClikStatus> kClikStatusNames[] = {
-    {ClikStatus::kOk, "ok"},
-    {ClikStatus::kVelocityLimited, "velocity limited: qdot scaled down to respect joint velocity limits"},
-    {ClikStatus::kJointLimitSlowed, "joint limit: a joint moving towards a near limit was slowed"},
-    {ClikStatus::kNearSingular, "near singular: smallest singular value below threshold, damping active"},
-    {ClikStatus::kSecondaryLimited, "secondary limited: gaze/null-space motion cut by joint velocity limits"},
-    {ClikStatus::kJointSaturated, "joint saturated: joints ran at a velocity or position bound, the task met by the others"},
-    {ClikStatus::kInvalidInput, "invalid input: NaN/inf or wrong size in q or a target"},
-    {ClikStatus::kNumericalFailure, "numerical failure: factorisation failed or non-finite result"},
-};
-inline const char* to_string(ClikStatus s) { return status_name(kClikStatusNames, s); }
-}  // namespace juggler::robot
-
-template <>
-struct juggler::is_status_enum<juggler::robot::ClikStatus> : std::true_type {};
-
-namespace juggler::robot {
-using juggler::is_degraded;
-using juggler::is_failure;
-using juggler::is_ok;
-using juggler::usable;
+// Joints run at a bound while the others meet the task (saturation in the null space) is
+// the designed behaviour, not a degradation: kOk (or another status that applies), with
+// ClikResult::saturated_joints > 0.
+JUGGLER_STATUS_NAMES(ClikStatus,
+    JUGGLER_STATUS_ROW(kOk, "ok"),
+    JUGGLER_STATUS_ROW(kVelocityLimited, "velocity limited: qdot scaled down to respect joint velocity limits"),
+    JUGGLER_STATUS_ROW(kJointLimitSlowed, "joint limit: a joint moving towards a near limit was slowed"),
+    JUGGLER_STATUS_ROW(kNearSingular, "near singular: smallest singular value below threshold, damping active"),
+    JUGGLER_STATUS_ROW(kSecondaryLimited, "secondary limited: gaze/null-space motion cut by joint velocity limits"),
+    JUGGLER_STATUS_ROW(kInvalidInput, "invalid input: NaN/inf or wrong size in q or a target"),
+    JUGGLER_STATUS_ROW(kNumericalFailure, "numerical failure: factorisation failed or non-finite result"));
 
 inline constexpr int kClikMaxEndEffectors = 4;
 
@@ -148,7 +137,7 @@ struct ClikResult {
   /// < 1 when the limits kept the primary task from being met: the uniform scale applied
   /// (kVelocityLimited).
   double velocity_scale = 1.0;
-  int saturated_joints = 0;            ///< joints run at their bound with the task met (kJointSaturated)
+  int saturated_joints = 0;            ///< joints run at their bound with the task met by the others (> 0: saturated; not a degradation)
   double secondary_scale = 1.0;        ///< < 1 when they cut the gaze / null-space motion
   int slowed_joints = 0;               ///< joints slowed near a limit
   double time_us = 0.0;                ///< wall time of the call

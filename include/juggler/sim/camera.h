@@ -80,32 +80,29 @@ struct CameraOptions {
   double drop_fraction() const;
 };
 
-/// Why an exposure gave (or did not give) a frame. Status pattern: 0 a good frame, > 0 a
-/// frame the estimator sees but that is wrong (ground truth, for tests), < 0 no frame.
+/// Why an exposure gave (or did not give) a frame: a fate, not a status. A dropped,
+/// occluded or out-of-view frame is a normal camera event, not a failure, so the codes
+/// carry no sign convention (not a status enum: no usable / is_failure). delivered(f):
+/// the estimator gets the frame.
 enum class FrameFate : int {
   kSeen = 0,
-  kOutlier = 1,       ///< delivered, but an outlier
-  kDropped = -1,      ///< independent drop
-  kBurst = -2,        ///< lost in a burst of drops
-  kOccluded = -3,     ///< within occlusion_distance of a paddle disk, or behind one
-  kOutOfView = -4,    ///< outside the field of view
-  kInvalidInput = -5, ///< non-finite ball position, pose or time, or a time not after the last exposure
+  kOutlier = 1,       ///< delivered, but an outlier (ground truth, for tests)
+  kDropped = 2,       ///< independent drop
+  kBurst = 3,         ///< lost in a burst of drops
+  kOccluded = 4,      ///< within occlusion_distance of a paddle disk, or behind one
+  kOutOfView = 5,     ///< outside the field of view
+  kInvalidInput = 6,  ///< non-finite ball position, pose or time, or a time not after the last exposure
 };
-inline constexpr StatusName<FrameFate> kFrameFateNames[] = {
-    {FrameFate::kSeen, "seen"},
-    {FrameFate::kOutlier, "outlier: delivered, but far from the truth"},
-    {FrameFate::kDropped, "dropped"},
-    {FrameFate::kBurst, "dropped in a burst"},
-    {FrameFate::kOccluded, "occluded: near or behind a paddle"},
-    {FrameFate::kOutOfView, "out of view: outside the field of view"},
-    {FrameFate::kInvalidInput, "invalid input: non-finite position, pose or time, or time not increasing"},
-};
-inline const char* to_string(FrameFate f) { return status_name(kFrameFateNames, f); }
-}  // namespace juggler::sim
-namespace juggler {
-template <> struct is_status_enum<sim::FrameFate> : std::true_type {};
-}  // namespace juggler
-namespace juggler::sim {
+JUGGLER_ENUM_NAMES(FrameFate,
+    JUGGLER_STATUS_ROW(kSeen, "seen"),
+    JUGGLER_STATUS_ROW(kOutlier, "outlier: delivered, but far from the truth"),
+    JUGGLER_STATUS_ROW(kDropped, "dropped"),
+    JUGGLER_STATUS_ROW(kBurst, "dropped in a burst"),
+    JUGGLER_STATUS_ROW(kOccluded, "occluded: near or behind a paddle"),
+    JUGGLER_STATUS_ROW(kOutOfView, "out of view: outside the field of view"),
+    JUGGLER_STATUS_ROW(kInvalidInput, "invalid input: non-finite position, pose or time, or time not increasing"));
+/// The frame reaches the estimator (seen or outlier): what Camera::expose returns.
+constexpr bool delivered(FrameFate f) { return f == FrameFate::kSeen || f == FrameFate::kOutlier; }
 
 /// One camera frame.
 struct CameraFrame {

@@ -31,9 +31,10 @@ namespace juggler::sim {
 
 /// What the paddle source measured over a run (robot: CLIK statistics).
 struct PaddleStats {
-  /// CLIK steps per status 0..5 (ok, velocity limited, joint limit slowed, near singular,
-  /// secondary limited, joint saturated).
-  std::array<long, 6> clik_status_counts{};
+  /// CLIK steps per status 0..4 (ok, velocity limited, joint limit slowed, near singular,
+  /// secondary limited).
+  std::array<long, 5> clik_status_counts{};
+  long saturated_steps = 0;         ///< CLIK steps with joints saturated at a bound (ClikResult::saturated_joints > 0)
   long degraded_steps = 0;          ///< CLIK statuses > 0
   long limited_steps = 0;           ///< steps whose primary task was slowed by velocity limits
   long tracking_violations = 0;     ///< steps whose position error exceeded the envelope's bound
@@ -41,7 +42,14 @@ struct PaddleStats {
   double min_velocity_scale = 1.0;  ///< smallest primary-task velocity scale
 };
 
-enum class PaddleStepStatus : int { kOk = 0, kFailed = -1 };
+/// Outcome of PaddleSource::advance (status pattern, core/status.h).
+enum class PaddleStepStatus : int {
+  kOk = 0,
+  kFailed = -1,  ///< the paddles could not follow (a CLIK step failed); the message says why
+};
+JUGGLER_STATUS_NAMES(PaddleStepStatus,
+    JUGGLER_STATUS_ROW(kOk, "ok"),
+    JUGGLER_STATUS_ROW(kFailed, "failed: the paddles could not follow their references"));
 
 class PaddleSource {
  public:

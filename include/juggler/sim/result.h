@@ -38,28 +38,21 @@ enum class SimStatus : int {
   kFlightFailed = -4,     ///< the flight integration failed
   kInvalidInput = -5,     ///< non-finite initial state
   kInfeasible = -6,       ///< a plan beyond the robot's limits was refused before execution (docs/timing.md)
+  kInternalError = -7,    ///< an exception inside the run (e.g. an allocation failure); message: its text
+  kOutputFailed = -8,     ///< the recorder failed (e.g. a file I/O error); message: the exception's text
 };
-inline constexpr StatusName<SimStatus> kSimStatusNames[] = {
-    {SimStatus::kOk, "ok"},
-    {SimStatus::kOutOfEnvelope, "out_of_envelope"},
-    {SimStatus::kDropped, "dropped"},
-    {SimStatus::kPlanningFailed, "planning_failed"},
-    {SimStatus::kRobotFailed, "robot_failed"},
-    {SimStatus::kFlightFailed, "flight_failed"},
-    {SimStatus::kInvalidInput, "invalid_input"},
-    {SimStatus::kInfeasible, "infeasible"},
-};
-/// A one-word name (the RESULT line's status=...); SimResult::message says more.
-inline const char* to_string(SimStatus s) { return status_name(kSimStatusNames, s); }
-}  // namespace juggler::sim
-
-template <>
-struct juggler::is_status_enum<juggler::sim::SimStatus> : std::true_type {};
-
-namespace juggler::sim {
-using juggler::is_degraded;
-using juggler::is_ok;
-using juggler::usable;
+/// The texts are one word each (the RESULT line's status=...); SimResult::message says more.
+JUGGLER_STATUS_NAMES(SimStatus,
+    JUGGLER_STATUS_ROW(kOk, "ok"),
+    JUGGLER_STATUS_ROW(kOutOfEnvelope, "out_of_envelope"),
+    JUGGLER_STATUS_ROW(kDropped, "dropped"),
+    JUGGLER_STATUS_ROW(kPlanningFailed, "planning_failed"),
+    JUGGLER_STATUS_ROW(kRobotFailed, "robot_failed"),
+    JUGGLER_STATUS_ROW(kFlightFailed, "flight_failed"),
+    JUGGLER_STATUS_ROW(kInvalidInput, "invalid_input"),
+    JUGGLER_STATUS_ROW(kInfeasible, "infeasible"),
+    JUGGLER_STATUS_ROW(kInternalError, "internal_error"),
+    JUGGLER_STATUS_ROW(kOutputFailed, "output_failed"));
 
 enum class DropReason : int { kNone = 0, kFloor = 1, kMissed = 2 };
 inline const char* to_string(DropReason d) {
@@ -165,7 +158,8 @@ struct SimResult {
   Envelope envelope;            ///< the bounds of the run
   EnvelopeCounts counts;        ///< how often it left them
   // Robot runs: the CLIK statistics.
-  std::array<long, 6> clik_status_counts{};  ///< ok, velocity limited, joint limit slowed, near singular, secondary limited, joint saturated
+  std::array<long, 5> clik_status_counts{};  ///< ok, velocity limited, joint limit slowed, near singular, secondary limited
+  long saturated_steps = 0;     ///< CLIK steps with joints saturated at a bound (the task met by the others)
   double max_tracking_error = 0.0;  ///< m
   double min_velocity_scale = 1.0;
   int replans = 0;              ///< re-plans during flights, in all

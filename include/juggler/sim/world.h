@@ -52,7 +52,7 @@ class FlightOf final : public TrueFlight {
                          const ContactEvents& events) const override {
     const auto g = [&events](double t, const ball::BallState& x) { return events.values(events.context, t, x); };
     const auto ev = ball::make_events<3>(
-        g, {ball::EventDirection::falling, ball::EventDirection::falling, ball::EventDirection::falling});
+        g, {ball::EventDirection::kFalling, ball::EventDirection::kFalling, ball::EventDirection::kFalling});
     return ball::integrate_dopri5(model_, x0, t0, dt, options, ev);
   }
 
