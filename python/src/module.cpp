@@ -163,7 +163,7 @@ void bind_ball(py::module_& m) {
       py::arg("options") = Dopri5Options(), py::arg("plane") = py::none(),
       "Adaptive Dormand-Prince 5(4) flight of `state` from time t0 (s) over `duration` (s, negative = "
       "backward). plane = (point (m), unit normal, ball radius (m)), world frame: stop when the ball "
-      "touches the plane from the normal's side (status event). Never raises: bad input gives a "
+      "touches the plane from the normal's side (status ok, event_hit). Never raises: bad input gives a "
       "FlightStatus. Releases the GIL.");
   m.def(
       "integrate_sampled",
