@@ -182,7 +182,9 @@ TEST(Juggler, TheLastImpactIsFinishedNotAStatus) {
     const ball::BallState after(r.plan.p_imp, r.plan.v_plus, r.plan.w_plus);
     const juggling::LoopOutcome o = j.on_impact_state(k, t, t, after, t);
     ASSERT_TRUE(juggling::usable(o.status)) << k << ": " << juggling::to_string(o.status);
-    if (k == 2) EXPECT_EQ(o.status, juggling::JugglerStatus::kOk);
+    if (k == 2) {
+      EXPECT_EQ(o.status, juggling::JugglerStatus::kOk);
+    }
     EXPECT_EQ(o.action, k < 2 ? juggling::LoopAction::kPlanned : juggling::LoopAction::kFinished) << k;
     t += 0.5;
   }

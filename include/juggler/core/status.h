@@ -39,17 +39,17 @@ struct StatusName {
   const char* text;  ///< what to_string says
 };
 
-namespace detail {
+namespace status_detail {
 // The tag JUGGLER_STATUS_NAMES declares beside a status enum (found by argument-dependent
 // lookup, so the macro works inside the module's namespace); everything else gets this.
 std::false_type juggler_status_enum_tag(...);
 template <typename E>
 using status_enum_tag_t = decltype(juggler_status_enum_tag(std::declval<E>()));
-}  // namespace detail
+}  // namespace status_detail
 
 /// Marks an enum as a status enum with the sign convention above.
 template <typename E>
-struct is_status_enum : detail::status_enum_tag_t<E> {};
+struct is_status_enum : status_detail::status_enum_tag_t<E> {};
 template <typename E>
 inline constexpr bool is_status_enum_v = is_status_enum<E>::value;
 
