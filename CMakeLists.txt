@@ -39,7 +39,7 @@ endif()
 #   juggler::nls         Levenberg-Marquardt, robust losses, covariance (core)
 #   juggler::planning    minimum-acceleration SE(3) segments and trajectories (core)
 #   juggler::batting     the per-impact computation (ball, nls, NLopt)
-#   juggler::robot       URDF -> KDL tree loader, kinematics, CLIK (planning, KDL; urdfdom private)
+#   juggler::robot       URDF -> KDL tree loader, kinematics, CLIK; implements juggling's MotionCheck (juggling, KDL; urdfdom private)
 #   juggler::estimation  ball-state estimation from camera frames, identification (ball, nls)
 #   juggler::juggling    the two-paddle loop, its schedule and collaborators (batting, planning)
 #   juggler::viz         the output layer: crash-safe files and folders, CSV, numbers, gnuplot (core)
@@ -121,9 +121,9 @@ if(JUGGLER_NLS_PLAIN_KERNELS)
 endif()
 juggler_add_module(planning DIRS planning DEPS juggler_core)
 juggler_add_module(batting DIRS batting DEPS juggler_ball juggler_nls NLopt::nlopt)
-juggler_add_module(robot DIRS robot DEPS juggler_planning juggler_kdl PRIVATE_DEPS urdfdom::urdfdom_model)
 juggler_add_module(estimation DIRS estimation DEPS juggler_ball juggler_nls)
 juggler_add_module(juggling DIRS juggling DEPS juggler_batting juggler_planning)
+juggler_add_module(robot DIRS robot DEPS juggler_juggling juggler_kdl PRIVATE_DEPS urdfdom::urdfdom_model)
 juggler_add_module(viz DIRS viz DEPS juggler_core)  # output layer: files, folders, CSV, gnuplot (docs/bad_input.md)
 juggler_add_module(sim DIRS sim DEPS juggler_juggling juggler_robot juggler_estimation juggler_viz PRIVATE_DEPS yaml-cpp)
 # Build trees find the shipped scenarios and robot in the source tree (sim::data_file);
@@ -158,7 +158,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/jugglerConfig.cmake
         DESTINATION ${JUGGLER_CMAKE_DIR})
 configure_file(cmake/JugglerDependencies.cmake ${CMAKE_CURRENT_BINARY_DIR}/JugglerDependencies.cmake COPYONLY)
 
-# --- viewer (issue 16, docs/replay.md): the browser replay page --------------------------
+# --- viewer (docs/replay.md): the browser replay page --------------------------
 # viewer/ bundles the page's script with esbuild (npm packages pinned in its lock file);
 # write_replay (src/sim/replay.cpp) finds the bundle in the build tree or the install
 # prefix, and works without it (it then says what to build).
@@ -192,7 +192,7 @@ if(JUGGLER_BUILD_FUZZERS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.
   add_subdirectory(fuzz)
 endif()
 
-# --- python (issue 15, docs/python.md): the `juggler` Python module --------------------------
+# --- python (docs/python.md): the `juggler` Python module --------------------------
 # After the tests (its pytest tests register with ctest). ON by default when Debian's
 # /usr/bin/python3 (with headers) and pybind11 are found; the module's sources are in python/.
 include(python/JugglerPython.cmake)

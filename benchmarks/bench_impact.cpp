@@ -13,7 +13,7 @@
 // Worst case: 64 seeded impacts around case 1 (perturbed start, intervals 0.25-0.6 s);
 // each input is timed as the minimum of 15 repetitions (removes preemption noise, keeps
 // the input's own cost), the worst is the maximum over inputs.
-// Hostile worst case (issue 18): 1,728 hostile but finite inputs (intervals 1.1 ms to the
+// Hostile worst case (docs/bad_input.md): 1,728 hostile but finite inputs (intervals 1.1 ms to the
 // envelope's 5 s, speeds to 25 m/s, spins to 1.7e4 rad/s, targets near the impact, 3 m
 // away and 1 km out of reach) through the default solver; each timed once, then the 24
 // slowest re-timed as the minimum of 15 repetitions. The work bound

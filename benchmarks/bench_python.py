@@ -1,4 +1,4 @@
-"""Calling overhead of the juggler Python module (issue 15, docs/python.md).
+"""Calling overhead of the juggler Python module (docs/python.md).
 
 One impact plan (case 1's first impact, docs/model.md section 7) called from Python,
 against the same plan timed in a C++ loop inside the module (ImpactSolver.time_solves),
@@ -11,7 +11,7 @@ Run from the repository root:
 
     PYTHONPATH=build/python /usr/bin/python3 benchmarks/bench_python.py [--n 2000] [--repeats 7]
 
-The target (issue 15): ratio <= 2. Exit status 1 above it.
+The target (docs/python.md): ratio <= 2. Exit status 1 above it.
 """
 import argparse
 import statistics

@@ -1,5 +1,5 @@
 // The per-impact cost of the whole closed loop against the flight's real duration
-// (issue 14, docs/soak.md): how much faster than real time the loop runs.
+// (docs/soak.md): how much faster than real time the loop runs.
 //
 // The soak scenario with model mismatch and online identification
 // (examples/scenarios/soak_mismatch_camera.yaml: alternating pattern, fixed targets, 0.5 s

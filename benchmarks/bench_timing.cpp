@@ -182,8 +182,8 @@ void preview_bench(benchmark::State& state, const char* relative) {
   planner.append(traj[0], s.loop.rest[0], 0.5);
   planner.append(traj[1], s.loop.rest[1], 0.8);
   preview.begin(0.0, traj[0], traj[1]);
-  const planning::MotionWindow windows[2] = {{0.0, 0.3}, {0.3, 0.8}};
-  planning::MotionFigures f;
+  const juggling::MotionWindow windows[2] = {{0.0, 0.3}, {0.3, 0.8}};
+  juggling::MotionFigures f;
   for (auto _ : state) {
     preview.check(traj[0], traj[1], windows, 2, f);
     benchmark::DoNotOptimize(f.joint_speed_ratio);

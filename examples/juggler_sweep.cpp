@@ -1,4 +1,4 @@
-// Monte-Carlo sweep of a scenario (issue 14, docs/sweep.md): some of its YAML values drawn
+// Monte-Carlo sweep of a scenario (docs/sweep.md): some of its YAML values drawn
 // per sample, the samples run on all cores, deterministic for a seed whatever the threads.
 //
 //   juggler_sweep SCENARIO.yaml --vary PATH=SPEC [--vary ...] [--samples N] [--seed S]

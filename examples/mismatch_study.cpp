@@ -1,4 +1,4 @@
-// Model mismatch and online identification (issue 14, docs/identification.md).
+// Model mismatch and online identification (docs/identification.md).
 //
 //   mismatch_study [--impacts N] [--kinematic]
 //

@@ -1,4 +1,4 @@
-// Soak study (issue 14, docs/soak.md): does the loop last, and does its memory stay flat?
+// Soak study (docs/soak.md): does the loop last, and does its memory stay flat?
 //
 //   soak_study [--impacts N] [--previous-impacts M] [--kinematic]
 //

@@ -1,4 +1,4 @@
-// The interval chosen online, within the robot's limits, and juggling patterns (issue 13,
+// The interval chosen online, within the robot's limits, and juggling patterns (
 // docs/timing.md), robot in the loop:
 //
 //   1. case 3's tempo as a preference on the case-study robot: the desired intervals

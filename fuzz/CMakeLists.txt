@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 18): fuzz_urdf, fuzz_scenario, fuzz_impact, one per entry of
+# libFuzzer targets (docs/bad_input.md): fuzz_urdf, fuzz_scenario, fuzz_impact, one per entry of
 # fuzz_entries.h. Needs clang (Debian: clang-14 and libclang-rt-14-dev, which
 # --no-install-recommends leaves out); scripts/fuzz.sh installs them, configures a build
 # with -DJUGGLER_BUILD_FUZZERS=ON and the sanitizer and coverage flags for the whole

@@ -1,5 +1,5 @@
 #pragma once
-// The entry points of the libFuzzer targets in fuzz/ (issue 18), shared with the replay
+// The entry points of the libFuzzer targets in fuzz/ (docs/bad_input.md), shared with the replay
 // test tests/test_fuzz_replay.cpp, which runs every file of fuzz/corpus/<target>/ and
 // fuzz/regressions/<target>/ through them in the ordinary test suite (no clang needed).
 //

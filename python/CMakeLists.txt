@@ -1,4 +1,4 @@
-# The `juggler` Python module (issue 15, docs/python.md): pybind11 bindings of the ball,
+# The `juggler` Python module (docs/python.md): pybind11 bindings of the ball,
 # the impact solver and the scenarios, laid out as a package in <build>/python/juggler
 # (import it with PYTHONPATH=<build>/python) and installed beside the C++ package.
 # (The .py files are copied at configure time: re-run cmake after editing them.)

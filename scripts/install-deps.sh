@@ -12,7 +12,7 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest \
   python3-distributed python3-tqdm python3-matplotlib >/dev/null
 
-# --- viewer (issue 16, docs/replay.md) ----------------------------------------------------
+# --- viewer (docs/replay.md) ----------------------------------------------------
 # Debian's chromium for the browser test of the replay page; node with its own npm (the
 # image's; Debian's nodejs and npm only where node is absent: Debian's npm conflicts with
 # the image's node); the viewer's npm packages as pinned in viewer/package-lock.json,

@@ -13,10 +13,10 @@ set(JUGGLER_TEST_TARGETS
   test_estimation=juggler::estimation test_camera=juggler::sim test_juggling=juggler::juggling
   test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim test_perception=juggler::sim
   test_status=juggler::sim  # every status enum: names, kCamel, normal outcomes not coded as degradations
-  test_timing=juggler::sim  # issue 13: the interval choice, the preview, patterns (docs/timing.md)
-  test_soak=juggler::sim    # issue 14: long runs, streamed error windows (docs/soak.md)
-  test_sweep=juggler::sim   # issue 14: Monte-Carlo sweeps (docs/sweep.md)
-  test_identification=juggler::estimation  # issue 14: online identification (docs/identification.md)
+  test_timing=juggler::sim  # the interval choice, the preview, patterns (docs/timing.md)
+  test_soak=juggler::sim    # long runs, streamed error windows (docs/soak.md)
+  test_sweep=juggler::sim   # Monte-Carlo sweeps (docs/sweep.md)
+  test_identification=juggler::estimation  # online identification (docs/identification.md)
   test_outputs=juggler::sim   # the output layer (viz) and the recorder through it (docs/bad_input.md, "Outputs")
   test_examples=juggler_example_support)
 foreach(src ${JUGGLER_TEST_SOURCES})
@@ -71,7 +71,7 @@ add_test(NAME packaging
     -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging/run_packaging_test.cmake)
 set_tests_properties(packaging PROPERTIES TIMEOUT 900)
 
-add_subdirectory(browser)  # replay page: writer unit test and browser test (issue 16, docs/replay.md)
+add_subdirectory(browser)  # replay page: writer unit test and browser test (docs/replay.md)
 
 # The repository reads nothing outside its own tree (README "Your robot, your ball, your
 # world"): no tracked file names the sibling data folder or a relative path that leaves it.

@@ -346,7 +346,7 @@ TEST(ImpactSolverRealTime, SolveDoesNotAllocate) {
   }
 }
 
-// ---- bounded work (issue 18): every solve stops within its work budget ----------------
+// ---- bounded work (docs/bad_input.md): every solve stops within its work budget ----------------
 namespace {
 
 // The stated bound (ImpactOptions::max_solve_work): the budget, plus the one orientation

@@ -1,4 +1,4 @@
-// CLIK on the shipped semi-humanoid (issue 6): rest configuration, tracking of
+// CLIK on the shipped semi-humanoid (docs/model.md): rest configuration, tracking of
 // case-study-like paddle segments (rest -> impact pose with impact velocity -> rest),
 // bad input (NaN, wrong sizes, unreachable targets, invalid options), mimic joints, no
 // heap allocation in a step.

@@ -29,7 +29,7 @@
 // Eigen and other C code allocate through malloc, not operator new: count those too
 // (glibc's own entry points do the work), so that the allocation-free claims cover the
 // compiled library code as well.
-// Issue 18: under AddressSanitizer, which owns malloc (interposing it crashes ASan's
+// Under AddressSanitizer, which owns malloc (interposing it crashes ASan's
 // start-up), the count comes from ASan's allocation hook instead (as tests/malloc_counter.h).
 #if defined(__SANITIZE_ADDRESS__)
 extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*, std::size_t),
@@ -69,7 +69,7 @@ int posix_memalign(void** p, std::size_t a, std::size_t n) {
   return *p != nullptr ? 0 : 12;  // ENOMEM
 }
 }
-#endif  // issue 18
+#endif
 
 using namespace juggler;
 using estimation::BallEstimator;

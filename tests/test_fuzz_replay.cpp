@@ -1,6 +1,6 @@
 // Replays every seed of fuzz/corpus/<target>/ and every past crash reproducer of
 // fuzz/regressions/<target>/ through the fuzz targets' entries (fuzz/fuzz_entries.h) as
-// ordinary tests, so that a fixed crash stays fixed without clang (issue 18). A target's
+// ordinary tests, so that a fixed crash stays fixed without clang (docs/bad_input.md). A target's
 // entry returns "" when the API kept its promises for that input (an error with a
 // message, or a result satisfying the invariants), else what broke. Each reproducer also
 // has its verdict in fuzz/regressions/<target>.expect (the error it must get, or that it

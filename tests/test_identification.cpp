@@ -1,4 +1,4 @@
-// Online identification (issue 14, docs/identification.md): estimation::ModelIdentifier on
+// Online identification (docs/identification.md): estimation::ModelIdentifier on
 // synthetic flights and impacts whose truth is known (drag 20 % above the nominal,
 // restitution 0.72 instead of 0.8), and its safeguards.
 #include <gtest/gtest.h>

@@ -655,7 +655,7 @@ BallData ball_data(unsigned seed, int frames) {
     for (int i = 0; i < 3; ++i) d.p.push_back(d.truth[i] + d.truth[3 + i] * t + 0.5 * g[i] * t * t + noise(rng));
   }
   for (int k : {7, 30, 51}) {  // three frames 0.3 m off (those within the track)
-    if (k >= frames) continue;  // issue 18: frame 51 of a 40-frame track wrote past d.p (ASan)
+    if (k >= frames) continue;  // regression: frame 51 of a 40-frame track wrote past d.p (ASan)
     d.outliers.push_back(k);
     d.p[3 * k + 0] += 0.3;
     d.p[3 * k + 2] -= 0.3;

@@ -134,7 +134,7 @@ TEST(Scenario, ErrorsNameTheFileAndTheKey) {
 }
 
 TEST(Scenario, BadValuesAreRejectedAtLoad) {
-  // Regression tests of the hardening review (issue 18): each was accepted before.
+  // Regression tests of the hardening review (docs/bad_input.md): each was accepted before.
   expect_error("ball: {position: [.nan, 0, 0.4], velocity: [1, 0, 0]}\nschedule: {intervals: [0.3]}\npaddles: kinematic\n",
                "ball.position = .nan: expected a number in [-100, 100] m");
   expect_error(kOk + "world: {floor_height: 10}\n", "Scenario.world.floor_height = 10");

@@ -1,4 +1,4 @@
-// Long runs (issue 14, docs/soak.md): sim::ErrorWindows against closed forms and a sorted
+// Long runs (docs/soak.md): sim::ErrorWindows against closed forms and a sorted
 // oracle, and a few hundred kinematic-paddle impacts whose per-impact state stays bounded
 // (the SimResult's vectors at SimOptions::keep_impacts, allocations per impact not growing)
 // while the streamed statistics match the errors a recorder saw.

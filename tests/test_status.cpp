@@ -20,7 +20,7 @@
 #include <juggler/juggling/interval_decision.h>
 #include <juggler/juggling/loop.h>
 #include <juggler/nls/levenberg_marquardt.h>
-#include <juggler/planning/motion_check.h>
+#include <juggler/juggling/motion_check.h>
 #include <juggler/planning/status.h>
 #include <juggler/robot/clik.h>
 #include <juggler/sim/camera.h>
@@ -156,10 +156,10 @@ TEST(Status, PlanStatus) {
 }
 
 TEST(Status, MotionCheckStatus) {
-  using S = planning::MotionCheckStatus;
+  using S = juggling::MotionCheckStatus;
   static_assert(is_status_enum_v<S>);
   const S all[] = {S::kOk, S::kNotReached, S::kInvalidInput, S::kFailed};
-  expect_names_cover(planning::kMotionCheckStatusNames, all);
+  expect_names_cover(juggling::kMotionCheckStatusNames, all);
 }
 
 TEST(Status, ImpactStatus) {

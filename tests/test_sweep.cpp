@@ -1,4 +1,4 @@
-// Monte-Carlo sweeps (issue 14, docs/sweep.md): parameter parsing, the counter-based
+// Monte-Carlo sweeps (docs/sweep.md): parameter parsing, the counter-based
 // draws, determinism whatever the thread count, the survival curve, the envelope, the CSV.
 // Cheap: a 10-sample sweep of a 12-impact kinematic scenario, run with 1 and 2 threads.
 #include <gtest/gtest.h>

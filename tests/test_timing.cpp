@@ -408,15 +408,15 @@ TEST(FeasibilityPreview, AgreesWithADenseClikRun) {
                         {Vec3(0.15, -0.05, 0.2), Vec3(0.6, 0.2, 2.0), 0.25, 0.3}};
   for (const Case& c : cases) {
     const Motion m = hit_motion(s, c.offset, c.v, c.t_hit, c.back);
-    const planning::MotionWindow windows[2] = {{0.0, m.t_hit}, {m.t_hit, m.t_end}};
+    const juggling::MotionWindow windows[2] = {{0.0, m.t_hit}, {m.t_hit, m.t_end}};
     double coarse_err = 0.0;
     for (int samples : {4, 32}) {
       robot::FeasibilityOptions fo;
       fo.samples = samples;
       robot::FeasibilityPreview preview(robot, lim, fo);
-      ASSERT_EQ(preview.begin(0.0, m.traj[0], m.traj[1]), planning::MotionCheckStatus::kOk);
-      planning::MotionFigures f;
-      const planning::MotionCheckStatus st = preview.check(m.traj[0], m.traj[1], windows, 2, f);
+      ASSERT_EQ(preview.begin(0.0, m.traj[0], m.traj[1]), juggling::MotionCheckStatus::kOk);
+      juggling::MotionFigures f;
+      const juggling::MotionCheckStatus st = preview.check(m.traj[0], m.traj[1], windows, 2, f);
       // kNotReached (> 0) is the coarse predictor's step error before its correction.
       ASSERT_TRUE(planning::usable(st)) << planning::to_string(st);
       EXPECT_EQ(f.samples, 2 * samples);
@@ -466,18 +466,18 @@ TEST(FeasibilityPreview, BadInputAndLimitsAreNamedOrReported) {
   robot::FeasibilityPreview preview(robot, lim);
   planning::PaddleTrajectory empty;
   const Motion m = hit_motion(s, Vec3(0.05, 0.0, 0.1), Vec3(0.3, 0.0, 0.8), 0.3, 0.5);
-  EXPECT_EQ(preview.begin(0.0, empty, m.traj[1]), planning::MotionCheckStatus::kInvalidInput);
-  EXPECT_EQ(preview.begin(kNaN, m.traj[0], m.traj[1]), planning::MotionCheckStatus::kInvalidInput);
-  ASSERT_EQ(preview.begin(0.0, m.traj[0], m.traj[1]), planning::MotionCheckStatus::kOk);
-  planning::MotionFigures f;
-  const planning::MotionWindow backwards[1] = {{0.3, 0.1}};
-  EXPECT_EQ(preview.check(m.traj[0], m.traj[1], backwards, 1, f), planning::MotionCheckStatus::kInvalidInput);
-  EXPECT_EQ(preview.check(m.traj[0], m.traj[1], nullptr, 1, f), planning::MotionCheckStatus::kInvalidInput);
+  EXPECT_EQ(preview.begin(0.0, empty, m.traj[1]), juggling::MotionCheckStatus::kInvalidInput);
+  EXPECT_EQ(preview.begin(kNaN, m.traj[0], m.traj[1]), juggling::MotionCheckStatus::kInvalidInput);
+  ASSERT_EQ(preview.begin(0.0, m.traj[0], m.traj[1]), juggling::MotionCheckStatus::kOk);
+  juggling::MotionFigures f;
+  const juggling::MotionWindow backwards[1] = {{0.3, 0.1}};
+  EXPECT_EQ(preview.check(m.traj[0], m.traj[1], backwards, 1, f), juggling::MotionCheckStatus::kInvalidInput);
+  EXPECT_EQ(preview.check(m.traj[0], m.traj[1], nullptr, 1, f), juggling::MotionCheckStatus::kInvalidInput);
   // Half the velocity limits: the same motion needs twice the ratio.
   robot::FeasibilityPreview slow(robot, half);
-  ASSERT_EQ(slow.begin(0.0, m.traj[0], m.traj[1]), planning::MotionCheckStatus::kOk);
-  const planning::MotionWindow windows[2] = {{0.0, 0.3}, {0.3, 0.8}};
-  planning::MotionFigures a, b;
+  ASSERT_EQ(slow.begin(0.0, m.traj[0], m.traj[1]), juggling::MotionCheckStatus::kOk);
+  const juggling::MotionWindow windows[2] = {{0.0, 0.3}, {0.3, 0.8}};
+  juggling::MotionFigures a, b;
   preview.check(m.traj[0], m.traj[1], windows, 2, a);
   slow.check(m.traj[0], m.traj[1], windows, 2, b);
   EXPECT_NEAR(b.joint_speed_ratio, 2.0 * a.joint_speed_ratio, 1e-9 * a.joint_speed_ratio);

@@ -1,4 +1,4 @@
-// URDF -> KDL loader and tree kinematics (issue 6): hand-computed forward kinematics of
+// URDF -> KDL loader and tree kinematics (docs/model.md): hand-computed forward kinematics of
 // a toy URDF, the public robot descriptions in examples/robot (counts, chains,
 // mimic, root inertia, forward kinematics against an independent composition of the
 // URDF's joint origins and axes), geometric Jacobians against central differences, and
@@ -506,7 +506,7 @@ TEST(UrdfMalformed, LimitsMimicNamesAndNumbers) {
               HasSubstr("joint 'j' has no <parent link="));
 }
 
-// ---- hardening (issue 18): inputs that used to crash, pass silently or mislead --------
+// ---- hardening (docs/bad_input.md): inputs that used to crash, pass silently or mislead --------
 namespace {
 
 // A planar chain of `links` links (links - 1 continuous joints about z, each 1 mm along x).

@@ -1,4 +1,4 @@
-"""A Monte-Carlo sweep on a local Dask cluster against the same sweep run serially (issue 15).
+"""A Monte-Carlo sweep on a local Dask cluster against the same sweep run serially (docs/python.md).
 
 200 samples of 50 impacts each of the soak scenario (examples/scenarios/soak_alternating_camera.yaml:
 the alternating pattern seen through the camera and the ball-state estimator) with
@@ -16,7 +16,7 @@ Run from the repository root:
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/dask_sweep.py [--samples 200] [--impacts 50] [--workers 2]
 
-(about 4 minutes on 2 cores). Target (issue 15): ratio <= 0.65.
+(about 4 minutes on 2 cores). Target (docs/python.md): ratio <= 0.65.
 """
 import argparse
 import pathlib

@@ -1,4 +1,4 @@
-# The soak (issue 14, docs/soak.md): the alternating pattern with fixed targets near the two
+# The soak (docs/soak.md): the alternating pattern with fixed targets near the two
 # rest positions (each throw goes to a point above the other paddle's rest, so the impact
 # points do not wander as they do under case 1's previous-impact rule), 1,000 impacts, the
 # robot in the loop, the loop seeing the ball only through the camera of case1_camera.yaml

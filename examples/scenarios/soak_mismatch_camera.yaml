@@ -1,4 +1,4 @@
-# The soak with model mismatch (issue 14, docs/identification.md): the soak of
+# The soak with model mismatch (docs/identification.md): the soak of
 # soak_alternating_camera.yaml (alternating pattern, fixed targets, robot in the loop, the
 # camera and the estimator), in a world whose ball has 20 % more drag and whose rubber 10 %
 # less restitution (0.72) than the planner believes, with online identification of the

@@ -1,4 +1,4 @@
-// The juggler Python module (issue 15, docs/python.md): the ball (parameters, adaptive
+// The juggler Python module (docs/python.md): the ball (parameters, adaptive
 // Dormand-Prince flight, the impact reset map) and the per-impact solver. The scenarios
 // are bound in sim_bindings.cpp. Frames and units follow the C++ headers: world frame
 // (z up, gravity along -z), SI units (m, m/s, rad/s, s, kg); vectors are NumPy arrays of

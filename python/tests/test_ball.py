@@ -85,7 +85,7 @@ def test_a_plane_that_is_not_one_raises():
         j.integrate(m, x, 1.0, plane=([0, 0, 0], [0, 0, 1], -0.02))
     # A valid plane: the ball dropped from 1 m touches z = 0.02 (its radius) at sqrt(2 * 0.98 / g).
     r = j.integrate(m, x, 1.0, plane=([0, 0, 0], [0, 0, 1], 0.02))
-    assert r.status == j.FlightStatus.event
+    assert r.status == j.FlightStatus.ok and r.event_hit
     assert abs(r.t - math.sqrt(2 * 0.98 / 9.81)) < 1e-6
 
 

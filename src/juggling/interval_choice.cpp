@@ -94,7 +94,7 @@ struct IntervalChooser::Impl {
     }
     const double penalty = (c.lookahead_failed ? 1.0 : 0.0) +
                            (c.checked && !usable(c.check_status) ? 1.0 : 0.0);
-    const planning::MotionFigures& m = c.motion;
+    const juggling::MotionFigures& m = c.motion;
     out[0] = c.checked ? m.joint_speed_ratio - o.speed_fraction : -1.0;
     out[1] = c.checked ? m.joint_accel_ratio - o.acceleration_fraction : -1.0;
     out[2] = c.checked && std::isfinite(m.position_margin) ? 10.0 * (o.min_position_margin - m.position_margin) : -1.0;

@@ -22,7 +22,7 @@ void TimingOptions::validate() const {
   choice.validate();
 }
 
-IntervalTiming::IntervalTiming(const TimingOptions& options, std::shared_ptr<planning::MotionCheck> check)
+IntervalTiming::IntervalTiming(const TimingOptions& options, std::shared_ptr<juggling::MotionCheck> check)
     : options_((options.validate(), options)), check_(std::move(check)), chooser_(options.choice) {
   for (auto& t : scratch_) t.reserve(4);
 }
@@ -66,7 +66,7 @@ int IntervalTiming::next_paddle(const Schedule& sch, int j, const Vec3& p,
 }
 
 void IntervalTiming::paddle_peaks(const std::array<planning::PaddleTrajectory, 2>& traj,
-                                  const planning::MotionWindow* windows, int count, int samples, double& speed,
+                                  const juggling::MotionWindow* windows, int count, int samples, double& speed,
                                   double& acceleration) {
   speed = acceleration = 0.0;
   planning::MotionSample s;

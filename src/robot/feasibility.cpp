@@ -180,16 +180,16 @@ double FeasibilityPreview::correct() {
   return error;
 }
 
-planning::MotionCheckStatus FeasibilityPreview::begin(double t, const planning::PaddleTrajectory& right,
+juggling::MotionCheckStatus FeasibilityPreview::begin(double t, const planning::PaddleTrajectory& right,
                                                       const planning::PaddleTrajectory& left) {
-  if (!std::isfinite(t) || !targets_at(right, left, t)) return planning::MotionCheckStatus::kInvalidInput;
+  if (!std::isfinite(t) || !targets_at(right, left, t)) return juggling::MotionCheckStatus::kInvalidInput;
   q_ = have_commit_ ? q_commit_ : q_anchor_;
   double error = kInf;
   for (int it = 0; it < options_.anchor_iterations; ++it) {
     error = correct();
     if (error < 0.0) {
       q_ = q_anchor_;
-      return planning::MotionCheckStatus::kFailed;
+      return juggling::MotionCheckStatus::kFailed;
     }
     if (error < options_.anchor_tolerance) break;
   }
@@ -197,38 +197,38 @@ planning::MotionCheckStatus FeasibilityPreview::begin(double t, const planning::
   qdot_anchor_ = qdot_;
   t_anchor_ = t;
   have_end_ = false;
-  return error <= options_.reach_tolerance ? planning::MotionCheckStatus::kOk : planning::MotionCheckStatus::kNotReached;
+  return error <= options_.reach_tolerance ? juggling::MotionCheckStatus::kOk : juggling::MotionCheckStatus::kNotReached;
 }
 
-planning::MotionCheckStatus FeasibilityPreview::check(const planning::PaddleTrajectory& right,
+juggling::MotionCheckStatus FeasibilityPreview::check(const planning::PaddleTrajectory& right,
                                                       const planning::PaddleTrajectory& left,
-                                                      const planning::MotionWindow* windows, int count,
-                                                      planning::MotionFigures& out) {
-  out = planning::MotionFigures();
-  if (windows == nullptr || count < 1) return planning::MotionCheckStatus::kInvalidInput;
+                                                      const juggling::MotionWindow* windows, int count,
+                                                      juggling::MotionFigures& out) {
+  out = juggling::MotionFigures();
+  if (windows == nullptr || count < 1) return juggling::MotionCheckStatus::kInvalidInput;
   const RobotModel& m = *model_;
   const int n = m.nq();
   q_ = q_anchor_;
   qdot_prev_ = qdot_anchor_;
   double t_prev = t_anchor_;
-  planning::MotionCheckStatus status = planning::MotionCheckStatus::kOk;
+  juggling::MotionCheckStatus status = juggling::MotionCheckStatus::kOk;
   for (int w = 0; w < count; ++w) {
     const double t0 = windows[w].t0, t1 = windows[w].t1;
     if (!std::isfinite(t0) || !std::isfinite(t1) || !(t1 > t0) || t0 < t_prev - 1e-9)
-      return planning::MotionCheckStatus::kInvalidInput;
+      return juggling::MotionCheckStatus::kInvalidInput;
     for (int k = 1; k <= options_.samples; ++k) {
       const double t = t0 + (t1 - t0) * static_cast<double>(k) / options_.samples;
-      if (!targets_at(right, left, t)) return planning::MotionCheckStatus::kInvalidInput;
+      if (!targets_at(right, left, t)) return juggling::MotionCheckStatus::kInvalidInput;
       const double h = t - t_prev;
       q_ += h * qdot_prev_;  // first-order predictor
       m.apply_mimic(q_);
       double error = 0.0;
       for (int it = 0; it < options_.iterations; ++it) {
         error = correct();
-        if (error < 0.0) return planning::MotionCheckStatus::kFailed;
+        if (error < 0.0) return juggling::MotionCheckStatus::kFailed;
       }
       out.pose_error = std::max(out.pose_error, error);
-      if (error > options_.reach_tolerance) status = planning::MotionCheckStatus::kNotReached;
+      if (error > options_.reach_tolerance) status = juggling::MotionCheckStatus::kNotReached;
       for (int i = 0; i < n; ++i) {
         const double speed = std::abs(qdot_[i]) / limits_.velocity[i];
         if (speed > out.joint_speed_ratio) {

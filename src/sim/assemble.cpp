@@ -46,8 +46,8 @@ void Scenario::validate() const {
     robot.validate();
     robot_paddles.validate();
   }
-  if (camera_sensor) camera.validate();  // perception (issue 12)
-  if (camera.identification.enabled) {  // online identification (issue 14): the racket's (k_p, e)
+  if (camera_sensor) camera.validate();  // perception (docs/perception.md)
+  if (camera.identification.enabled) {  // online identification (docs/identification.md): the racket's (k_p, e)
     if (!camera_sensor) v.fail("sensor.identification", "needs the camera sensor (sensor: {kind: camera})");
     if (planner.rebound.matrices)
       v.fail("sensor.identification", "identifies the elastic racket's (k_p, e): planner.rebound must be {k_p, restitution}");
@@ -123,7 +123,7 @@ std::unique_ptr<juggling::Loop> make_loop(const Scenario& s, std::shared_ptr<con
   planner.options = p.segment;
   if (!s.timing.enabled) return std::make_unique<juggling::Juggler>(s.loop, std::move(solver), planner);
   // Patterns and the interval choice (docs/timing.md): the preview runs on the robot.
-  std::shared_ptr<planning::MotionCheck> check;
+  std::shared_ptr<juggling::MotionCheck> check;
   if (s.timing.check && !s.robot.parts.empty()) {
     if (!robot) robot = make_robot(s);
     try {
@@ -178,7 +178,7 @@ void set_impacts(Scenario& s, int impacts) {
 }
 
 std::unique_ptr<BallSensor> make_sensor(const Scenario& s) {
-  if (s.camera_sensor) {  // perception (issue 12): the estimator believes the planner's ball
+  if (s.camera_sensor) {  // perception (docs/perception.md): the estimator believes the planner's ball
     CameraSensorOptions o = s.camera;
     o.estimator.model = ball::make_flight_model(s.planner.ball);
     // the identification's nominal model: the planner's ball and racket (docs/identification.md)

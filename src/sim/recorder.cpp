@@ -95,7 +95,7 @@ void CsvRecorder::begin(const RunInfo& info) {
       "expected_x,expected_y,expected_z,target_x,target_y,target_z,error_m,plan_error_m,planned_paddle_speed,"
       "paddle_speed,paddle_position_error_m,paddle_orientation_error_rad,paddle_velocity_error,contact_offset_m,"
       "dt_out,next_interval,early_by_time,early_by_distance,replans,"
-      // perception (issue 12, docs/perception.md): the estimate the last plan was made from
+      // perception (docs/perception.md): the estimate the last plan was made from
       "estimate_time,estimate_position_error_m,estimate_velocity_error,estimate_position_sd_m,"
       "estimate_velocity_sd,estimate_nees,first_estimate_position_error_m,first_estimate_velocity_error,"
       "accel_jump\n");

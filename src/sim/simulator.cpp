@@ -71,7 +71,7 @@ std::string result_line(const std::string& name, const SimResult& r) {
 }
 
 namespace {
-// ---- Perception (issue 12, docs/perception.md) ----------------------------------------
+// ---- Perception (docs/perception.md) ----------------------------------------
 /// What the plans of one impact were made from (ImpactOutcome::estimate_*).
 struct PlanInfo {
   double t_state = 0.0, p_err = 0.0, v_err = 0.0, p_sd = 0.0, v_sd = 0.0, nees = 0.0;
@@ -230,7 +230,7 @@ SimResult Simulator::run(const ball::BallState& initial, Recorder* recorder, con
     res.status = SimStatus::kInternalError;
     res.message = std::string("internal error: ") + e.what();
   }
-  // Long runs (issue 14): over every impact, streamed (errors may keep only the last ones).
+  // Long runs (docs/soak.md): over every impact, streamed (errors may keep only the last ones).
   res.mean_error = res.error_windows.mean();
   res.max_error = res.error_windows.max();
   if (res.error_windows.non_finite() > 0) res.mean_error = res.max_error = std::numeric_limits<double>::quiet_NaN();
@@ -308,7 +308,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
   commanded.delay = world.paddle_delay;
   paddles->reset(commanded, 0.0);
   sensor->reset(0.0, initial);
-  // Perception (issue 12): the sensor learns the plans; per impact, what they were made from.
+  // Perception (docs/perception.md): the sensor learns the plans; per impact, what they were made from.
   PlanInfo plan_info[4];
   if (const juggling::ImpactRecord* r1 = L.record(1)) sensor->on_plan(*r1);
   plan_info[1].nees = std::numeric_limits<double>::quiet_NaN();  // the initial state itself
@@ -337,7 +337,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
     }
     BallReport report;
     while (sensor->poll(t0 + 1e-12, report)) {
-      {  // online identification (issue 14): the planner's model changed
+      {  // online identification (docs/identification.md): the planner's model changed
         ball::FlightModel<> flight;
         ball::ReboundModel rebound;
         if (sensor->take_model_update(flight, rebound)) {
@@ -345,7 +345,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
           else ++res.model_updates_refused;
         }
       }
-      planning::MotionSample before[2];  // perception (issue 12): the references before a plan change
+      planning::MotionSample before[2];  // perception (docs/perception.md): the references before a plan change
       for (int p = 0; p < 2; ++p) L.reference(p, t0, before[p]);
       if (report.kind == BallReport::Kind::kAfterImpact) {
         if (report.impact != L.planned_impacts()) continue;  // stale: that impact is planned
@@ -376,7 +376,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
       }
       if (js == juggling::JugglerStatus::kInfeasible) ++res.counts.infeasible_plans;
       else if (juggling::is_degraded(js)) ++res.counts.degraded_plans;
-      // Perception (issue 12): the sensor learns the plan; the estimate it was made from;
+      // Perception (docs/perception.md): the sensor learns the plan; the estimate it was made from;
       // the jump of the references' acceleration at this instant (docs/perception.md).
       {
         const int j = L.planned_impacts();
@@ -469,7 +469,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
         o.target = r->target;
         o.dt_out = r->dt_out;
         o.replans = r->replans;
-        {  // perception (issue 12)
+        {  // perception (docs/perception.md)
           const PlanInfo& info = plan_info[contacts % 4];
           o.estimate_time = info.t_state;
           o.estimate_position_error = info.p_err;
@@ -504,7 +504,7 @@ void Simulator::Impl::run_loop(const ball::BallState& initial, Recorder* rec, co
       if (o.paddle != o.planned_paddle) ++res.counts.wrong_paddle;
       if (std::abs(o.time - o.planned_time) > options.envelope.timing_error) ++res.counts.timing_impacts;
       if (o.error > options.envelope.target_error) ++res.counts.target_impacts;
-      // Long runs (issue 14, docs/soak.md): every error streamed; the per-impact vectors
+      // Long runs (docs/soak.md): every error streamed; the per-impact vectors
       // bounded by keep_impacts.
       res.error_windows.add(o.error);
       if (options.keep_impacts > 0 && static_cast<int>(res.errors.size()) >= options.keep_impacts)

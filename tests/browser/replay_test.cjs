@@ -29,7 +29,7 @@ const path = require('path');
 const vm = require('vm');
 
 const PIXEL_TOL = 1.5;   // px: sub-pixel rasterisation and antialiasing of a ~20 px sphere
-const LOAD_S = 3.0;      // s, issue 16
+const LOAD_S = 3.0;      // s: the load-time target of docs/replay.md
 const FPS_SECONDS = 3.0; // s of playback measured
 
 function parseArgs(argv) {

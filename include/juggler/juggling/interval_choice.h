@@ -23,7 +23,7 @@
 #include <memory>
 
 #include <juggler/juggling/interval_decision.h>
-#include <juggler/planning/motion_check.h>
+#include <juggler/juggling/motion_check.h>
 
 namespace juggler::juggling {
 
@@ -90,8 +90,8 @@ struct CandidateFigures {
   double paddle_speed = 0.0;     ///< peak paddle speed of the candidate's segments (m/s)
   double paddle_acceleration = 0.0;
   bool checked = false;          ///< the preview ran (motion, check_status below)
-  planning::MotionCheckStatus check_status = planning::MotionCheckStatus::kOk;
-  planning::MotionFigures motion;
+  juggling::MotionCheckStatus check_status = juggling::MotionCheckStatus::kOk;
+  juggling::MotionFigures motion;
 };
 
 class IntervalChooser {

@@ -36,7 +36,7 @@
 #include <juggler/juggling/interval_choice.h>
 #include <juggler/juggling/juggler.h>
 #include <juggler/juggling/pattern.h>
-#include <juggler/planning/motion_check.h>
+#include <juggler/juggling/motion_check.h>
 
 namespace juggler::juggling {
 
@@ -59,7 +59,7 @@ class IntervalTiming {
   /// Setup (throws std::invalid_argument for bad options). `check`: the feasibility
   /// preview (robot::FeasibilityPreview), or null (no robot: the paddle figures only).
   explicit IntervalTiming(const TimingOptions& options = TimingOptions(),
-                          std::shared_ptr<planning::MotionCheck> check = nullptr);
+                          std::shared_ptr<juggling::MotionCheck> check = nullptr);
 
   bool chooses() const { return options_.mode == IntervalMode::kChosen; }
   template <typename Solver, typename Planner>
@@ -67,7 +67,7 @@ class IntervalTiming {
   double latest_impact_time(const Schedule& schedule, int j) const;
 
   const TimingOptions& options() const { return options_; }
-  planning::MotionCheck* check() const { return check_.get(); }
+  juggling::MotionCheck* check() const { return check_.get(); }
   const IntervalChooser& chooser() const { return chooser_; }
   /// The range and the desired tempo of impact j's throw (see the file comment); false
   /// when its interval is fixed (lo = hi = record.dt_out).
@@ -76,7 +76,7 @@ class IntervalTiming {
   /// The paddle that takes impact j at `p` (the pattern's hand, else the nearest at rest).
   static int next_paddle(const Schedule& schedule, int j, const Vec3& p, const std::array<planning::MotionState, 2>& rest);
   /// Peak speed and acceleration of both planned paddle motions over the windows.
-  static void paddle_peaks(const std::array<planning::PaddleTrajectory, 2>& traj, const planning::MotionWindow* windows,
+  static void paddle_peaks(const std::array<planning::PaddleTrajectory, 2>& traj, const juggling::MotionWindow* windows,
                            int count, int samples, double& speed, double& acceleration);
 
  private:
@@ -122,11 +122,11 @@ class IntervalTiming {
 
   TimingOptions options_;
   std::unique_ptr<batting::ImpactSolver<>> forward_;  // candidate_solver()'s copy
-  std::shared_ptr<planning::MotionCheck> check_;
+  std::shared_ptr<juggling::MotionCheck> check_;
   IntervalChooser chooser_;
   std::array<planning::PaddleTrajectory, 2> scratch_;
   batting::ImpactPlan candidate_, next_;
-  planning::MotionCheckStatus begin_status_ = planning::MotionCheckStatus::kOk;
+  juggling::MotionCheckStatus begin_status_ = juggling::MotionCheckStatus::kOk;
 };
 
 template <typename Solver, typename Planner>
@@ -172,7 +172,7 @@ bool IntervalTiming::Evaluation<Solver, Planner>::run(void* user, double dt, Can
       return true;
     }
   }
-  const planning::MotionWindow windows[2] = {{c.t_now, c.t_impact}, {c.t_impact, c.t_impact + dt}};
+  const juggling::MotionWindow windows[2] = {{c.t_now, c.t_impact}, {c.t_impact, c.t_impact + dt}};
   paddle_peaks(T.scratch_, windows, 2, T.options_.paddle_samples, out.paddle_speed, out.paddle_acceleration);
   if (T.check_) {
     out.checked = true;

@@ -28,7 +28,7 @@
 
 #include <Eigen/Cholesky>
 
-#include "juggler/planning/motion_check.h"
+#include "juggler/juggling/motion_check.h"
 #include "juggler/robot/juggling_robot.h"
 #include "juggler/robot/robot_model.h"
 
@@ -70,7 +70,7 @@ struct FeasibilityOptions {
   void validate() const;
 };
 
-class FeasibilityPreview final : public planning::MotionCheck {
+class FeasibilityPreview final : public juggling::MotionCheck {
  public:
   /// Setup: the robot's model, paddle frames, CLIK joint weights and rest configuration.
   /// Throws std::invalid_argument for bad options or limits of the wrong size.
@@ -78,11 +78,11 @@ class FeasibilityPreview final : public planning::MotionCheck {
                      const FeasibilityOptions& options = FeasibilityOptions());
   ~FeasibilityPreview() override;
 
-  planning::MotionCheckStatus begin(double t, const planning::PaddleTrajectory& right,
+  juggling::MotionCheckStatus begin(double t, const planning::PaddleTrajectory& right,
                                     const planning::PaddleTrajectory& left) override;
-  planning::MotionCheckStatus check(const planning::PaddleTrajectory& right, const planning::PaddleTrajectory& left,
-                                    const planning::MotionWindow* windows, int count,
-                                    planning::MotionFigures& out) override;
+  juggling::MotionCheckStatus check(const planning::PaddleTrajectory& right, const planning::PaddleTrajectory& left,
+                                    const juggling::MotionWindow* windows, int count,
+                                    juggling::MotionFigures& out) override;
   void commit() override;
   const char* joint_name(int i) const override;
 

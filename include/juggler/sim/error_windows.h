@@ -1,5 +1,5 @@
 #pragma once
-// Streaming error statistics of a long run (issue 14, docs/soak.md): every impact's error
+// Streaming error statistics of a long run (docs/soak.md): every impact's error
 // (docs/model.md section 7) goes in, and what comes out has a bounded size however long
 // the run is:
 //

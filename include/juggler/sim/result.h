@@ -112,7 +112,7 @@ struct ImpactOutcome {
   double early_by_time = 0.0;
   double early_by_distance = 0.0;
   juggling::IntervalDecision timing;  ///< the interval's decision and the preview's figures (docs/timing.md)
-  // Perception (issue 12, docs/perception.md): the sensor's estimate this impact's last
+  // Perception (docs/perception.md): the sensor's estimate this impact's last
   // plan was made from, against the sensor's truth label (NaN errors without a label).
   double estimate_time = 0.0;            ///< s, t_state of that estimate
   double estimate_position_error = 0.0;  ///< m, |p - p_true| at estimate_time
@@ -123,7 +123,7 @@ struct ImpactOutcome {
   double first_estimate_position_error = 0.0;  ///< m: the estimate of the flight's first plan
   double first_estimate_velocity_error = 0.0;  ///< m/s
   double accel_jump = 0.0;               ///< m/s^2: largest reference acceleration jump at this impact's re-plans
-  // Online identification (issue 14, docs/identification.md): the estimates and the
+  // Online identification (docs/identification.md): the estimates and the
   // planner's model at this impact (identifying: the sensor identifies).
   bool identifying = false;
   estimation::ModelEstimate identification;
@@ -145,7 +145,7 @@ struct SimResult {
   std::vector<double> errors;
   double mean_error = 0.0;      ///< m, over every impact (error_windows)
   double max_error = 0.0;       ///< m, over every impact
-  // ---- Long runs (issue 14, docs/soak.md) ---------------------------------------------
+  // ---- Long runs (docs/soak.md) ---------------------------------------------
   /// Every impact's error, streamed (bounded memory however long the run): exact mean and
   /// max, median / 95th percentile / max per window of 100 impacts, whole-run quantiles.
   /// A drop ends a run, so impact_count is the number of impacts before the first drop.
@@ -163,13 +163,13 @@ struct SimResult {
   double max_tracking_error = 0.0;  ///< m
   double min_velocity_scale = 1.0;
   int replans = 0;              ///< re-plans during flights, in all
-  // Perception (issue 12, docs/perception.md): the jump of a paddle reference's
+  // Perception (docs/perception.md): the jump of a paddle reference's
   // acceleration at the instant the loop changes its plan (the segments fix pose and
   // twist at their ends, not the acceleration).
   double max_accel_jump = 0.0;          ///< m/s^2, linear, at a re-plan during a flight (kEstimate)
   double max_angular_accel_jump = 0.0;  ///< rad/s^2, angular, at a re-plan during a flight
   double max_plan_accel_jump = 0.0;     ///< m/s^2, linear, at the first plan of a flight (kAfterImpact)
-  // Online identification (issue 14, docs/identification.md): the estimates at the end of
+  // Online identification (docs/identification.md): the estimates at the end of
   // the run, and how often the planner's model changed (refused: the loop's solver has
   // another model type).
   bool identifying = false;

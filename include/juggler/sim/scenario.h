@@ -96,7 +96,7 @@ struct Scenario {
   robot::JugglingRobotDescription robot;  ///< robot mode
   RobotPaddleOptions robot_paddles;       ///< robot mode: interpolation, lead, gaze
   StateSensorOptions sensor;
-  /// Perception (issue 12): `sensor: {kind: camera, ...}` makes a CameraSensor of these
+  /// Perception (docs/perception.md): `sensor: {kind: camera, ...}` makes a CameraSensor of these
   /// options (its estimator's model is set from the planner's ball by make_sensor).
   bool camera_sensor = false;
   CameraSensorOptions camera;

@@ -37,7 +37,7 @@ struct BallReport {
   double t_deliver = 0.0;    ///< when the report reaches the loop (s)
   ball::BallState state;
   Mat6 covariance = Mat6::Zero();  ///< of (p, v), when the sensor knows it
-  // Perception (issue 12): a label, not a measurement. The true state at t_state, when
+  // Perception (docs/perception.md): a label, not a measurement. The true state at t_state, when
   // the sensor knows it, for the simulator's per-impact error of the estimate
   // (ImpactOutcome::estimate_*); the loop never sees it.
   bool has_truth = false;

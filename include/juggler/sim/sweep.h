@@ -1,5 +1,5 @@
 #pragma once
-// Monte-Carlo sweeps (issue 14, docs/sweep.md): one scenario run many times, some of its
+// Monte-Carlo sweeps (docs/sweep.md): one scenario run many times, some of its
 // YAML values drawn per sample, on all cores, deterministic for a seed whatever the
 // number of threads.
 //

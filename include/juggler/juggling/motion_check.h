@@ -10,14 +10,15 @@
 //   check.check(right_candidate, left_candidate, windows, 2, figures);   // per candidate
 //   check.commit();                                      // the last candidate is the plan
 //
-// begin(), check() and commit() neither allocate nor throw.
+// begin(), check() and commit() neither allocate nor throw. It lives with the loop that asks
+// it (juggling/), and speaks of joints only through the figures; robot/ implements it.
 #include <limits>
 #include <type_traits>
 
 #include <juggler/core/status.h>
 #include <juggler/planning/paddle_trajectory.h>
 
-namespace juggler::planning {
+namespace juggler::juggling {
 
 enum class MotionCheckStatus : int {
   kOk = 0,
@@ -54,10 +55,10 @@ class MotionCheck {
  public:
   virtual ~MotionCheck() = default;
   /// The follower's state at time t, where the two references (right, left) are at t.
-  virtual MotionCheckStatus begin(double t, const PaddleTrajectory& right, const PaddleTrajectory& left) = 0;
+  virtual MotionCheckStatus begin(double t, const planning::PaddleTrajectory& right, const planning::PaddleTrajectory& left) = 0;
   /// The figures of the motion (right, left) over `count` windows, from the state of
   /// begin(); the windows follow each other in time.
-  virtual MotionCheckStatus check(const PaddleTrajectory& right, const PaddleTrajectory& left,
+  virtual MotionCheckStatus check(const planning::PaddleTrajectory& right, const planning::PaddleTrajectory& left,
                                   const MotionWindow* windows, int count, MotionFigures& out) = 0;
   /// The motion of the last check() is the one committed: its state at the end of its
   /// first window starts the next begin().
@@ -66,4 +67,4 @@ class MotionCheck {
   virtual const char* joint_name(int i) const = 0;
 };
 
-}  // namespace juggler::planning
+}  // namespace juggler::juggling
