@@ -6,7 +6,25 @@
 
 #include <juggler/ball/ball.h>
 
-int main() {
+#include "support/support.h"
+
+namespace {
+const char* const kHelp =
+    "usage: ball_flight\n"
+    "The case-1 first flight (docs/model.md section 7): the end state drag-free (closed form\n"
+    "and the adaptive integrator) and with drag, and where a paddle at z = -0.1 m catches it.\n"
+    "\n"
+    "  -h, --help               this text\n"
+    "\n"
+    "outputs: stdout only.\n";
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (juggler::examples::help_requested(argc, argv)) return juggler::examples::print_help(kHelp);
+  if (argc > 1) {
+    std::fprintf(stderr, "ball_flight: unknown argument '%s' (see --help)\n", argv[1]);
+    return 2;
+  }
   using namespace juggler;
   using namespace juggler::ball;
 

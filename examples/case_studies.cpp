@@ -17,6 +17,17 @@
 
 int main(int argc, char** argv) {
   using namespace juggler;
+  if (examples::help_requested(argc, argv))
+    return examples::print_help(
+        (std::string("usage: case_studies [options]\n"
+                     "The paper's three case studies (docs/model.md section 7), robot in the loop: case1,\n"
+                     "case2, case3-paper, case3-consistent, a table beside the paper's errors and one RESULT\n"
+                     "line per case.\n\noptions:\n") +
+         examples::kSharedOptionsHelp +
+         "\noutputs: DIR/<case>/ for each case (DIR = juggler_output, or --out): the CSV files, the\n"
+         "figures and replay.html, as run_scenario writes them.\n"
+         "exit status: 0 when every case ran, 1 when one failed, 2 bad arguments or setup error.\n")
+            .c_str());
   examples::Args args;
   if (!args.parse(argc, argv)) return 2;
   try {

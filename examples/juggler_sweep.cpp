@@ -113,7 +113,36 @@ bool draw_figures(const std::string& dir, const sim::SweepSpec& spec, const sim:
 }
 }  // namespace
 
+namespace {
+const char* const kHelp =
+    "usage: juggler_sweep SCENARIO.yaml --vary PATH=SPEC [--vary ...] [options]\n"
+    "A Monte-Carlo sweep of a scenario (docs/sweep.md): some of its YAML values drawn per\n"
+    "sample, the samples run on all cores, the table the same for a seed whatever the threads.\n"
+    "\n"
+    "  --vary PATH=SPEC         a scenario key (docs/scenario_keys.md) and its draw:\n"
+    "                           uniform:LO:HI, normal:MEAN:SD, grid:V1,V2,..., or relative to the\n"
+    "                           scenario's value: scale:LO:HI, scale_normal:MEAN:SD, scale_grid:F1,..\n"
+    "  --samples N              samples (default 10, at most 100000)\n"
+    "  --seed S                 the sweep's seed (default 1)\n"
+    "  --threads T              threads (default all cores, at most 256)\n"
+    "  --impacts N              impacts per sample (default the scenario's, at most 1000000)\n"
+    "  --survive N              the impacts a sample must reach to survive (default every impact)\n"
+    "  --kinematic              paddles kinematic (no robot)\n"
+    "  --bins B                 bins per parameter (default 10)\n"
+    "  --out DIR                output folder (default sweep_output; may be anywhere)\n"
+    "  --allow-outside-output   (kept for symmetry with the other programs)\n"
+    "  --no-figures             no gnuplot figures\n"
+    "  --quiet                  no per-sample lines\n"
+    "  -h, --help               this text\n"
+    "\n"
+    "outputs: DIR/sweep.csv (a row per sample), DIR/survival.csv, DIR/bins_<path>.csv, and with\n"
+    "gnuplot DIR/survival.png and DIR/p95_vs_<path>.png; the envelope and the RESULT sweep line\n"
+    "on stdout. The folder is written whole or not at all (docs/bad_input.md, \"Outputs\").\n"
+    "exit status: 0 the sweep ran, 1 every sample failed at setup, 2 bad options or spec.\n";
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (juggler::examples::help_requested(argc, argv)) return juggler::examples::print_help(kHelp);
   sim::SweepSpec spec;
   int threads = 0, bins = 10;
   std::string out = "sweep_output";

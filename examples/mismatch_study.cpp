@@ -29,6 +29,8 @@
 #include <juggler/sim/recorder.h>
 #include <juggler/sim/scenario.h>
 
+#include "support/support.h"
+
 namespace {
 using namespace juggler;
 
@@ -92,7 +94,22 @@ Run run(sim::Scenario s, int impacts, bool kinematic, const char* label) {
 void usage() { std::fprintf(stderr, "usage: mismatch_study [--impacts N >= 200] [--kinematic]\n"); }
 }  // namespace
 
+namespace {
+const char* const kHelp =
+    "usage: mismatch_study [--impacts N] [--kinematic]\n"
+    "Model mismatch and online identification (docs/identification.md): the soak's pattern\n"
+    "matched, mismatched with the identification off, and with it on.\n"
+    "\n"
+    "  --impacts N              impacts per run (default 1000, at least 200)\n"
+    "  --kinematic              paddles follow the plan exactly (no robot)\n"
+    "  -h, --help               this text\n"
+    "\n"
+    "outputs: stdout only: errors and estimates per window of 100 impacts, then RESULT\n"
+    "mismatch_matched and two RESULT mismatch lines (no files).\n";
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (juggler::examples::help_requested(argc, argv)) return juggler::examples::print_help(kHelp);
   int impacts = 1000;
   bool kinematic = false;
   for (int i = 1; i < argc; ++i) {

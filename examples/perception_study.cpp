@@ -267,7 +267,27 @@ bool figures(const std::string& dir, const Run& with, const Run& without, int im
 
 }  // namespace
 
+namespace {
+const char* const kHelp =
+    "usage: perception_study [options]\n"
+    "The case studies with the loop fed by a camera and the ball-state estimator, robot in the\n"
+    "loop (docs/perception.md): case 1 for 100 impacts with and without re-planning, cases 2\n"
+    "and 3 (consistent timing); a RESULT perception line per run.\n"
+    "\n"
+    "  --kinematic              paddles follow the plan exactly (no robot)\n"
+    "  --impacts N              case 1's impacts (default the scenario's 100)\n"
+    "  --flight J               the flight whose estimate convergence is drawn (default 50)\n"
+    "  --out DIR                output folder (default juggler_output; may be anywhere)\n"
+    "  --allow-outside-output   let a scenario's own output: leave the working folder\n"
+    "  --no-figures             no gnuplot figures\n"
+    "  -h, --help               this text\n"
+    "\n"
+    "outputs: DIR/<scenario>/ per run (the CSV files of run_scenario) and, with gnuplot, the\n"
+    "figures perception_errors.png and perception_convergence.png in DIR.\n";
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (juggler::examples::help_requested(argc, argv)) return juggler::examples::print_help(kHelp);
   std::string out = "juggler_output";
   bool draw = true, kinematic = false;
   int impacts = 0, flight = 50;

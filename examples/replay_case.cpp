@@ -13,7 +13,25 @@
 
 #include "support/support.h"
 
+namespace {
+const char* const kHelp =
+    "usage: replay_case [1|2|3] [options]\n"
+    "Runs a case study from its shipped scenario and writes its browser replay (docs/replay.md).\n"
+    "\n"
+    "  1|2|3                    the case (default 1)\n"
+    "  --paper                  case 3 in the paper's timing (default: consistent)\n"
+    "  --kinematic              paddles follow the plan exactly (no robot)\n"
+    "  --out DIR                output folder (default juggler_output; may be anywhere)\n"
+    "  --viewer DIR             the viewer bundle (default: the build tree's or the install's)\n"
+    "  --allow-outside-output   let the output folder leave the working folder\n"
+    "  -h, --help               this text\n"
+    "\n"
+    "outputs: DIR/<case>/ with the CSV files and replay.html (open it in a browser); the case's\n"
+    "RESULT line on stdout.\n";
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (juggler::examples::help_requested(argc, argv)) return juggler::examples::print_help(kHelp);
   using namespace juggler;
   int n = 1;
   bool paper = false, kinematic = false, allow_outside = false;

@@ -15,6 +15,18 @@
 
 int main(int argc, char** argv) {
   using namespace juggler;
+  if (examples::help_requested(argc, argv))
+    return examples::print_help(
+        (std::string("usage: run_scenario FILE.yaml [options]\n"
+                     "Runs a juggling scenario from YAML (every key: docs/scenario_keys.md) and prints one\n"
+                     "line per impact and its RESULT line.\n\noptions:\n") +
+         examples::kSharedOptionsHelp +
+         "\noutputs: in the scenario's output: folder (relative to the working folder; none when \"\"),\n"
+         "or DIR/<name>/ with --out: <name>_impacts.csv, _ball.csv, _paddles.csv, _joints.csv,\n"
+         "_summary.txt, the figures <name>_paths.png, _errors.png, _joints.png, and replay.html\n"
+         "(docs/replay.md). The folder is written whole or not at all (docs/bad_input.md, \"Outputs\").\n"
+         "exit status: 0 within the envelope, 1 outside it or failed, 2 bad arguments or setup error.\n")
+            .c_str());
   examples::Args args;
   if (!args.parse(argc, argv, "FILE.yaml ") || args.positional.empty()) {
     if (args.positional.empty()) std::fprintf(stderr, "run_scenario: a scenario file is required\n");

@@ -41,6 +41,8 @@
 #include <juggler/sim/recorder.h>
 #include <juggler/sim/scenario.h>
 
+#include "support/support.h"
+
 namespace {
 using namespace juggler;
 
@@ -114,7 +116,22 @@ bool parse_count(const char* s, int lo, int& out) {
 }
 }  // namespace
 
+namespace {
+const char* const kHelp =
+    "usage: soak_study [--impacts N] [--previous-impacts M] [--kinematic]\n"
+    "Does the loop last, and does its memory stay flat (docs/soak.md)?\n"
+    "\n"
+    "  --impacts N              impacts of the soak (default 1000, at least 100)\n"
+    "  --previous-impacts M     impacts of case 1's previous-impact rule (default 1000, at least 1)\n"
+    "  --kinematic              paddles follow the plan exactly (no robot)\n"
+    "  -h, --help               this text\n"
+    "\n"
+    "outputs: stdout only: error windows of 100 impacts, then RESULT soak and RESULT\n"
+    "soak_previous_impact lines (no files).\n";
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (juggler::examples::help_requested(argc, argv)) return juggler::examples::print_help(kHelp);
   int impacts = 1000, previous_impacts = 1000;
   bool kinematic = false;
   for (int i = 1; i < argc; ++i) {

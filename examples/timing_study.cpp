@@ -33,6 +33,8 @@
 #include <juggler/robot/juggling_robot.h>
 #include <juggler/sim/scenario.h>
 
+#include "support/support.h"
+
 namespace {
 using namespace juggler;
 
@@ -183,7 +185,21 @@ void summary(const char* what, const Run& x) {
 
 }  // namespace
 
+namespace {
+const char* const kHelp =
+    "usage: timing_study [--verbose] [--only case3|baxter|patterns]\n"
+    "The interval chosen online within the robot's limits, and the shipped patterns\n"
+    "(docs/timing.md), robot in the loop.\n"
+    "\n"
+    "  --only PART              run one part: case3, baxter or patterns (default all)\n"
+    "  --verbose                one line per impact\n"
+    "  -h, --help               this text\n"
+    "\n"
+    "outputs: stdout only: RESULT timing lines (no files).\n";
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (juggler::examples::help_requested(argc, argv)) return juggler::examples::print_help(kHelp);
   bool verbose = false;
   std::string only;
   for (int i = 1; i < argc; ++i) {

@@ -98,3 +98,12 @@ if(TARGET run_scenario AND TARGET juggler_sweep)
                    --bin $<TARGET_FILE_DIR:run_scenario> --python ${CMAKE_BINARY_DIR}/python)
   set_tests_properties(fuzz_hostile PROPERTIES TIMEOUT 900)
 endif()
+
+# test_examples runs every example program (--help, an unknown option): build them first.
+if(TARGET test_examples)
+  foreach(p case_studies run_scenario juggler_sweep perception_study replay_case soak_study mismatch_study timing_study ball_flight)
+    if(TARGET ${p})
+      add_dependencies(test_examples ${p})
+    endif()
+  endforeach()
+endif()

@@ -30,3 +30,22 @@ TEST(Examples, FiguresArePngFiles) {
     EXPECT_EQ(data.substr(1, 3), "PNG") << png;
   }
 }
+
+TEST(Examples, EveryProgramHasHelpAndRefusesAnUnknownOption) {
+  // --help prints the program's usage, its options and its outputs on stdout and exits 0;
+  // an unknown option is an error (exit 2), never run as if it were not there.
+  const std::string bin = std::string(JUGGLER_BINARY_DIR) + "/examples/";
+  const char* programs[] = {"case_studies", "run_scenario", "juggler_sweep", "perception_study", "replay_case",
+                            "soak_study",   "mismatch_study", "timing_study", "ball_flight"};
+  for (const char* p : programs) {
+    viz::RunOptions o;
+    o.capture_output = true;
+    const viz::RunResult help = viz::run_program({bin + p, "--help"}, o);
+    EXPECT_EQ(help.exit_code, 0) << p << ": " << help.error << help.output;
+    EXPECT_EQ(help.output.rfind(std::string("usage: ") + p, 0), 0u) << p << ": " << help.output;
+    EXPECT_NE(help.output.find("--help"), std::string::npos) << p;
+    EXPECT_NE(help.output.find("outputs:"), std::string::npos) << p << " does not say what it writes";
+    const viz::RunResult bad = viz::run_program({bin + p, "--no-such-option"}, o);
+    EXPECT_EQ(bad.exit_code, 2) << p << ": " << bad.output;
+  }
+}

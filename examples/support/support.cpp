@@ -14,6 +14,19 @@
 
 namespace juggler::examples {
 
+bool help_requested(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") return true;
+  }
+  return false;
+}
+
+int print_help(const char* text) {
+  std::fputs(text, stdout);
+  return 0;
+}
+
 bool Args::parse(int argc, char** argv, const char* extra_usage) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -28,7 +41,7 @@ bool Args::parse(int argc, char** argv, const char* extra_usage) {
     } else if (a == "--urdf" && i + 1 < argc) urdf = argv[++i];
     else if (a.rfind("--", 0) != 0 && positional.empty()) positional = a;
     else {
-      std::fprintf(stderr, "usage: %s %s[--kinematic] [--linear] [--noise] [--out DIR] [--urdf FILE] [--no-figures] [--allow-outside-output]\n",
+      std::fprintf(stderr, "usage: %s %s[--kinematic] [--linear] [--noise] [--out DIR] [--urdf FILE] [--no-figures] [--allow-outside-output] (--help)\n",
                    argv[0], extra_usage);
       return false;
     }

@@ -18,6 +18,22 @@ namespace juggler::examples {
 
 struct ReportOptions;
 
+/// True when the command line asks for help (--help or -h anywhere).
+bool help_requested(int argc, char** argv);
+/// Prints a program's help on stdout; returns 0, the exit status of a help request.
+int print_help(const char* text);
+
+/// The options the programs built on Args share, for their --help texts.
+inline constexpr const char* kSharedOptionsHelp =
+    "  --kinematic              paddles follow the plan exactly (no robot, no CLIK)\n"
+    "  --linear                 joint motion linear between ticks (default: cubic)\n"
+    "  --noise                  the exact state sensor with noise: sigma 1 mm and 0.02 m/s\n"
+    "  --urdf FILE              the robot's URDF instead of the scenario's\n"
+    "  --out DIR                write DIR/<scenario name>/ (may be anywhere: the folder you name)\n"
+    "  --allow-outside-output   let a scenario's own output: leave the working folder\n"
+    "  --no-figures             no gnuplot figures (CSV files and the replay only)\n"
+    "  -h, --help               this text\n";
+
 struct Args {
   bool kinematic = false, linear = false, figures = true, noise = false;
   std::string out = "juggler_output", urdf, positional;
