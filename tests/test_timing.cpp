@@ -418,7 +418,7 @@ TEST(FeasibilityPreview, AgreesWithADenseClikRun) {
       juggling::MotionFigures f;
       const juggling::MotionCheckStatus st = preview.check(m.traj[0], m.traj[1], windows, 2, f);
       // kNotReached (> 0) is the coarse predictor's step error before its correction.
-      ASSERT_TRUE(planning::usable(st)) << planning::to_string(st);
+      ASSERT_TRUE(juggling::usable(st)) << juggling::to_string(st);
       EXPECT_EQ(f.samples, 2 * samples);
       const Dense d = dense_clik(*robot, lim, m, preview.configuration());
       const double speed_err = std::abs(f.joint_speed_ratio - d.speed) / d.speed;
