@@ -14,11 +14,7 @@ extern "C" std::size_t LLVMFuzzerMutate(std::uint8_t* data, std::size_t size, st
 // second document, long lists).
 extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size, std::size_t max_size,
                                                unsigned int seed) {
-  if (seed % 3 != 0) return LLVMFuzzerMutate(data, size, max_size);
-  std::string text(reinterpret_cast<const char*>(data), size);
-  juggler::fuzz::mutate_structure(text, juggler::fuzz::pick_mutation("scenario", seed), seed, max_size);
-  std::memcpy(data, text.data(), text.size());
-  return text.size();
+  return juggler::fuzz::custom_mutate("scenario", data, size, max_size, seed, &LLVMFuzzerMutate);
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

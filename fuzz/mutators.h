@@ -18,6 +18,7 @@
 // Header-only (inline), like fuzz_entries.h. Deterministic in `seed`.
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -161,6 +162,18 @@ inline Mutation pick_mutation(const char* target, std::uint32_t seed) {
   const int k = static_cast<int>((seed >> 8) % 3);
   if (urdf) return k == 0 ? Mutation::kAttributeFlood : k == 1 ? Mutation::kDuplicateTag : Mutation::kElementFlood;
   return k == 0 ? Mutation::kDuplicateKey : k == 1 ? Mutation::kSecondDocument : Mutation::kLongList;
+}
+
+/// The custom mutator of a target (fuzz_urdf, fuzz_scenario): one call in three a
+/// structural mutation above, the others libFuzzer's own (`fallback`, LLVMFuzzerMutate).
+inline std::size_t custom_mutate(const char* target, std::uint8_t* data, std::size_t size, std::size_t max_size,
+                                 unsigned int seed,
+                                 std::size_t (*fallback)(std::uint8_t*, std::size_t, std::size_t)) {
+  if (seed % 3 != 0) return fallback(data, size, max_size);
+  std::string text(reinterpret_cast<const char*>(data), size);
+  mutate_structure(text, pick_mutation(target, seed), seed, max_size);
+  std::memcpy(data, text.data(), text.size());
+  return text.size();
 }
 
 }  // namespace juggler::fuzz

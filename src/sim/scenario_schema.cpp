@@ -139,21 +139,27 @@ struct Builder {
     variant = v;
     return *this;
   }
+  /// A row of the current section: what the reference documents of a key.
+  Key row(const char* key, Type type, Range r, const char* unit, const char* doc,
+          std::vector<std::pair<std::string, int>> choices) const {
+    Key k;
+    k.section = section;
+    k.variant = variant;
+    k.key = key;
+    k.type = type;
+    k.range = r;
+    k.unit = unit;
+    k.doc = doc;
+    k.choices = std::move(choices);
+    return k;
+  }
   /// The table of a struct, bound to where the scenario holds it (read: where its
   /// effective value is read, when that differs).
   template <class T>
   Builder& bind(const std::vector<Field<T>>& table, At<T> where, At<T> read = nullptr) {
     if (!read) read = where;
     for (const Field<T>& f : table) {
-      Key k;
-      k.section = section;
-      k.variant = variant;
-      k.key = f.key;
-      k.type = f.type;
-      k.range = f.range;
-      k.unit = f.unit;
-      k.doc = f.doc;
-      k.choices = f.choices;
+      Key k = row(f.key, f.type, f.range, f.unit, f.doc, f.choices);
       const auto set = f.set;
       k.set = [set, where](const Ctx& c, const YAML::Node& n, const std::string& p, const Key& row, Scenario& s) {
         set(where(s), c, n, p, row);
@@ -172,16 +178,8 @@ struct Builder {
   Builder& other(const char* key, Type type, const char* doc, Range r = {}, const char* unit = "",
                  std::function<bool(const Scenario&, std::vector<double>&)> get = nullptr,
                  std::vector<std::pair<std::string, int>> choices = {}) {
-    Key k;
-    k.section = section;
-    k.variant = variant;
-    k.key = key;
-    k.type = type;
-    k.range = r;
-    k.unit = unit;
-    k.doc = doc;
+    Key k = row(key, type, r, unit, doc, std::move(choices));
     k.get = std::move(get);
-    k.choices = std::move(choices);
     rows.push_back(std::move(k));
     return *this;
   }
