@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include <juggler/robot/juggling_robot.h>
 #include <juggler/sim/scenario.h>
 
 using namespace juggler;
@@ -475,4 +476,30 @@ TEST(ScenarioKeys, EveryDocumentedKeyIsAcceptedAndNoOther) {
         << upath << " is not documented but accepted:\n" << uyaml << error_of(uyaml);
   }
   EXPECT_EQ(sections_checked.size(), 39u);  // every section without <joint> keys
+}
+
+TEST(Scenario, StrictUrdfIsTheScenariosChoice) {
+  // pr2.urdf has placeholder inertias that break the triangle inequality: refused by the
+  // default strict loading, naming the link and the key that accepts it; loaded with
+  // robot.strict_urdf: false (the kinematics are the file's either way).
+  const std::string head =
+      "ball: {position: [0.25, 0, 0.4], velocity: [1.65, -0.2, 0.05]}\nschedule: {intervals: [0.3]}\n"
+      "robot:\n  urdf: " + std::string(JUGGLER_ROBOT_DIR) + "/pr2.urdf\n"
+      "  paddles: {right: {frame: r_gripper_palm_link}, left: {frame: l_gripper_palm_link}}\n";
+  const sim::Scenario strict = sim::parse_scenario(head, ".", "pr2.yaml");
+  ASSERT_EQ(strict.robot.parts.size(), 1u);
+  EXPECT_TRUE(strict.robot.parts[0].strict_urdf);
+  try {
+    robot::assemble_robot(strict.robot.parts);
+    ADD_FAILURE() << "pr2.urdf loaded strictly";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("triangle inequality"));
+    EXPECT_THAT(e.what(), HasSubstr("robot.strict_urdf: false"));
+  }
+  const sim::Scenario lenient = sim::parse_scenario(head + "  strict_urdf: false\n", ".", "pr2.yaml");
+  EXPECT_FALSE(lenient.robot.parts[0].strict_urdf);
+  const robot::RobotDescription d = robot::assemble_robot(lenient.robot.parts);
+  EXPECT_EQ(d.joints.size(), 30u);  // pr2.urdf's 25 revolute, 4 continuous and 1 prismatic joints (counted in the XML)
+  expect_error(kOk + "robot: {parts: [{urdf: a.urdf}], strict_urdf: false, paddles: {right: {frame: a}, left: {frame: b}}}\n",
+               "strict_urdf");
 }

@@ -32,7 +32,9 @@ bool is_identity(const Iso3& T) {
 
 RobotDescription load_part(const RobotPart& part, std::size_t index) {
   try {
-    return part.urdf_path.empty() ? load_urdf_string(part.urdf_xml) : load_urdf_file(part.urdf_path);
+    UrdfLoadOptions options;
+    options.strict = part.strict_urdf;
+    return part.urdf_path.empty() ? load_urdf_string(part.urdf_xml, options) : load_urdf_file(part.urdf_path, options);
   } catch (const std::exception& e) {
     throw std::runtime_error("robot part " + std::to_string(index) + " (" +
                              (part.urdf_path.empty() ? std::string("URDF text") : part.urdf_path) + "): " + e.what());

@@ -447,7 +447,8 @@ void check_inertial(const TiXmlElement* link, const std::string& who, const Urdf
   if (options.strict && lambda[0] + lambda[1] < lambda[2] * (1.0 - 1e-6)) {
     std::ostringstream msg;
     msg << who << ": <inertia> violates the triangle inequality (principal moments " << lambda[0] << " + " << lambda[1]
-        << " < " << lambda[2] << " kg m^2; no body has such moments; UrdfLoadOptions::strict = false accepts it)";
+        << " < " << lambda[2] << " kg m^2; no body has such moments; UrdfLoadOptions::strict = false, a scenario's robot.strict_urdf: false or "
+           "Python strict=False accepts it)";
     fail(msg.str());
   }
 }
@@ -560,7 +561,8 @@ void check_structure(const std::string& xml, const UrdfLoadOptions& options) {
           // move is a fixed joint or ClikOptions::locked_joints): docs/bad_input.md.
           if (value == 0.0 && options.strict)
             fail(who + ": <limit " + field + "=\"0\">: a zero limit is refused (make the joint fixed, or lock it "
-                 "with ClikOptions::locked_joints; UrdfLoadOptions::strict = false reads 0 as no limit)");
+                 "with ClikOptions::locked_joints; UrdfLoadOptions::strict = false, a scenario's robot.strict_urdf: false "
+                 "or Python strict=False reads 0 as no limit)");
         }
       }
     }

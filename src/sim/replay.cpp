@@ -343,7 +343,11 @@ bool write_replay(const ReplayData& d, const std::string& out_dir, const std::st
     std::vector<int> q_of;  // joint_names[j] -> model q index
     if (robot) {
       try {
-        model = std::make_unique<robot::RobotModel>(robot::load_urdf_string(d.urdf_xml));
+        // The replay only draws the robot: the quirks strict loading refuses (placeholder
+        // inertias, zero limits) change no link pose, so they are accepted here.
+        robot::UrdfLoadOptions lenient;
+        lenient.strict = false;
+        model = std::make_unique<robot::RobotModel>(robot::load_urdf_string(d.urdf_xml, lenient));
       } catch (const std::exception& e) {
         return fail(std::string("replay data: urdf_xml does not load: ") + e.what());
       }

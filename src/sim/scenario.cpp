@@ -90,9 +90,11 @@ void parse_robot(const Ctx& c, const YAML::Node& n, Scenario& s) {
     robot::RobotPart part;
     part.urdf_path = c.path(get_string(c, n["urdf"], "robot.urdf"));
     part.world_T_root = pose_of(c, n, "robot", "robot");
+    if (n["strict_urdf"]) part.strict_urdf = get_bool(c, n["strict_urdf"], "robot.strict_urdf");
     d.parts.push_back(part);
   } else if (n["parts"]) {
-    if (n["position"] || n["rpy"]) c.fail("robot", "with parts, each part has its own position and rpy");
+    if (n["position"] || n["rpy"] || n["strict_urdf"])
+      c.fail("robot", "with parts, each part has its own position, rpy and strict_urdf");
     if (!n["parts"].IsSequence() || n["parts"].size() == 0) c.fail("robot.parts", "expected a list of {urdf, prefix, position, rpy}");
     for (std::size_t i = 0; i < n["parts"].size(); ++i) {
       const YAML::Node p = n["parts"][i];
@@ -102,6 +104,7 @@ void parse_robot(const Ctx& c, const YAML::Node& n, Scenario& s) {
       robot::RobotPart part;
       part.urdf_path = c.path(get_string(c, p["urdf"], key + ".urdf"));
       if (p["prefix"]) part.prefix = get_string(c, p["prefix"], key + ".prefix");
+      if (p["strict_urdf"]) part.strict_urdf = get_bool(c, p["strict_urdf"], key + ".strict_urdf");
       part.world_T_root = pose_of(c, p, key, "robot.parts[]");
       d.parts.push_back(part);
     }

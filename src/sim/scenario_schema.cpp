@@ -497,6 +497,9 @@ std::vector<Key> build() {
       .other("parts", T::kList, "several URDF parts: [{urdf, prefix, position, rpy}, ...]")
       .other("position", T::kVec3, "the URDF root in the world (with urdf)", kWorld, "m")
       .other("rpy", T::kVec3, "the URDF root's orientation (with urdf)", kAngle, "rad")
+      .other("strict_urdf", T::kBool,
+             "false: accept the quirks of some public URDFs, placeholder inertias that break the "
+             "triangle inequality and zero limits read as none (default true; docs/bad_input.md)")
       .other("paddles", T::kSection, "the paddle frames {right, left} (required)")
       .other("gaze", T::kSection, "the gaze frame and axis")
       .other("locked_joints", T::kList, "joints held at their initial guess")
@@ -520,7 +523,8 @@ std::vector<Key> build() {
       .other("urdf", T::kText, "the part's URDF, relative to the scenario file (required)")
       .other("prefix", T::kText, "a prefix of the part's link and joint names")
       .other("position", T::kVec3, "the part's root in the world", kWorld, "m")
-      .other("rpy", T::kVec3, "the part's root orientation", kAngle, "rad");
+      .other("rpy", T::kVec3, "the part's root orientation", kAngle, "rad")
+      .other("strict_urdf", T::kBool, "as robot.strict_urdf, for this part");
   b.at("robot.paddles")
       .other("right", T::kSection, "the right paddle's frame (required)")
       .other("left", T::kSection, "the left paddle's frame (required)");

@@ -37,6 +37,10 @@ struct RobotPart {
   /// two prefixes); "" keeps the names.
   std::string prefix;
   Iso3 world_T_root = Iso3::Identity();  ///< pose of the part's root link in the world
+  /// UrdfLoadOptions::strict for this part's URDF: false accepts the quirks of some public
+  /// files (placeholder inertias that break the triangle inequality, zero limits read as
+  /// none; docs/bad_input.md). A scenario's `robot.strict_urdf`.
+  bool strict_urdf = true;
 };
 
 /// The parts under one world root named `world_name` (each part's root link hangs from
