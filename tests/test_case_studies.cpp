@@ -130,8 +130,30 @@ TEST(CaseStudies, RestPosesOutOfReachAreASetupError) {
     sim::make_simulator(s);
     ADD_FAILURE() << "expected an error";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("out of reach"), std::string::npos) << e.what();
+    const std::string m = e.what();
+    EXPECT_NE(m.find("out of reach"), std::string::npos) << m;
+    // It names the paddle that misses (the right one was moved 0.6 m down: it ends about
+    // 0.18 m away; the left one, which shares the saturated torso, by micrometres), the
+    // tolerance, and the joints the solve left at a position limit.
+    EXPECT_NE(m.find("the right paddle ends 0.1"), std::string::npos) << m;
+    EXPECT_NE(m.find("tolerance 1e-06 m"), std::string::npos) << m;
+    EXPECT_NE(m.find("at a position limit: '"), std::string::npos) << m;
   }
+}
+
+TEST(CaseStudies, TheRestToleranceIsTheAcceptanceNotTheAim) {
+  // A leftover above the solve's aim (1e-10) but within the tolerance is accepted; the
+  // rest configuration of a reachable pose is the same whatever the tolerance (the solve
+  // aims at 1e-10 regardless), so the run's figures do not depend on it.
+  sim::Scenario a = scenario("case1.yaml"), b = scenario("case1.yaml");
+  b.robot.rest_tolerance.position = 1e-3;
+  b.robot.rest_tolerance.orientation = 1e-3;
+  const sim::SimResult ra = sim::run(a), rb = sim::run(b);
+  EXPECT_EQ(ra.mean_error, rb.mean_error);
+  EXPECT_EQ(ra.max_error, rb.max_error);
+  sim::Scenario bad = scenario("case1.yaml");
+  bad.robot.rest_tolerance.position = 0.0;
+  EXPECT_THROW(sim::make_simulator(bad), std::invalid_argument);
 }
 
 TEST(CaseStudies, TwoRunsGiveBitIdenticalCsv) {

@@ -154,6 +154,11 @@ void JugglingRobotDescription::validate() const {
   v.require(gaze_rest_offset.allFinite(), "gaze_rest_offset", gaze_rest_offset.transpose(), "a finite offset");
   for (const auto& g : initial_guess)
     v.require(std::isfinite(g.second), "initial_guess", g.first + " = " + std::to_string(g.second), "finite values");
+  v.require(std::isfinite(rest_tolerance.position) && rest_tolerance.position > 0 && rest_tolerance.position <= 1e-2,
+            "rest_tolerance.position", rest_tolerance.position, "a tolerance in (0, 0.01] m");
+  v.require(std::isfinite(rest_tolerance.orientation) && rest_tolerance.orientation > 0 &&
+                rest_tolerance.orientation <= 1e-2,
+            "rest_tolerance.orientation", rest_tolerance.orientation, "a tolerance in (0, 0.01] rad");
   clik.validate();
 }
 
@@ -189,7 +194,7 @@ JugglingRobot::JugglingRobot(const JugglingRobotDescription& description, const 
   model_->apply_mimic(q_guess_);
   auto clik = make_clik();
   const Vec3 gaze_point = 0.5 * (rest[0].world_p + rest[1].world_p) + description_.gaze_rest_offset;
-  q_rest_ = solve_rest_configuration(*clik, q_guess_, rest, gaze_point);
+  q_rest_ = solve_rest_configuration(*clik, q_guess_, rest, gaze_point, description_.rest_tolerance);
 }
 
 std::unique_ptr<Clik> JugglingRobot::make_clik() const {
@@ -197,7 +202,7 @@ std::unique_ptr<Clik> JugglingRobot::make_clik() const {
 }
 
 VecX solve_rest_configuration(Clik& clik, const VecX& q0, const std::array<PoseTarget, 2>& targets,
-                              const Vec3& gaze_point) {
+                              const Vec3& gaze_point, const RestSolveTolerance& tolerance) {
   if (clik.num_end_effectors() != 2)
     throw std::invalid_argument("solve_rest_configuration: the Clik must control the two paddles");
   const RobotModel& m = clik.model();
@@ -208,18 +213,53 @@ VecX solve_rest_configuration(Clik& clik, const VecX& q0, const std::array<PoseT
   GazeTarget gaze;
   gaze.active = clik.gaze_frame() >= 0;
   gaze.world_p = gaze_point;
+  // The solve aims at 1e-10 m and rad (the rest pose is every run's starting point); what
+  // it must reach to be accepted is the tolerance (RestSolveTolerance, micrometres).
   const ClikResult r = clik.solve(q, targets.data(), gaze, 20000, 1e-10, 1e-10);
-  if (static_cast<int>(r.status) < 0 || r.max_position_error > 1e-9 || r.max_orientation_error > 1e-9) {
+  const char* paddle_names[2] = {"right", "left"};
+  bool reached = static_cast<int>(r.status) >= 0;
+  std::ostringstream miss;
+  for (int k = 0; k < 2; ++k) {
+    const double dp = r.position_error[static_cast<std::size_t>(k)], dr = r.orientation_error[static_cast<std::size_t>(k)];
+    if (dp > tolerance.position || dr > tolerance.orientation) {
+      reached = false;
+      miss << (miss.tellp() > 0 ? "; " : "") << "the " << paddle_names[k] << " paddle ends " << dp << " m and " << dr
+           << " rad from its rest pose";
+    }
+  }
+  if (!reached) {
     std::ostringstream os;
-    os << "the paddle rest poses are out of reach: CLIK ends " << r.max_position_error << " m and "
-       << r.max_orientation_error << " rad from them (" << to_string(r.status)
-       << "); move the rest poses, the robot's base pose or the initial guess";
+    os << "the paddle rest poses are out of reach: "
+       << (miss.tellp() > 0 ? miss.str() : std::string("CLIK failed (") + to_string(r.status) + ")")
+       << " (tolerance " << tolerance.position << " m, " << tolerance.orientation << " rad)";
+    // The joints that stop it: those the solve left at a position limit.
+    std::string at_limit;
+    for (int i = 0; i < m.nq(); ++i) {
+      const double lo = m.lower_limits()[i], hi = m.upper_limits()[i];
+      const double margin = 1e-6 * std::max(1.0, std::isfinite(hi - lo) ? hi - lo : 1.0);
+      if (q[i] <= lo + margin || q[i] >= hi - margin) {
+        std::ostringstream j;
+        j << (at_limit.empty() ? "" : ", ") << "'" << m.joints()[static_cast<std::size_t>(i)].name << "' at its "
+          << (q[i] <= lo + margin ? "lower" : "upper") << " limit " << (q[i] <= lo + margin ? lo : hi);
+        at_limit += j.str();
+      }
+    }
+    if (!at_limit.empty()) os << "; joints at a position limit: " << at_limit;
+    os << "; move the rest poses, the robot's base pose or the initial guess";
     throw std::runtime_error(os.str());
   }
   for (int i = 0; i < m.nq(); ++i)
-    if (q[i] < m.lower_limits()[i] - 1e-9 || q[i] > m.upper_limits()[i] + 1e-9)
-      throw std::runtime_error("the rest configuration puts joint '" + m.joints()[static_cast<std::size_t>(i)].name +
-                               "' outside its limits");
+    if (q[i] < m.lower_limits()[i] - 1e-9 || q[i] > m.upper_limits()[i] + 1e-9) {
+      const JointInfo& j = m.joints()[static_cast<std::size_t>(i)];
+      std::ostringstream os;
+      os << "the rest configuration puts joint '" << j.name << "' at " << q[i] << ", outside its limits ["
+         << m.lower_limits()[i] << ", " << m.upper_limits()[i] << "]";
+      if (j.is_mimic())
+        os << "; it mimics '" << m.joints()[static_cast<std::size_t>(j.mimic_of)].name
+           << "', which moves it: lock that master joint (robot.locked_joints) or give it an initial guess "
+              "that keeps this one inside";
+      throw std::runtime_error(os.str());
+    }
   return q;
 }
 

@@ -147,6 +147,7 @@ void parse_robot(const Ctx& c, const YAML::Node& n, Scenario& s) {
     }
   }
   if (const YAML::Node k = n["clik"]) schema::apply(c, k, "robot.clik", "robot.clik", s);
+  if (const YAML::Node k = n["rest_tolerance"]) schema::apply(c, k, "robot.rest_tolerance", "robot.rest_tolerance", s);
 }
 
 // ---- patterns, timing and limits (docs/timing.md) -------------------------------------

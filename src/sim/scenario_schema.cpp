@@ -242,6 +242,7 @@ robot::LimitOverrides& limits(Scenario& s) { return s.timing.limits; }
 robot::JugglingRobotDescription& robot_description(Scenario& s) { return s.robot; }
 RobotPaddleOptions& robot_paddles(Scenario& s) { return s.robot_paddles; }
 robot::ClikOptions& clik(Scenario& s) { return s.robot.clik; }
+robot::RestSolveTolerance& rest_tolerance(Scenario& s) { return s.robot.rest_tolerance; }
 StateSensorOptions& state_sensor(Scenario& s) { return s.sensor; }
 CameraOptions& camera(Scenario& s) { return s.camera.camera; }
 CameraSensorOptions& camera_sensor(Scenario& s) { return s.camera; }
@@ -507,6 +508,7 @@ std::vector<Key> build() {
       .bind(std::vector<Field<RD>>{num("paddle_radius", &RD::paddle_radius, closed(1e-3, 1), "m", "the paddles' radius")},
             &robot_description)
       .other("clik", T::kSection, "the CLIK's options")
+      .other("rest_tolerance", T::kSection, "what the rest solve must reach to be accepted, per paddle")
       .bind(std::vector<Field<RobotPaddleOptions>>{
                 choice("interpolation", &RobotPaddleOptions::interpolation,
                        {{"cubic", JointInterpolation::kCubic}, {"linear", JointInterpolation::kLinear}},
@@ -538,6 +540,15 @@ std::vector<Key> build() {
       .other("frame", T::kText, "the gaze frame's name (required)")
       .other("axis", T::kVec3, "the gaze axis in that frame (non-zero)", closed(-10, 10), "");
   b.at("robot.initial_guess").other("<joint>", T::kNumber, "the joint's initial guess", closed(-1e3, 1e3), "rad or m");
+  using RT = robot::RestSolveTolerance;
+  b.at("robot.rest_tolerance")
+      .bind(std::vector<Field<RT>>{
+                num("position", &RT::position, open_closed(0, 1e-2), "m",
+                    "the position error a paddle's rest pose may keep (the solve aims at 1e-10)"),
+                num("orientation", &RT::orientation, open_closed(0, 1e-2), "rad",
+                    "the orientation error a paddle's rest pose may keep"),
+            },
+            &rest_tolerance);
   using CO = robot::ClikOptions;
   b.at("robot.clik")
       .bind(std::vector<Field<CO>>{

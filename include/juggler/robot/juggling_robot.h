@@ -64,6 +64,13 @@ struct PaddleMount {
   Iso3 link_T_paddle = Iso3::Identity();
 };
 
+/// What the rest solve must reach to be accepted, per paddle (it aims at 1e-10 m and rad
+/// regardless, so a reachable rest pose is solved to the numerical floor).
+struct RestSolveTolerance {
+  double position = 1e-6;     ///< m, in (0, 0.01]
+  double orientation = 1e-6;  ///< rad, in (0, 0.01]
+};
+
 struct JugglingRobotDescription {
   std::vector<RobotPart> parts;
   std::array<PaddleMount, 2> paddles;  ///< right (juggling::kRight), left
@@ -78,6 +85,8 @@ struct JugglingRobotDescription {
   Vec3 gaze_rest_offset = Vec3(0.0, 0.0, 0.3);
   /// CLIK options (its locked_joints are extended by the list above).
   ClikOptions clik;
+  /// The rest solve's acceptance (a scenario's robot.rest_tolerance: {position, orientation}).
+  RestSolveTolerance rest_tolerance;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
@@ -85,10 +94,12 @@ struct JugglingRobotDescription {
 class JugglingRobot {
  public:
   /// Loads and assembles the parts, attaches the paddles, builds the model and solves
-  /// the configuration with both paddles at `rest` (CLIK from the initial guess, to
-  /// 1e-10 m and rad, within the joint limits). Throws std::invalid_argument /
-  /// std::runtime_error naming the problem: an unknown link or joint, or rest poses out
-  /// of reach (with the remaining error).
+  /// the configuration with both paddles at `rest` (CLIK from the initial guess, aiming at
+  /// 1e-10 m and rad, accepted within description.rest_tolerance and the joint limits).
+  /// Throws std::invalid_argument / std::runtime_error naming the problem: an unknown link
+  /// or joint, or rest poses out of reach (naming the paddle, its remaining error and the
+  /// joints left at a limit), or a joint outside its limits (naming the limits, and the
+  /// master of a mimic joint).
   JugglingRobot(const JugglingRobotDescription& description, const std::array<PoseTarget, 2>& rest);
 
   const JugglingRobotDescription& description() const { return description_; }
@@ -114,9 +125,10 @@ class JugglingRobot {
 };
 
 /// Converges CLIK from q to fixed paddle targets with the gaze on `gaze_point` (when the
-/// CLIK has a gaze task), to 1e-10 m / rad within the joint limits. Throws
-/// std::runtime_error saying how far it got.
+/// CLIK has a gaze task), aiming at 1e-10 m / rad, accepted within `tolerance` per paddle
+/// and the joint limits. Throws std::runtime_error naming the paddle and how far it got,
+/// the joints left at a position limit, or the joint outside its limits.
 VecX solve_rest_configuration(Clik& clik, const VecX& q0, const std::array<PoseTarget, 2>& targets,
-                              const Vec3& gaze_point);
+                              const Vec3& gaze_point, const RestSolveTolerance& tolerance = {});
 
 }  // namespace juggler::robot
