@@ -43,6 +43,7 @@ struct PyResidual {
   py::function fun;
   int n = 0, m = 0;
   std::exception_ptr* error = nullptr;
+  long* calls = nullptr;  ///< every call of fun (the finite-difference ones included)
 
   int NumParameters() const { return n; }
   int NumResiduals() const { return m; }
@@ -56,6 +57,7 @@ struct PyResidual {
   bool operator()(const double* x, double* r) const {
     if (*error) return false;
     try {
+      ++*calls;
       const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(fun(x_array(x)));
       if (!a || a.ndim() != 1 || a.shape(0) != m)
         throw std::invalid_argument("least_squares: fun returned " +
@@ -74,11 +76,13 @@ struct PyResidual {
 /// With an analytic Jacobian: jac(x) -> (m, n) array, d r_i / d x_j.
 struct PyResidualJacobian : PyResidual {
   py::function jac;
+  long* jac_calls = nullptr;  ///< every call of jac
   using PyResidual::operator();
   bool operator()(const double* x, double* r, double* J) const {
     if (!PyResidual::operator()(x, r)) return false;
     if (J == nullptr) return true;
     try {
+      ++*jac_calls;
       const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(jac(x_array(x)));
       if (!a || a.ndim() != 2 || a.shape(0) != m || a.shape(1) != n)
         throw std::invalid_argument("least_squares: jac returned " +
@@ -173,6 +177,16 @@ LmResult least_squares(const py::function& fun, const py::object& x0_obj, const 
     if (t.size() != 2) throw std::invalid_argument("least_squares bounds: expected (lower, upper)");
     lo = checked_vector(t[0], "bounds[0] (lower)", n);
     hi = checked_vector(t[1], "bounds[1] (upper)", n);
+    for (int j = 0; j < n; ++j) {
+      if (std::isnan(lo[j]) || std::isnan(hi[j]) || lo[j] > hi[j])
+        throw std::invalid_argument("least_squares bounds[" + std::to_string(j) + "] = [" + std::to_string(lo[j]) +
+                                    ", " + std::to_string(hi[j]) + "]: expected lower <= upper, not NaN");
+      // As SciPy: a start outside the bounds is refused, not silently projected.
+      if (x0[j] < lo[j] || x0[j] > hi[j])
+        throw std::invalid_argument("least_squares x0[" + std::to_string(j) + "] = " + std::to_string(x0[j]) +
+                                    " is outside its bounds [" + std::to_string(lo[j]) + ", " + std::to_string(hi[j]) +
+                                    "]: x0 is infeasible");
+    }
   }
   // The residual count: one evaluation at x0 (its error, if any, raised as is).
   const auto r0 = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(
@@ -186,19 +200,29 @@ LmResult least_squares(const py::function& fun, const py::object& x0_obj, const 
     throw std::invalid_argument("least_squares loss_block_size = " + std::to_string(options.loss_block_size) +
                                 ": expected a divisor of the residual count " + std::to_string(m));
   std::exception_ptr error;
+  // The counts the result reports are the calls Python saw: fun(x0) above, every residual
+  // (the finite-difference ones included, as SciPy's method='lm' counts them) and every jac.
+  long calls = 1, jac_calls = 0;
+  LmResult out;
   if (jac.is_none()) {
-    PyResidual f{fun, n, m, &error};
+    PyResidual f{fun, n, m, &error, &calls};
     options.jacobian = nls::JacobianMode::kCentralDifference;
-    return solve(f, x0, options, bounded, lo, hi, cov_options, error);
+    out = solve(f, x0, options, bounded, lo, hi, cov_options, error);
+  } else {
+    PyResidualJacobian f;
+    f.fun = fun;
+    f.n = n;
+    f.m = m;
+    f.error = &error;
+    f.calls = &calls;
+    f.jac = jac.cast<py::function>();
+    f.jac_calls = &jac_calls;
+    if (options.jacobian == nls::JacobianMode::kAutomatic) options.jacobian = nls::JacobianMode::kAnalytic;
+    out = solve(f, x0, options, bounded, lo, hi, cov_options, error);
   }
-  PyResidualJacobian f;
-  f.fun = fun;
-  f.n = n;
-  f.m = m;
-  f.error = &error;
-  f.jac = jac.cast<py::function>();
-  if (options.jacobian == nls::JacobianMode::kAutomatic) options.jacobian = nls::JacobianMode::kAnalytic;
-  return solve(f, x0, options, bounded, lo, hi, cov_options, error);
+  out.summary.residual_evaluations = static_cast<int>(calls);
+  if (!jac.is_none()) out.summary.jacobian_evaluations = static_cast<int>(jac_calls);
+  return out;
 }
 
 }  // namespace
@@ -257,8 +281,11 @@ void bind_nls(py::module_& m) {
       .def_readonly("fun", &LmResult::residuals, "r(x) at the returned x (before any loss)")
       .def_property_readonly("iterations", [](const LmResult& r) { return r.summary.iterations; })
       .def_property_readonly("accepted_steps", [](const LmResult& r) { return r.summary.accepted_steps; })
-      .def_property_readonly("residual_evaluations", [](const LmResult& r) { return r.summary.residual_evaluations; })
-      .def_property_readonly("jacobian_evaluations", [](const LmResult& r) { return r.summary.jacobian_evaluations; })
+      .def_property_readonly("residual_evaluations", [](const LmResult& r) { return r.summary.residual_evaluations; },
+                             "every call of fun, fun(x0) and the finite-difference ones included (SciPy "
+                             "method='lm''s nfev)")
+      .def_property_readonly("jacobian_evaluations", [](const LmResult& r) { return r.summary.jacobian_evaluations; },
+                             "every call of jac; with jac=None, the Jacobians approximated (2n calls of fun each)")
       .def_property_readonly("gradient_max_norm", [](const LmResult& r) { return r.summary.gradient_max_norm; })
       .def_property_readonly("solve_time_s", [](const LmResult& r) { return r.summary.solve_time_s; })
       .def_readonly("covariance", &LmResult::covariance,

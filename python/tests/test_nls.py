@@ -168,3 +168,49 @@ def test_status_enums_from_the_tables():
     assert juggler.ImpactStatus.work_limit.value == -13
     assert juggler.FlightStatus.step_size_underflow.description == "step size underflow"
     assert not hasattr(juggler.FlightStatus, "event")  # FlightResult.event_hit, with status ok
+
+
+class _Counted:
+    """A residual (and Jacobian) that counts its own calls: the independent count."""
+
+    def __init__(self, fun, jac=None):
+        self.fun, self.jac, self.nfev, self.njev = fun, jac, 0, 0
+
+    def f(self, p):
+        self.nfev += 1
+        return self.fun(p)
+
+    def j(self, p):
+        self.njev += 1
+        return self.jac(p)
+
+
+def test_evaluation_counts_are_the_calls_python_saw(misra1a):
+    x, y, start1, _, _, _, _ = misra1a
+    model = lambda b: y - b[0] * (1 - np.exp(-b[1] * x))
+    jac = lambda b: np.column_stack([-(1 - np.exp(-b[1] * x)), -b[0] * x * np.exp(-b[1] * x)])
+    for use_jac in (False, True):
+        c = _Counted(model, jac)
+        r = juggler.least_squares(c.f, start1, jac=c.j if use_jac else None)
+        assert r.status == juggler.LmStatus.ok
+        assert r.residual_evaluations == c.nfev and c.nfev > 1
+        if use_jac:
+            assert r.jacobian_evaluations == c.njev and c.njev >= 1
+        else:  # every Jacobian by central differences: 2 n calls of fun each, counted in nfev
+            assert c.nfev >= 1 + 2 * len(start1) * r.jacobian_evaluations
+
+
+def test_an_infeasible_start_is_refused_as_scipy_refuses_it():
+    scipy_optimize = pytest.importorskip("scipy.optimize", reason="python3-scipy is installed by scripts/install-deps.sh")
+    fun = lambda p: np.array([p[0] - 2.0, p[1] + 1.0])
+    bounds = ([-np.inf, -np.inf], [1.0, np.inf])
+    with pytest.raises(ValueError, match="infeasible"):
+        scipy_optimize.least_squares(fun, [3.0, 0.0], bounds=bounds)
+    with pytest.raises(ValueError, match="x0\\[0\\] = 3.0+ is outside its bounds .*: x0 is infeasible"):
+        juggler.least_squares(fun, [3.0, 0.0], bounds=bounds)
+    with pytest.raises(ValueError, match="lower <= upper"):
+        juggler.least_squares(fun, [0.0, 0.0], bounds=([2.0, -np.inf], [1.0, np.inf]))
+    # on the bound is feasible for both, and both find the same optimum
+    ours = juggler.least_squares(fun, [1.0, 0.0], bounds=bounds)
+    ref = scipy_optimize.least_squares(fun, [1.0, 0.0], bounds=bounds)
+    np.testing.assert_allclose(ours.x, ref.x, atol=1e-8)
