@@ -22,6 +22,7 @@
 #include <system_error>
 #include <type_traits>
 
+#include <juggler/core/file_io.h>
 #include <juggler/core/validate.h>
 #include <juggler/robot/robot_model.h>
 #include <juggler/robot/urdf_loader.h>
@@ -159,13 +160,18 @@ void put_le(std::string& bytes, F x) {
   for (std::size_t k = 0; k < sizeof u; ++k) bytes.push_back(static_cast<char>((u >> (8 * k)) & 0xff));
 }
 
-bool read_file(const fs::path& p, std::string& out) {
-  std::ifstream f(p, std::ios::binary);
-  if (!f) return false;
-  std::ostringstream os;
-  os << f.rdbuf();
-  out = os.str();
-  return static_cast<bool>(f) || f.eof();
+/// The largest viewer file read (the bundled page script is about 0.7 MB).
+constexpr std::size_t kMaxViewerFileBytes = std::size_t{64} << 20;
+
+/// A viewer file or a mesh, through the one bounded reader (regular files only, the size
+/// checked before reading: docs/bad_input.md); false when it cannot be read.
+bool read_file(const fs::path& p, std::string& out, std::size_t max_bytes) {
+  try {
+    out = read_input_file(p.string(), max_bytes, "replay input");
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
 }
 
 /// Through the output layer: a temporary name, renamed into place (no symlink followed,
@@ -367,7 +373,7 @@ bool write_replay(const ReplayData& d, const std::string& out_dir, const std::st
 
     for (const char* f : {kReplayHtml, kViewerScript}) {
       std::string content;
-      if (!read_file(vdir / f, content)) return fail("cannot read " + (vdir / f).string());
+      if (!read_file(vdir / f, content, kMaxViewerFileBytes)) return fail("cannot read " + (vdir / f).string());
       if (!write_file(out / f, content, error)) return false;
     }
     rf.html = (out / kReplayHtml).string();
@@ -419,7 +425,7 @@ bool write_replay(const ReplayData& d, const std::string& out_dir, const std::st
         if (!format.empty())
           for (const fs::path& p : mesh_candidates(name, d.urdf_dir)) {
             std::error_code ec;
-            if (fs::is_regular_file(p, ec) && read_file(p, content)) {
+            if (fs::is_regular_file(p, ec) && read_file(p, content, options.max_mesh_bytes)) {
               found = true;
               break;
             }

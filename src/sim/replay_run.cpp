@@ -1,8 +1,8 @@
 // The replay data of a simulated run (see include/juggler/sim/scenario.h).
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
+#include "juggler/core/file_io.h"
+#include "juggler/robot/urdf_loader.h"
 #include "juggler/sim/replay.h"
 #include "juggler/sim/scenario.h"
 
@@ -13,18 +13,25 @@ ReplayData make_replay_data(const Scenario& s, const MemoryRecorder& rec) {
   d.name = s.name;
   d.ball_radius = s.world.ball.radius;
   d.paddle_radius = std::max(s.world.paddle_radius[0], s.world.paddle_radius[1]);
-  const bool robot = s.mode == PaddleMode::kRobot && s.robot.parts.size() == 1 && !rec.info().joint_names.empty();
+  bool robot = s.mode == PaddleMode::kRobot && s.robot.parts.size() == 1 && !rec.info().joint_names.empty();
   if (robot) {
     const robot::RobotPart& part = s.robot.parts[0];
     if (part.urdf_path.empty()) {
       d.urdf_xml = part.urdf_xml;
     } else {
-      std::ifstream f(part.urdf_path);
-      std::stringstream text;
-      text << f.rdbuf();
-      d.urdf_xml = text.str();
-      d.urdf_dir = std::filesystem::path(part.urdf_path).parent_path().string();
+      // The run loaded this file already; read again through the one bounded reader
+      // (regular files only, size first: docs/bad_input.md). Unreadable now: no robot drawn.
+      try {
+        d.urdf_xml = read_input_file(part.urdf_path, robot::UrdfLoadOptions().max_bytes, "URDF file");
+        d.urdf_dir = std::filesystem::path(part.urdf_path).parent_path().string();
+      } catch (const std::exception&) {
+        d.urdf_xml.clear();
+        robot = false;
+      }
     }
+  }
+  if (robot) {
+    const robot::RobotPart& part = s.robot.parts[0];
     d.world_T_root = part.world_T_root;
     for (const std::string& n : rec.info().joint_names)  // the URDF's own names
       d.joint_names.push_back(n.rfind(part.prefix, 0) == 0 ? n.substr(part.prefix.size()) : n);
