@@ -2,7 +2,7 @@
 """Fails if a file of the repository reads anything outside the repository.
 
 Every tracked file (git ls-files; without git, every file below the root but build trees
-and node_modules) is scanned for the name `../shared` and for relative paths (`../` runs)
+and node_modules) is scanned for the name of the sibling data folder (SIBLING below) and for relative paths (`../` runs)
 that, resolved from the file's own folder, leave the repository. The fuzz and
 hostile-input corpora are left out: escaping paths are what they test; so are the hostile
 names tests feed the loaders (HOSTILE below) and any line that says `hostile` (a test's
@@ -18,6 +18,7 @@ import sys
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 EXCLUDED = ("fuzz/corpus/", "fuzz/regressions/", "fuzz/hostile/")
 SKIP_DIRS = {".git", "node_modules", "build", "build-asan"}
+SIBLING = "/".join(["..", "shared"])  # spelled so that no file, this one included, names it
 HOSTILE = {"../../x"}  # a name the loaders must refuse (tests/test_scenario.cpp, test_sim.cpp)
 RELATIVE = re.compile(r"(?<![\w.])((?:\.\./)+)([\w.\-/]*)")
 
@@ -48,8 +49,8 @@ def scan():
             continue
         count += 1
         for n, line in enumerate(text.decode("utf-8", "replace").splitlines(), 1):
-            if "../shared" in line:
-                bad.append(f"{rel}:{n}: names ../shared")
+            if SIBLING in line:
+                bad.append(f"{rel}:{n}: names {SIBLING}")
                 continue
             if "hostile" in line.lower():
                 continue
@@ -69,11 +70,11 @@ def self_test():
     with tempfile.TemporaryDirectory() as d:
         ROOT = pathlib.Path(d).resolve()
         (ROOT / "sub").mkdir()
-        (ROOT / "sub" / "a.yaml").write_text("urdf: ../../../shared/data/urdf/baxter.urdf\n")
+        (ROOT / "sub" / "a.yaml").write_text("urdf: ../../" + SIBLING + "/data/urdf/baxter.urdf\n")
         (ROOT / "sub" / "b.cmake").write_text("set(x ${CMAKE_SOURCE_DIR}/../../elsewhere/data)\n../../outside.txt\n")
         (ROOT / "sub" / "c.txt").write_text("../sub/c.txt stays inside\n")
         bad, count = scan()
-    expected = ["sub/a.yaml:1: names ../shared", "sub/b.cmake:1: ../../elsewhere/data leaves the repository",
+    expected = ["sub/a.yaml:1: names " + SIBLING, "sub/b.cmake:1: ../../elsewhere/data leaves the repository",
                 "sub/b.cmake:2: ../../outside.txt leaves the repository"]
     ok = count == 3 and sorted(bad) == expected
     print(f"paths self-test: {'ok' if ok else 'FAILED'}: {bad}")
