@@ -125,7 +125,8 @@ juggler_add_module(estimation DIRS estimation DEPS juggler_ball juggler_nls)
 juggler_add_module(juggling DIRS juggling DEPS juggler_batting juggler_planning)
 juggler_add_module(robot DIRS robot DEPS juggler_juggling juggler_kdl PRIVATE_DEPS urdfdom::urdfdom_model)
 juggler_add_module(viz DIRS viz DEPS juggler_core)  # output layer: files, folders, CSV, gnuplot (docs/bad_input.md)
-juggler_add_module(sim DIRS sim DEPS juggler_juggling juggler_robot juggler_estimation juggler_viz PRIVATE_DEPS yaml-cpp)
+juggler_add_module(runtime DIRS runtime DEPS juggler_juggling juggler_robot juggler_estimation)  # the code a robot runs (docs/runtime.md)
+juggler_add_module(sim DIRS sim DEPS juggler_runtime juggler_juggling juggler_robot juggler_estimation juggler_viz PRIVATE_DEPS yaml-cpp)
 # Build trees find the shipped scenarios and robot in the source tree (sim::data_file);
 # installed programs find them under share/juggler.
 target_compile_definitions(juggler_sim PRIVATE JUGGLER_SOURCE_EXAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/examples")

@@ -51,15 +51,14 @@ class JointWatch final : public sim::PaddleSource {
     lo_ = m.lower_limits();
     hi_ = m.upper_limits();
   }
-  void reset(const juggling::Loop& loop, double t0) override {
-    inner_->reset(loop, t0);
+  void reset(const runtime::Executive& exec, double t0, double delay) override {
+    inner_->reset(exec, t0, delay);
     inner_->joints(t0, q_prev_);
     speed_ratio = settled_speed_ratio = 0.0;
     margin = settled_margin = 1.0;
   }
-  sim::PaddleStepStatus advance(const juggling::Loop& loop, double t0, double dt, const ball::BallState& ball,
-                                double bound, sim::PaddleStats& stats, std::string& msg) override {
-    const sim::PaddleStepStatus s = inner_->advance(loop, t0, dt, ball, bound, stats, msg);
+  void apply(const runtime::JointCommand& command, double t0, double dt) override {
+    inner_->apply(command, t0, dt);
     inner_->joints(t0 + dt, q_);
     for (int i = 0; i < q_.size(); ++i) {
       if (weights_[i] <= 0.0) continue;
@@ -83,8 +82,10 @@ class JointWatch final : public sim::PaddleSource {
       }
     }
     q_prev_ = q_;
-    return s;
   }
+  bool measure(double t, runtime::JointState& out) const override { return inner_->measure(t, out); }
+  std::shared_ptr<const robot::JugglingRobot> robot_ptr() const override { return inner_->robot_ptr(); }
+  void configure(runtime::ExecutiveOptions& o) const override { inner_->configure(o); }
   void pose(int k, double t, Vec3& p, Mat3& R) const override { inner_->pose(k, t, p, R); }
   void twist(int k, double t, Vec3& v, Vec3& w) const override { inner_->twist(k, t, v, w); }
   bool joints(double t, Eigen::VectorXd& q) const override { return inner_->joints(t, q); }

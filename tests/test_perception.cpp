@@ -74,6 +74,8 @@ Juggle make_juggle(int impacts, std::uint64_t seed, double flight = 0.5) {
 struct Report {
   sim::BallReport r;
   double polled_at = 0.0;
+  bool has_truth = false;  // the sensor's label for r (sim::BallSensor::truth)
+  ball::BallState truth;
 };
 
 /// Drives a sensor through a juggle the way the simulator does (observe, poll, then the
@@ -84,13 +86,14 @@ std::vector<Report> drive(sim::CameraSensor& sensor, const Juggle& J, bool label
                           bool plans = true) {
   std::vector<Report> out;
   sensor.reset(0.0, J.x[0]);
+  sensor.pipeline().reset(0.0, J.x[0]);  // what the executive does at its start
   auto plan = [&](int j) {
     if (!plans || j > static_cast<int>(J.impact_time.size())) return;
     juggling::ImpactRecord rec;
     rec.index = j;
     rec.planned_time = J.impact_time[static_cast<std::size_t>(j - 1)];
     rec.plan.w_plus = J.after[static_cast<std::size_t>(j - 1)].w;
-    sensor.on_plan(rec);
+    sensor.pipeline().on_plan(rec);
   };
   plan(1);
   std::size_t next = 0;
@@ -109,8 +112,11 @@ std::vector<Report> drive(sim::CameraSensor& sensor, const Juggle& J, bool label
     view.paddles[1] = {b - Vec3(0, 0, 0.02), Vec3::UnitZ(), 0.15};
     sensor.observe(view);
     sim::BallReport r;
-    while (sensor.poll(t + 1e-12, r)) {
-      out.push_back({r, t});
+    while (sensor.pipeline().poll(t + 1e-12, r)) {
+      sensor.on_report(r);
+      Report x{r, t};
+      x.has_truth = sensor.truth(r, x.truth);
+      out.push_back(x);
       if (r.kind == sim::BallReport::Kind::kAfterImpact) plan(r.impact + 1);
     }
     // the impact at the end of this tick (on the next tick's start)
@@ -186,7 +192,7 @@ TEST(CameraSensor, ReportsComeOnTheFrameGridOneLatencyLateInOrder) {
       }
     }
     EXPECT_TRUE(r.state.is_finite());
-    EXPECT_TRUE(r.has_truth);
+    EXPECT_TRUE(x.has_truth);
   }
   EXPECT_EQ(last_impact, 6);
   std::printf("first reports: impact point within %.2f mm\n", 1e3 * worst_point);
@@ -272,7 +278,7 @@ TEST(CameraSensor, NoGroundTruthInTheReports) {
     EXPECT_EQ(x.t_impact, y.t_impact);
     EXPECT_TRUE(x.state.p == y.state.p && x.state.v == y.state.v && x.state.w == y.state.w) << i;
     EXPECT_TRUE(x.covariance == y.covariance) << i;
-    EXPECT_FALSE(x.truth.v == y.truth.v);  // the labels did change
+    EXPECT_FALSE(ra[i].truth.v == rb[i].truth.v);  // the labels did change
   }
   // and the reported state is an estimate, not the truth: errors of the size the
   // covariance gives (NEES of (p, v) over all reports near d = 6)
@@ -280,7 +286,7 @@ TEST(CameraSensor, NoGroundTruthInTheReports) {
   int n = 0;
   for (const Report& x : ra) {
     Vec6 e;
-    e << x.r.state.p - x.r.truth.p, x.r.state.v - x.r.truth.v;
+    e << x.r.state.p - x.truth.p, x.r.state.v - x.truth.v;
     EXPECT_GT(e.head<3>().norm(), 0.0);
     nees += e.dot(x.r.covariance.ldlt().solve(e));
     ++n;
@@ -296,10 +302,11 @@ TEST(CameraSensor, FalseBreaksAwayFromThePlanAreNotImpacts) {
   const Juggle J = make_juggle(3, 6);
   sim::CameraSensor sensor(case_camera());
   sensor.reset(0.0, J.x[0]);
+  sensor.pipeline().reset(0.0, J.x[0]);
   juggling::ImpactRecord rec;
   rec.index = 1;
   rec.planned_time = J.impact_time[0] + 0.2;
-  sensor.on_plan(rec);
+  sensor.pipeline().on_plan(rec);
   int after = 0;
   for (std::size_t k = 0; k + 1 < J.x.size() && k < 900; ++k) {
     sim::SensorView view;
@@ -309,22 +316,23 @@ TEST(CameraSensor, FalseBreaksAwayFromThePlanAreNotImpacts) {
     view.paddles[1] = view.paddles[0];
     sensor.observe(view);
     sim::BallReport r;
-    while (sensor.poll(view.t + 1e-12, r)) after += r.kind == sim::BallReport::Kind::kAfterImpact;
+    while (sensor.pipeline().poll(view.t + 1e-12, r)) after += r.kind == sim::BallReport::Kind::kAfterImpact;
   }
   EXPECT_EQ(after, 0);
   EXPECT_EQ(sensor.stats().detected_impacts, 0);
   EXPECT_GE(sensor.stats().false_breaks, 1);
-  EXPECT_EQ(sensor.flight(), 0);
+  EXPECT_EQ(sensor.pipeline().flight(), 0);
 }
 
 TEST(CameraSensor, ObserveAndPollDoNotAllocate) {
   const Juggle J = make_juggle(3, 7);
   sim::CameraSensor sensor(case_camera());
   sensor.reset(0.0, J.x[0]);
+  sensor.pipeline().reset(0.0, J.x[0]);
   juggling::ImpactRecord rec;
   rec.index = 1;
   rec.planned_time = J.impact_time[0];
-  sensor.on_plan(rec);
+  sensor.pipeline().on_plan(rec);
   int reports = 0;
   {
     test::AllocationCounter counter;
@@ -335,7 +343,7 @@ TEST(CameraSensor, ObserveAndPollDoNotAllocate) {
       view.ball = J.x[k];
       sensor.observe(view);
       sim::BallReport r;
-      while (sensor.poll(view.t + 1e-12, r)) ++reports;
+      while (sensor.pipeline().poll(view.t + 1e-12, r)) ++reports;
     }
     Eigen::internal::set_is_malloc_allowed(true);
     EXPECT_EQ(counter.count(), 0u);
@@ -371,8 +379,8 @@ TEST(CameraSensor, BadInputIsRefusedOrIgnored) {
   v.ball.p = Vec3(kNaN, 0, 0);
   s.observe(v);
   sim::BallReport r;
-  EXPECT_FALSE(s.poll(kNaN, r));
-  EXPECT_FALSE(s.poll(1.0, r));
+  EXPECT_FALSE(s.pipeline().poll(kNaN, r));
+  EXPECT_FALSE(s.pipeline().poll(1.0, r));
   EXPECT_EQ(s.stats().frames_fed, 0);
   EXPECT_EQ(s.camera().counters().invalid, 1);
 }
@@ -429,47 +437,42 @@ namespace {
 /// re-plan per flight from the true state plus a known offset, 0.15 s into the flight.
 class OffsetSensor final : public sim::BallSensor {
  public:
+  std::shared_ptr<runtime::BallSource> source() const override { return queue_; }
   void reset(double, const ball::BallState&) override {
-    pending_ = false;
     flight_ = 0;
     t_impact_ = 0.0;
     sent_ = false;
   }
   void observe(const sim::SensorView& v) override {
     if (!sent_ && v.t >= t_impact_ + 0.15 - 1e-9) {
-      r_ = sim::BallReport();
-      r_.kind = sim::BallReport::Kind::kEstimate;
-      r_.impact = flight_;
-      r_.t_impact = t_impact_;
-      r_.t_state = r_.t_deliver = v.t;
-      r_.state = v.ball;
-      r_.state.p += Vec3(2e-3, -1e-3, 1.5e-3);
-      r_.state.v += Vec3(0.02, 0.01, -0.02);
-      pending_ = true;
+      sim::BallReport r;
+      r.kind = sim::BallReport::Kind::kEstimate;
+      r.impact = flight_;
+      r.t_impact = t_impact_;
+      r.t_state = r.t_deliver = v.t;
+      r.state = v.ball;
+      r.state.p += Vec3(2e-3, -1e-3, 1.5e-3);
+      r.state.v += Vec3(0.02, 0.01, -0.02);
+      queue_->push(r);
       sent_ = true;
     }
   }
   void on_impact(int j, double t, const ball::BallState& after) override {
-    r_ = sim::BallReport();
-    r_.kind = sim::BallReport::Kind::kAfterImpact;
-    r_.impact = j;
-    r_.t_impact = r_.t_state = r_.t_deliver = t;
-    r_.state = after;
-    pending_ = true;
+    sim::BallReport r;
+    r.kind = sim::BallReport::Kind::kAfterImpact;
+    r.impact = j;
+    r.t_impact = r.t_state = r.t_deliver = t;
+    r.state = after;
+    queue_->push(r);
     flight_ = j;
     t_impact_ = t;
     sent_ = false;
   }
-  bool poll(double t_now, sim::BallReport& out) override {
-    if (!pending_ || r_.t_deliver > t_now) return false;
-    out = r_;
-    pending_ = false;
-    return true;
-  }
+  bool truth(const sim::BallReport&, ball::BallState&) const override { return false; }
 
  private:
-  sim::BallReport r_;
-  bool pending_ = false, sent_ = false;
+  std::shared_ptr<runtime::ReportQueue> queue_ = std::make_shared<runtime::ReportQueue>();
+  bool sent_ = false;
   int flight_ = 0;
   double t_impact_ = 0.0;
 };

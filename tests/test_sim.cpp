@@ -177,11 +177,10 @@ class FailingRecorder final : public sim::Recorder {
 /// Kinematic paddles that fail the way an allocation would, at t >= 0.1 s.
 class ThrowingPaddles final : public sim::PaddleSource {
  public:
-  void reset(const juggling::Loop& loop, double t0) override { inner_.reset(loop, t0); }
-  sim::PaddleStepStatus advance(const juggling::Loop& loop, double t0, double dt, const ball::BallState& ball,
-                                double bound, sim::PaddleStats& stats, std::string& message) override {
+  void reset(const runtime::Executive& exec, double t0, double delay) override { inner_.reset(exec, t0, delay); }
+  void apply(const runtime::JointCommand& command, double t0, double dt) override {
     if (t0 >= 0.1) throw std::length_error("trace too long");
-    return inner_.advance(loop, t0, dt, ball, bound, stats, message);
+    inner_.apply(command, t0, dt);
   }
   void pose(int k, double t, Vec3& p, Mat3& R) const override { inner_.pose(k, t, p, R); }
   void twist(int k, double t, Vec3& v, Vec3& w) const override { inner_.twist(k, t, v, w); }

@@ -17,6 +17,8 @@
 #include <juggler/ball/rebound.h>
 #include <juggler/batting/impact_plan.h>
 #include <juggler/estimation/ball_estimator.h>
+#include <juggler/runtime/camera_pipeline.h>
+#include <juggler/runtime/executive.h>
 #include <juggler/juggling/interval_decision.h>
 #include <juggler/juggling/loop.h>
 #include <juggler/nls/levenberg_marquardt.h>
@@ -191,8 +193,8 @@ TEST(Status, ClikStatus) {
   expect_names_cover(robot::kClikStatusNames, all);
   // saturation is the designed behaviour: ClikResult::saturated_joints, not a status
   EXPECT_FALSE(has_member(robot::kClikStatusNames, "kJointSaturated"));
-  // the simulator counts the usable codes 0..4, one slot each
-  EXPECT_EQ(sim::PaddleStats().clik_status_counts.size(), static_cast<std::size_t>(S::kSecondaryLimited) + 1);
+  // the executive counts the usable codes 0..4, one slot each
+  EXPECT_EQ(runtime::ExecutiveStats().clik_status_counts.size(), static_cast<std::size_t>(S::kSecondaryLimited) + 1);
 }
 
 TEST(Status, EstimatorStatus) {
@@ -236,12 +238,20 @@ TEST(Status, JugglerStatusAndLoopAction) {
   EXPECT_EQ(o.action, juggling::LoopAction::kPlanned);
 }
 
-TEST(Status, PaddleStepStatus) {
-  using S = sim::PaddleStepStatus;
+TEST(Status, ExecutiveStatus) {
+  using S = runtime::ExecutiveStatus;
   static_assert(is_status_enum_v<S>);
-  const S all[] = {S::kOk, S::kFailed};
-  expect_names_cover(sim::kPaddleStepStatusNames, all);
-  EXPECT_TRUE(is_failure(S::kFailed));
+  const S all[] = {S::kOk, S::kInvalidInput, S::kNotStarted, S::kPlanningFailed, S::kInfeasibleRefused, S::kClikFailed};
+  expect_names_cover(runtime::kExecutiveStatusNames, all);
+  EXPECT_TRUE(is_failure(S::kClikFailed));
+}
+
+TEST(Status, FrameStatus) {
+  using S = runtime::FrameStatus;
+  static_assert(is_status_enum_v<S>);
+  const S all[] = {S::kOk, S::kQueueFull, S::kInvalidInput};
+  expect_names_cover(runtime::kFrameStatusNames, all);
+  EXPECT_TRUE(is_failure(S::kQueueFull));
 }
 
 TEST(Status, SimStatus) {

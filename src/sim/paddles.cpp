@@ -1,4 +1,4 @@
-// Paddle sources of the simulator (see include/juggler/sim/paddles.h).
+// The paddles of the simulated world (see include/juggler/sim/paddles.h).
 #include "juggler/sim/paddles.h"
 
 #include <algorithm>
@@ -9,22 +9,19 @@
 namespace juggler::sim {
 
 // ---- kinematic -----------------------------------------------------------------------
-void KinematicPaddles::reset(const juggling::Loop& loop, double) { loop_ = &loop; }
-
-PaddleStepStatus KinematicPaddles::advance(const juggling::Loop& loop, double, double, const ball::BallState&, double,
-                                           PaddleStats&, std::string&) {
-  loop_ = &loop;
-  return PaddleStepStatus::kOk;
+void KinematicPaddles::reset(const runtime::Executive& executive, double, double delay) {
+  executive_ = &executive;
+  delay_ = delay;
 }
 
 void KinematicPaddles::pose(int k, double t, Vec3& p, Mat3& R) const {
-  loop_->reference(k, t, sample_);
+  executive_->command_reference(k, t - delay_, sample_);
   p = sample_.position;
   R = sample_.rotation;
 }
 
 void KinematicPaddles::twist(int k, double t, Vec3& v, Vec3& w) const {
-  loop_->reference(k, t, sample_);
+  executive_->command_reference(k, t - delay_, sample_);
   v = sample_.linear_velocity;
   w = sample_.angular_velocity;
 }
@@ -38,34 +35,52 @@ void RobotPaddleOptions::validate() const {
 }
 
 struct RobotPaddles::Impl {
-  std::unique_ptr<robot::Clik> clik;
+  /// The joint motion over one tick [t0, t0 + dt]: from (q1, qd1) to the command (q2, qd2).
+  struct Segment {
+    double t0 = 0.0, dt = 1e-3;
+    robot::VecX q1, qd1, q2, qd2;
+  };
   std::shared_ptr<const robot::RobotModel> model;
   mutable robot::KinematicsData kin;
   std::array<int, 2> frame{{-1, -1}};
   std::array<std::vector<int>, 2> chain;
   mutable robot::MatX J;
-  // The joint motion over the current tick [t0, t0 + dt]: set points q1 = q(t0),
-  // q2 = q(t0 + dt) and (cubic) the node velocities qd1, qd2.
-  robot::VecX q1, q2, qd1, qd2;
+  robot::VecX q0;                 // before the first command: at rest
+  std::vector<Segment> ring;      // the newest at head; enough for the delay
+  std::size_t head = 0, count = 0;
+  double delay = 0.0;
   mutable robot::VecX q_tmp, qdot_tmp;
-  double t0 = 0.0, dt = 1e-3;
-  mutable planning::MotionSample sample;
   explicit Impl(const robot::RobotModel& m) : kin(m) {}
 
+  /// The segment the motion is in at t (after the delay); null before the first command.
+  const Segment* at(double t) const {
+    const double tau = t - delay;
+    for (std::size_t i = 0; i < count; ++i) {
+      const Segment& s = ring[(head + ring.size() - i) % ring.size()];
+      if (s.t0 <= tau || i + 1 == count) return s.t0 <= tau ? &s : nullptr;
+    }
+    return nullptr;
+  }
   void joint_motion(JointInterpolation mode, double t, robot::VecX& q, robot::VecX* qdot) const {
-    const double s = std::clamp((t - t0) / dt, 0.0, 1.0);
+    const Segment* seg = at(t);
+    if (!seg) {
+      q = q0;
+      if (qdot) qdot->setZero();
+      return;
+    }
+    const double s = std::clamp((t - delay - seg->t0) / seg->dt, 0.0, 1.0), dt = seg->dt;
     if (mode == JointInterpolation::kLinear) {
-      q = q1 + s * (q2 - q1);
-      if (qdot) *qdot = (q2 - q1) / dt;
+      q = seg->q1 + s * (seg->q2 - seg->q1);
+      if (qdot) *qdot = (seg->q2 - seg->q1) / dt;
       return;
     }
     // C1 cubic Hermite through q1 (t0) and q2 (t0 + dt) with the node velocities qd1, qd2.
     const double s2 = s * s, s3 = s2 * s;
     const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-    q = h00 * q1 + (h10 * dt) * qd1 + h01 * q2 + (h11 * dt) * qd2;
+    q = h00 * seg->q1 + (h10 * dt) * seg->qd1 + h01 * seg->q2 + (h11 * dt) * seg->qd2;
     if (qdot) {
       const double d00 = 6 * s2 - 6 * s, d10 = 3 * s2 - 4 * s + 1, d01 = -d00, d11 = 3 * s2 - 2 * s;
-      *qdot = (d00 / dt) * q1 + d10 * qd1 + (d01 / dt) * q2 + d11 * qd2;
+      *qdot = (d00 / dt) * seg->q1 + d10 * seg->qd1 + (d01 / dt) * seg->q2 + d11 * seg->qd2;
     }
   }
 };
@@ -76,74 +91,60 @@ RobotPaddles::RobotPaddles(std::shared_ptr<const robot::JugglingRobot> robot, co
   options_.validate();
   impl_ = std::make_unique<Impl>(*robot_->model());
   impl_->model = robot_->model();
-  impl_->clik = robot_->make_clik();
   for (int k = 0; k < 2; ++k) {
     impl_->frame[static_cast<std::size_t>(k)] = robot_->paddle_frame(k);
     impl_->chain[static_cast<std::size_t>(k)] = impl_->model->chain_to(robot_->paddle_frame(k));
   }
   impl_->J = robot::MatX::Zero(6, impl_->model->nq());
-  for (robot::VecX* v : {&impl_->q1, &impl_->q2, &impl_->qd1, &impl_->qd2, &impl_->q_tmp, &impl_->qdot_tmp})
-    *v = robot_->rest_configuration();
+  impl_->q0 = robot_->rest_configuration();
+  impl_->q_tmp = impl_->qdot_tmp = impl_->q0;
 }
 RobotPaddles::~RobotPaddles() = default;
 
-void RobotPaddles::reset(const juggling::Loop&, double t0) {
-  impl_->q1 = robot_->rest_configuration();
-  impl_->q2 = impl_->q1;
-  impl_->qd1.setZero();
-  impl_->qd2.setZero();
-  impl_->t0 = t0;
+void RobotPaddles::configure(runtime::ExecutiveOptions& o) const {
+  o.interpolation = options_.interpolation;
+  o.reference_lead = options_.reference_lead;
+  o.gaze = options_.gaze;
 }
 
-PaddleStepStatus RobotPaddles::advance(const juggling::Loop& loop, double t0, double dt, const ball::BallState& ball,
-                                       double tracking_bound, PaddleStats& stats, std::string& message) {
+void RobotPaddles::reset(const runtime::Executive& executive, double t0, double delay) {
   Impl& m = *impl_;
-  m.q1 = m.q2;
-  m.qd1 = m.qd2;
-  m.t0 = t0;
-  m.dt = dt;
-  // One CLIK step from q = q(t): the pose targets at t, the velocity feed-forward at
-  // t + reference_lead * dt (first-order CLIK's joint velocity holds over [t, t + dt]).
-  // node: the feed-forward at t itself; the step's joint velocity is then the joint
-  // velocity of the motion at t (for the cubic interpolation), not a step of the motion.
-  auto step = [&](const robot::VecX& q, double t, robot::VecX& q_next, bool node) {
-    std::array<robot::PoseTarget, 2> targets;
-    for (int k = 0; k < 2; ++k) {
-      loop.reference(k, t, m.sample);
-      targets[static_cast<std::size_t>(k)].world_p = m.sample.position;
-      targets[static_cast<std::size_t>(k)].world_q = m.sample.orientation;
-      loop.reference(k, node ? t : t + options_.reference_lead * dt, m.sample);
-      targets[static_cast<std::size_t>(k)].world_v = m.sample.linear_velocity;
-      targets[static_cast<std::size_t>(k)].world_w = m.sample.angular_velocity;
-    }
-    robot::GazeTarget gaze;
-    gaze.active = options_.gaze && m.clik->gaze_frame() >= 0;
-    gaze.world_p = ball.p;
-    gaze.world_v = ball.v;
-    return m.clik->step(q, targets, gaze, q_next);
-  };
-  const robot::ClikResult r = step(m.q1, t0, m.q2, false);
-  const int s = static_cast<int>(r.status);
-  if (s < 0) {
-    message = std::string("CLIK step: ") + robot::to_string(r.status);
-    return PaddleStepStatus::kFailed;
+  (void)t0;
+  m.q0 = robot_->rest_configuration();
+  m.delay = delay;
+  const double dt = executive.options().dt;
+  const std::size_t n = static_cast<std::size_t>(std::ceil(delay / dt)) + 3;
+  if (m.ring.size() != n) {
+    m.ring.assign(n, Impl::Segment());
+    for (auto& s : m.ring) s.q1 = s.qd1 = s.q2 = s.qd2 = m.q0;
   }
-  if (s > 0) ++stats.degraded_steps;
-  if (s < static_cast<int>(stats.clik_status_counts.size())) ++stats.clik_status_counts[static_cast<std::size_t>(s)];
-  if (r.saturated_joints > 0) ++stats.saturated_steps;
-  if (r.status == robot::ClikStatus::kVelocityLimited || r.velocity_scale < 1.0) ++stats.limited_steps;
-  if (r.max_position_error > tracking_bound) ++stats.tracking_violations;
-  stats.min_velocity_scale = std::min(stats.min_velocity_scale, r.velocity_scale);
-  stats.max_tracking_error = std::max(stats.max_tracking_error, r.max_position_error);
-  if (options_.interpolation == JointInterpolation::kCubic) {
-    const robot::ClikResult n = step(m.q2, t0 + dt, m.q_tmp, true);
-    if (static_cast<int>(n.status) < 0) {
-      message = std::string("CLIK node step: ") + robot::to_string(n.status);
-      return PaddleStepStatus::kFailed;
-    }
-    m.qd2 = m.clik->qdot();
+  m.head = 0;
+  m.count = 0;
+}
+
+void RobotPaddles::apply(const runtime::JointCommand& c, double t0, double dt) {
+  Impl& m = *impl_;
+  const Impl::Segment* prev = m.count > 0 ? &m.ring[m.head] : nullptr;
+  const std::size_t next = m.count > 0 ? (m.head + 1) % m.ring.size() : 0;
+  Impl::Segment& s = m.ring[next];
+  if (prev) {
+    s.q1 = prev->q2;
+    s.qd1 = prev->qd2;
+  } else {
+    s.q1 = m.q0;
+    s.qd1.setZero();
   }
-  return PaddleStepStatus::kOk;
+  s.q2 = c.q;
+  s.qd2 = c.qd;
+  s.t0 = t0;
+  s.dt = dt;
+  m.head = next;
+  m.count = std::min(m.count + 1, m.ring.size());
+}
+
+bool RobotPaddles::measure(double t, runtime::JointState& out) const {
+  impl_->joint_motion(options_.interpolation, t, out.q, &out.qd);
+  return true;
 }
 
 void RobotPaddles::pose(int k, double t, Vec3& p, Mat3& R) const {

@@ -108,6 +108,9 @@ class BasicJuggler final : public Loop {
     return &records_[slot(j)];
   }
   const planning::PaddleTrajectory& trajectory(int k) const { return trajectories_[static_cast<std::size_t>(k)]; }
+  const planning::PaddleTrajectory* paddle_trajectory(int k) const override {
+    return k == 0 || k == 1 ? &trajectories_[static_cast<std::size_t>(k)] : nullptr;
+  }
 
   JugglerStatus start(double t_state, const ball::BallState& measured) override {
     planned_ = 0;

@@ -23,6 +23,10 @@
 #include <juggler/juggling/schedule.h>
 #include <juggler/planning/min_accel_segment.h>
 
+namespace juggler::planning {
+class PaddleTrajectory;  // planning/paddle_trajectory.h
+}  // namespace juggler::planning
+
 namespace juggler::juggling {
 
 inline constexpr int kRight = 0;
@@ -121,6 +125,12 @@ class Loop {
   virtual LoopOutcome replan(double t_state, const ball::BallState& estimate, double t_now) = 0;
   /// Reference of paddle k at time t: pose, twist, acceleration. No allocation.
   virtual planning::PlanStatus reference(int k, double t, planning::MotionSample& out) const = 0;
+  /// The trajectory reference() samples for paddle k, when the loop keeps one (the
+  /// executive copies it to publish a plan, runtime/executive.h); nullptr otherwise.
+  virtual const planning::PaddleTrajectory* paddle_trajectory(int k) const {
+    (void)k;
+    return nullptr;
+  }
   /// The record of impact j, or nullptr when it is not planned (or no longer kept).
   virtual const ImpactRecord* record(int j) const = 0;
   /// 1-based index of the impact planned last (0 before start).

@@ -1,48 +1,31 @@
 #pragma once
-// What the juggling loop learns of the ball: a sensor sees the true world and reports
-// ball states, late and imperfect. The loop gets only these reports.
+// The simulated sensors (docs/runtime.md, "The simulator is a plant"): a sensor sees the
+// true world and feeds one of the runtime's ball sources (runtime/ball_source.h) through
+// the calls a robot's own sensor driver would make. The executive polls that source and
+// never sees the world. What a sensor keeps of the truth is a label, for the simulator's
+// metrics only (truth(), the per-impact error of the estimates).
 //
-//  - kAfterImpact: the ball state after impact j (at t_state, the impact instant or
-//    later): the loop plans impact j + 1;
-//  - kEstimate: a better estimate of the current flight: the loop re-plans the coming
-//    impact (re-planning during the flight).
-//
-// StateSensor is the idealised sensor of the paper's simulations: the exact state right
-// after each impact, optionally with Gaussian noise, delivered `latency` seconds later.
-// A camera with a ball-state estimator is another sensor (sim/camera.h, estimation/).
+//  - StateSensor, the idealised sensor of the paper's simulations: the exact state right
+//    after each impact, optionally with Gaussian noise, pushed `latency` later into a
+//    runtime::ReportQueue (as an external tracker would);
+//  - CameraSensor (sim/camera_sensor.h): a simulated camera whose frames go to a
+//    runtime::CameraPipeline through add_frame().
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <random>
-#include <vector>
 
 #include <Eigen/Geometry>
 
 #include <juggler/ball/state.h>
 #include <juggler/core/types.h>
 #include <juggler/estimation/identification.h>
+#include <juggler/runtime/ball_source.h>
 #include <juggler/sim/camera.h>  // PaddleDisk
-
-namespace juggler::juggling {
-struct ImpactRecord;  // juggling/loop.h
-}  // namespace juggler::juggling
 
 namespace juggler::sim {
 
-struct BallReport {
-  enum class Kind : int { kAfterImpact = 0, kEstimate = 1 };
-  Kind kind = Kind::kAfterImpact;
-  int impact = 0;            ///< the impact this flight follows (0: the initial flight)
-  double t_impact = 0.0;     ///< when that impact happened (s)
-  double t_state = 0.0;      ///< time of `state` (s)
-  double t_deliver = 0.0;    ///< when the report reaches the loop (s)
-  ball::BallState state;
-  Mat6 covariance = Mat6::Zero();  ///< of (p, v), when the sensor knows it
-  // Perception (docs/perception.md): a label, not a measurement. The true state at t_state, when
-  // the sensor knows it, for the simulator's per-impact error of the estimate
-  // (ImpactOutcome::estimate_*); the loop never sees it.
-  bool has_truth = false;
-  ball::BallState truth;
-};
+using BallReport = runtime::BallReport;
 
 /// What the sensor can see of the world at one tick start.
 struct SensorView {
@@ -55,27 +38,20 @@ struct SensorView {
 class BallSensor {
  public:
   virtual ~BallSensor() = default;
-  /// Start of a run (the loop is started from `initial` itself at t0).
+  /// The source this sensor feeds: what the executive polls.
+  virtual std::shared_ptr<runtime::BallSource> source() const = 0;
+  /// Start of a run (the device: its random stream, its labels; the executive resets the source).
   virtual void reset(double t0, const ball::BallState& initial) = 0;
   /// Once per tick, at its start: what the world looks like (a camera takes frames here).
   virtual void observe(const SensorView& view) { (void)view; }
   /// Impact j happened at t; `after` is the true state right after it.
   virtual void on_impact(int j, double t, const ball::BallState& after) = 0;
-  /// The next report due at or before t_now (in delivery order); false when none.
-  virtual bool poll(double t_now, BallReport& out) = 0;
-  /// The loop has planned (or re-planned) impact record.index: what it predicts (the
-  /// impact time, the spin after it: CameraSensor's next spin prior). Called after
-  /// start() and after every usable on_impact_state() and replan().
-  virtual void on_plan(const juggling::ImpactRecord& record) { (void)record; }
-  /// Online identification (docs/identification.md): the planner's model when the sensor's
-  /// identification changed it since the last call (true), else false.
-  virtual bool take_model_update(ball::FlightModel<>& flight, ball::ReboundModel& rebound) {
-    (void)flight;
-    (void)rebound;
-    return false;
-  }
-  /// The identification's estimates, or nullptr when the sensor identifies nothing.
-  virtual const estimation::ModelEstimate* identification() const { return nullptr; }
+  /// A report the executive polled (labels: detection figures against the truth).
+  virtual void on_report(const BallReport& report) { (void)report; }
+  /// Label: the true state the report estimates (at report.t_state), when known.
+  virtual bool truth(const BallReport& report, ball::BallState& x) const = 0;
+  /// The identification's estimates, or nullptr when the source identifies nothing.
+  const estimation::ModelEstimate* identification() const { return source()->identification(); }
 };
 
 struct StateSensorOptions {
@@ -90,16 +66,20 @@ struct StateSensorOptions {
 class StateSensor final : public BallSensor {
  public:
   explicit StateSensor(const StateSensorOptions& options);
+  std::shared_ptr<runtime::BallSource> source() const override { return queue_; }
   void reset(double t0, const ball::BallState& initial) override;
   void on_impact(int j, double t, const ball::BallState& after) override;
-  bool poll(double t_now, BallReport& out) override;
+  bool truth(const BallReport& report, ball::BallState& x) const override;
   const StateSensorOptions& options() const { return options_; }
+  const runtime::ReportQueue& queue() const { return *queue_; }
 
  private:
   StateSensorOptions options_;
+  std::shared_ptr<runtime::ReportQueue> queue_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
-  std::vector<BallReport> pending_;  // at most a few (one per impact within the latency)
+  std::array<ball::BallState, 8> after_{};  // label: the exact state after impact j, at j % 8
+  std::array<int, 8> after_index_{};
 };
 
 }  // namespace juggler::sim

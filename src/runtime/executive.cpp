@@ -1,0 +1,485 @@
+// The executive (see include/juggler/runtime/executive.h, docs/runtime.md).
+#include "juggler/runtime/executive.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "juggler/core/validate.h"
+
+namespace juggler::runtime {
+
+void ExecutiveOptions::validate() const {
+  const Validator v("ExecutiveOptions");
+  v.range("dt", dt, 1e-4, 1e-2, "a control period in [1e-4, 1e-2] s");
+  v.require(interpolation == JointInterpolation::kLinear || interpolation == JointInterpolation::kCubic,
+            "interpolation", static_cast<int>(interpolation), "linear or cubic");
+  v.range("reference_lead", reference_lead, 0.0, 1.0, "a value in [0, 1] (fraction of dt)");
+  v.range("actuation_delay", actuation_delay, 0.0, 0.1, "a delay in [0, 0.1] s");
+  v.range("planning_latency", planning_latency, 0.0, 0.5, "a latency in [0, 0.5] s");
+  v.positive("tracking_bound", tracking_bound, "a bound > 0 m");
+}
+
+namespace {
+constexpr int kDirty = 4;
+constexpr int kIndex = 3;
+
+/// What the planner hands to the control side.
+struct Snapshot {
+  std::array<planning::PaddleTrajectory, 2> trajectory;
+  bool has_trajectory = false;
+  juggling::ImpactRecord coming;
+  bool has_coming = false;
+  double t_ball = 0.0;
+  ball::BallState ball;
+  bool has_ball = false;
+  double publish_time = 0.0;
+  Snapshot() {
+    for (auto& t : trajectory) t.reserve(16);
+  }
+};
+
+/// The ballistic flight of (p, v) over tau (the gaze's estimate: drag is a few mm here).
+void fly(const Vec3& p0, const Vec3& v0, double tau, Vec3& p, Vec3& v) {
+  const Vec3 g(0.0, 0.0, -kGravity);
+  p = p0 + v0 * tau + 0.5 * tau * tau * g;
+  v = v0 + tau * g;
+}
+}  // namespace
+
+struct Executive::Impl {
+  std::unique_ptr<juggling::Loop> loop;
+  std::shared_ptr<BallSource> source;
+  std::shared_ptr<const robot::JugglingRobot> robot;
+  ExecutiveOptions options;
+  std::unique_ptr<robot::Clik> clik;
+  ExecutiveObserver* observer = nullptr;
+
+  // Publication: a triple buffer (writer: service; reader: tick) and, with a planning
+  // latency, the plans waiting for their publication time (writer side).
+  std::array<Snapshot, 3> slots;
+  std::atomic<int> mailbox{1};
+  int front = 0, back = 2;
+  std::array<Snapshot, 4> pending;
+  int pending_count = 0;
+  Snapshot staging;  // the writer's newest state (ball estimate between plans)
+
+  // Control side.
+  robot::VecX q_cmd, qd_cmd, q_next, q_tmp;
+  mutable planning::MotionSample sample;
+  double last_tick = -std::numeric_limits<double>::infinity();
+
+  // Status (written by either side; a failure is sticky).
+  std::atomic<int> status{static_cast<int>(ExecutiveStatus::kNotStarted)};
+  std::string message;  // service side
+  bool clik_failed_node = false;
+  robot::ClikStatus clik_status = robot::ClikStatus::kOk;
+  double clik_fail_t = 0.0;
+  ExecutiveStats stats;
+
+  const Snapshot& published() const { return slots[static_cast<std::size_t>(front)]; }
+
+  void fail(ExecutiveStatus s, std::string why) {
+    message = std::move(why);
+    status.store(static_cast<int>(s));
+  }
+  std::string infeasible(int j) const {
+    std::ostringstream os;
+    os << "impact " << j << ": the plan is beyond the robot's limits";
+    if (const juggling::ImpactRecord* r = loop->record(j))
+      os << " (interval " << r->timing.interval << " s; preview: peak joint speed " << r->timing.joint_speed_ratio
+         << " of its limit, position margin " << r->timing.position_margin << " of the range)";
+    return os.str();
+  }
+  void count(juggling::JugglerStatus js) {
+    if (js == juggling::JugglerStatus::kInfeasible) ++stats.infeasible_plans;
+    else if (juggling::is_degraded(js)) ++stats.degraded_plans;
+  }
+
+  /// The loop's current plan into `s` (writer side; may allocate).
+  void capture(Snapshot& s, double publish_time) const {
+    s.has_trajectory = true;
+    for (int k = 0; k < 2; ++k) {
+      const planning::PaddleTrajectory* t = loop->paddle_trajectory(k);
+      if (!t) {
+        s.has_trajectory = false;
+        break;
+      }
+      s.trajectory[static_cast<std::size_t>(k)] = *t;
+    }
+    const juggling::ImpactRecord* r = loop->record(loop->planned_impacts());
+    s.has_coming = r != nullptr;
+    if (r) s.coming = *r;
+    s.t_ball = staging.t_ball;
+    s.ball = staging.ball;
+    s.has_ball = staging.has_ball;
+    s.publish_time = publish_time;
+  }
+  /// Hands slots[back] to the reader.
+  void hand_over() {
+    const int prev = mailbox.exchange(back | kDirty, std::memory_order_acq_rel);
+    back = prev & kIndex;
+    ++stats.publications;
+  }
+  void publish(double t_now, double publish_time) {
+    if (publish_time <= t_now) {
+      capture(slots[static_cast<std::size_t>(back)], publish_time);
+      hand_over();
+      return;
+    }
+    if (pending_count == static_cast<int>(pending.size())) {  // the oldest goes out early: counted as a publication
+      slots[static_cast<std::size_t>(back)] = pending[0];
+      hand_over();
+      std::rotate(pending.begin(), pending.begin() + 1, pending.end());
+      --pending_count;
+    }
+    capture(pending[static_cast<std::size_t>(pending_count++)], publish_time);
+  }
+  void release(double t_now) {
+    int n = 0;
+    while (n < pending_count && pending[static_cast<std::size_t>(n)].publish_time <= t_now + 1e-12) ++n;
+    if (n == 0) return;
+    slots[static_cast<std::size_t>(back)] = pending[static_cast<std::size_t>(n - 1)];  // the newest due plan
+    hand_over();
+    std::rotate(pending.begin(), pending.begin() + n, pending.end());
+    pending_count -= n;
+  }
+  /// Reader: the newest handed-over plan, without waiting.
+  void adopt() {
+    if (mailbox.load(std::memory_order_acquire) & kDirty) {
+      const int prev = mailbox.exchange(front, std::memory_order_acq_rel);
+      front = prev & kIndex;
+    }
+  }
+
+  planning::PlanStatus reference(int k, double t, planning::MotionSample& out) const {
+    const Snapshot& s = published();
+    if (s.has_trajectory) return s.trajectory[static_cast<std::size_t>(k)].sample(t, out);
+    return loop->reference(k, t, out);  // a loop without trajectories: inline only
+  }
+  bool ball_estimate(double t, Vec3& p, Vec3& v) const {
+    const Snapshot& s = published();
+    if (s.has_coming && t >= s.coming.planned_time && s.coming.plan.p_imp.allFinite() &&
+        s.coming.plan.v_plus.allFinite() && batting::usable(s.coming.plan.status)) {
+      fly(s.coming.plan.p_imp, s.coming.plan.v_plus, t - s.coming.planned_time, p, v);
+      return true;
+    }
+    if (!s.has_ball) return false;
+    fly(s.ball.p, s.ball.v, t - s.t_ball, p, v);
+    return true;
+  }
+
+  /// One CLIK step from q at t; node: the velocity feed-forward at t itself.
+  robot::ClikResult clik_step(const robot::VecX& q, double t, robot::VecX& next, bool node) {
+    const double dt = options.dt, ahead = options.actuation_delay;
+    std::array<robot::PoseTarget, 2> targets;
+    for (int k = 0; k < 2; ++k) {
+      robot::PoseTarget& target = targets[static_cast<std::size_t>(k)];
+      reference(k, t + ahead, sample);
+      target.world_p = sample.position;
+      target.world_q = sample.orientation;
+      reference(k, (node ? t : t + options.reference_lead * dt) + ahead, sample);
+      target.world_v = sample.linear_velocity;
+      target.world_w = sample.angular_velocity;
+    }
+    robot::GazeTarget gaze;
+    gaze.active = options.gaze && clik->gaze_frame() >= 0 && ball_estimate(t, gaze.world_p, gaze.world_v);
+    return clik->step(q, targets, gaze, next);
+  }
+  void note(const robot::ClikResult& r) {
+    const int s = static_cast<int>(r.status);
+    if (s > 0) ++stats.degraded_steps;
+    if (s < static_cast<int>(stats.clik_status_counts.size())) ++stats.clik_status_counts[static_cast<std::size_t>(s)];
+    if (r.saturated_joints > 0) ++stats.saturated_steps;
+    if (r.status == robot::ClikStatus::kVelocityLimited || r.velocity_scale < 1.0) ++stats.limited_steps;
+    if (r.max_position_error > options.tracking_bound) ++stats.tracking_violations;
+    stats.min_velocity_scale = std::min(stats.min_velocity_scale, r.velocity_scale);
+    stats.max_tracking_error = std::max(stats.max_tracking_error, r.max_position_error);
+  }
+  void fail_clik(robot::ClikStatus s, bool node, double t) {
+    clik_status = s;
+    clik_failed_node = node;
+    clik_fail_t = t;
+    status.store(static_cast<int>(ExecutiveStatus::kClikFailed));
+  }
+
+  ExecutiveStatus handle(const BallReport& report, double t_now);
+};
+
+Executive::Executive(std::unique_ptr<juggling::Loop> loop, std::shared_ptr<BallSource> source,
+                     std::shared_ptr<const robot::JugglingRobot> robot, const ExecutiveOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  if (!loop) throw std::invalid_argument("Executive: no juggling loop given");
+  if (!source) throw std::invalid_argument("Executive: no ball source given");
+  if (robot) {
+    const double clik_dt = robot->clik_options().dt;
+    if (std::abs(clik_dt - options.dt) > 1e-12 * options.dt) {
+      std::ostringstream os;
+      os << "ExecutiveOptions.dt = " << options.dt << ": expected the robot's CLIK step (robot clik.dt = " << clik_dt
+         << " s): CLIK integrates one control period per step, so the two must agree (docs/runtime.md)";
+      throw std::invalid_argument(os.str());
+    }
+  }
+  Impl& m = *impl_;
+  m.loop = std::move(loop);
+  m.source = std::move(source);
+  m.robot = std::move(robot);
+  m.options = options;
+  if (m.robot) {
+    m.clik = m.robot->make_clik();
+    for (robot::VecX* v : {&m.q_cmd, &m.q_next, &m.q_tmp}) *v = m.robot->rest_configuration();
+    m.qd_cmd = robot::VecX::Zero(m.robot->rest_configuration().size());
+  }
+}
+Executive::~Executive() = default;
+Executive::Executive(Executive&&) noexcept = default;
+Executive& Executive::operator=(Executive&&) noexcept = default;
+
+ExecutiveStatus Executive::start(double t0, const ball::BallState& initial, const JointState* measured) {
+  Impl& m = *impl_;
+  m.stats = ExecutiveStats();
+  m.message.clear();
+  m.pending_count = 0;
+  m.last_tick = -std::numeric_limits<double>::infinity();
+  m.status.store(static_cast<int>(ExecutiveStatus::kNotStarted));
+  if (!std::isfinite(t0) || !initial.is_finite()) {
+    m.fail(ExecutiveStatus::kInvalidInput, "start: the time or the initial ball state is not finite");
+    return ExecutiveStatus::kInvalidInput;
+  }
+  if (m.robot && measured) {
+    const auto n = m.q_cmd.size();
+    if (measured->q.size() != n || !measured->q.allFinite() ||
+        (measured->qd.size() != 0 && (measured->qd.size() != n || !measured->qd.allFinite()))) {
+      m.fail(ExecutiveStatus::kInvalidInput, "start: the measured joint state is not finite or has the wrong size (" +
+                                                 std::to_string(n) + " joints expected)");
+      return ExecutiveStatus::kInvalidInput;
+    }
+  }
+  const juggling::JugglerStatus js = m.loop->start(t0, initial);
+  if (js == juggling::JugglerStatus::kInfeasibleRefused) {
+    m.fail(ExecutiveStatus::kInfeasibleRefused, m.infeasible(1) + ", refused before execution");
+    return ExecutiveStatus::kInfeasibleRefused;
+  }
+  if (!juggling::usable(js)) {
+    const juggling::ImpactRecord* r1 = m.loop->record(1);
+    m.fail(ExecutiveStatus::kPlanningFailed,
+           std::string("impact 1: ") + juggling::to_string(js) +
+               (r1 ? std::string(" (") + batting::to_string(r1->plan.status) + ")" : ""));
+    return ExecutiveStatus::kPlanningFailed;
+  }
+  m.count(js);
+  ++m.stats.plans;
+  m.source->reset(t0, initial);
+  if (const juggling::ImpactRecord* r1 = m.loop->record(1)) m.source->on_plan(*r1);
+  if (m.robot) {
+    m.q_cmd = measured ? measured->q : m.robot->rest_configuration();
+    if (measured && measured->qd.size() == m.q_cmd.size()) m.qd_cmd = measured->qd;
+    else m.qd_cmd.setZero();
+  }
+  m.staging.t_ball = t0;
+  m.staging.ball = initial;
+  m.staging.has_ball = true;
+  // The first plan is the control side's at once (nothing else runs yet).
+  m.mailbox.store(1);
+  m.front = 0;
+  m.back = 2;
+  m.capture(m.slots[0], t0);
+  m.status.store(static_cast<int>(ExecutiveStatus::kOk));
+  return ExecutiveStatus::kOk;
+}
+
+ExecutiveStatus Executive::Impl::handle(const BallReport& report, double t_now) {
+  juggling::Loop& L = *loop;
+  if (observer) observer->on_report(report);
+  {  // online identification (docs/identification.md): the planner's model changed
+    ball::FlightModel<> flight;
+    ball::ReboundModel rebound;
+    if (source->take_model_update(flight, rebound)) {
+      if (L.update_model(flight, rebound)) ++stats.model_updates;
+      else ++stats.model_updates_refused;
+    }
+  }
+  const double t_plan = t_now + options.planning_latency;
+  planning::MotionSample before[2];  // the references before a plan change (docs/perception.md)
+  for (int p = 0; p < 2; ++p) L.reference(p, t_plan, before[p]);
+  const bool first = report.kind == BallReport::Kind::kAfterImpact;
+  juggling::JugglerStatus js;
+  if (first) {
+    if (report.impact != L.planned_impacts()) {  // stale: that impact is planned already
+      ++stats.stale_reports;
+      return ExecutiveStatus::kOk;
+    }
+    const juggling::LoopOutcome o = L.on_impact_state(report.impact, report.t_impact, report.t_state, report.state, t_plan);
+    if (o.action == juggling::LoopAction::kFinished) return ExecutiveStatus::kOk;
+    js = o.status;
+  } else {
+    if (report.impact != L.planned_impacts() - 1) {  // an estimate of a flight that has ended (the source's own count)
+      ++stats.stale_reports;
+      return ExecutiveStatus::kOk;
+    }
+    const juggling::LoopOutcome o = L.replan(report.t_state, report.state, t_plan);
+    if (o.action == juggling::LoopAction::kCommitted) return ExecutiveStatus::kOk;
+    js = o.status;
+    if (juggling::usable(js)) ++stats.replans;
+  }
+  if (js == juggling::JugglerStatus::kInfeasibleRefused) {
+    fail(ExecutiveStatus::kInfeasibleRefused, infeasible(L.planned_impacts()) + ", refused before execution");
+    return ExecutiveStatus::kInfeasibleRefused;
+  }
+  if (!juggling::usable(js)) {
+    std::ostringstream os;
+    os << "ball state after impact " << report.impact << " (t = " << t_now << "): " << juggling::to_string(js);
+    const juggling::ImpactRecord* r = L.record(L.planned_impacts());
+    if (js == juggling::JugglerStatus::kImpactFailed && r) os << " (" << batting::to_string(r->plan.status) << ")";
+    fail(ExecutiveStatus::kPlanningFailed, os.str());
+    return ExecutiveStatus::kPlanningFailed;
+  }
+  count(js);
+  if (first) ++stats.plans;
+  const int j = L.planned_impacts();
+  if (const juggling::ImpactRecord* r = L.record(j)) source->on_plan(*r);
+  staging.t_ball = report.t_state;
+  staging.ball = report.state;
+  staging.has_ball = true;
+  double ja = 0.0, jw = 0.0;
+  for (int p = 0; p < 2; ++p) {
+    planning::MotionSample after;
+    L.reference(p, t_plan, after);
+    ja = std::max(ja, (after.linear_acceleration - before[p].linear_acceleration).norm());
+    jw = std::max(jw, (after.angular_acceleration - before[p].angular_acceleration).norm());
+  }
+  if (first) {
+    stats.max_plan_accel_jump = std::max(stats.max_plan_accel_jump, ja);
+  } else {
+    stats.max_accel_jump = std::max(stats.max_accel_jump, ja);
+    stats.max_angular_accel_jump = std::max(stats.max_angular_accel_jump, jw);
+  }
+  if (observer) observer->on_plan(report, j, first, ja, jw);
+  publish(t_now, t_plan);
+  return ExecutiveStatus::kOk;
+}
+
+ExecutiveStatus Executive::service(double t_now) {
+  Impl& m = *impl_;
+  const ExecutiveStatus s = status();
+  if (s != ExecutiveStatus::kOk) return s;
+  if (!std::isfinite(t_now)) return ExecutiveStatus::kInvalidInput;
+  m.release(t_now);
+  BallReport report;
+  while (m.source->poll(t_now + 1e-12, report)) {
+    const ExecutiveStatus r = m.handle(report, t_now);
+    if (r != ExecutiveStatus::kOk) return r;
+  }
+  return ExecutiveStatus::kOk;
+}
+
+ExecutiveStatus Executive::tick(double t, const JointState& measured, JointCommand& command) {
+  Impl& m = *impl_;
+  const ExecutiveStatus s = status();
+  if (s != ExecutiveStatus::kOk) return s;
+  if (!std::isfinite(t) || !(t > m.last_tick)) return ExecutiveStatus::kInvalidInput;
+  const double dt = m.options.dt;
+  if (m.robot) {
+    const auto n = m.q_cmd.size();
+    if (measured.q.size() != n || !measured.q.allFinite() || command.q.size() != n || command.qd.size() != n ||
+        command.qdd.size() != n)
+      return ExecutiveStatus::kInvalidInput;
+  }
+  m.adopt();
+  m.last_tick = t;
+  ++m.stats.ticks;
+  command.t = t + dt;
+  if (!m.robot) return ExecutiveStatus::kOk;
+  // CLIK from the commanded state (a position-controlled robot's practice; the measured
+  // state starts it, start()).
+  const robot::ClikResult r = m.clik_step(m.q_cmd, t, m.q_next, false);
+  if (static_cast<int>(r.status) < 0) {
+    m.fail_clik(r.status, false, t);
+    return ExecutiveStatus::kClikFailed;
+  }
+  m.note(r);
+  if (m.options.interpolation == JointInterpolation::kCubic) {
+    // The node velocity: the CLIK joint velocity at the set point itself (C1 motion).
+    const robot::ClikResult n = m.clik_step(m.q_next, t + dt, m.q_tmp, true);
+    if (static_cast<int>(n.status) < 0) {
+      m.fail_clik(n.status, true, t);
+      return ExecutiveStatus::kClikFailed;
+    }
+    command.qd = m.clik->qdot();
+  } else {
+    command.qd = (m.q_next - m.q_cmd) / dt;
+  }
+  command.qdd = (command.qd - m.qd_cmd) / dt;
+  command.q = m.q_next;
+  m.q_cmd = m.q_next;
+  m.qd_cmd = command.qd;
+  return ExecutiveStatus::kOk;
+}
+
+planning::PlanStatus Executive::reference(int k, double t, planning::MotionSample& out) const {
+  return impl_->reference(k, t, out);
+}
+planning::PlanStatus Executive::command_reference(int k, double t, planning::MotionSample& out) const {
+  return impl_->reference(k, t + impl_->options.actuation_delay, out);
+}
+bool Executive::ball_estimate(double t, Vec3& p, Vec3& v) const { return impl_->ball_estimate(t, p, v); }
+
+JointCommand Executive::make_command() const {
+  JointCommand c;
+  const auto n = impl_->robot ? impl_->robot->rest_configuration().size() : 0;
+  c.q = impl_->robot ? impl_->robot->rest_configuration() : robot::VecX();
+  c.qd = robot::VecX::Zero(n);
+  c.qdd = robot::VecX::Zero(n);
+  return c;
+}
+
+ExecutiveStatus Executive::status() const { return static_cast<ExecutiveStatus>(impl_->status.load()); }
+std::string Executive::message() const {
+  const Impl& m = *impl_;
+  if (status() == ExecutiveStatus::kClikFailed)
+    return std::string(m.clik_failed_node ? "CLIK node step: " : "CLIK step: ") + robot::to_string(m.clik_status);
+  return m.message;
+}
+const ExecutiveStats& Executive::stats() const { return impl_->stats; }
+const ExecutiveOptions& Executive::options() const { return impl_->options; }
+juggling::Loop& Executive::loop() { return *impl_->loop; }
+const juggling::Loop& Executive::loop() const { return *impl_->loop; }
+BallSource& Executive::source() { return *impl_->source; }
+const robot::JugglingRobot* Executive::robot() const { return impl_->robot.get(); }
+void Executive::set_observer(ExecutiveObserver* observer) { impl_->observer = observer; }
+
+// ---- ReportQueue (runtime/ball_source.h) -------------------------------------------
+void ReportQueue::reset(double, const ball::BallState&) {
+  count_ = 0;
+  overflows_ = refused_ = 0;
+}
+
+bool ReportQueue::push(const BallReport& r) {
+  if (!std::isfinite(r.t_deliver) || !std::isfinite(r.t_state) || !r.state.is_finite()) {
+    ++refused_;
+    return false;
+  }
+  if (count_ == pending_.size()) {
+    ++overflows_;
+    return false;
+  }
+  pending_[count_++] = r;
+  return true;
+}
+
+bool ReportQueue::poll(double t_now, BallReport& out) {
+  if (count_ == 0) return false;
+  std::size_t best = 0;  // the first of the earliest deliveries
+  for (std::size_t i = 1; i < count_; ++i)
+    if (pending_[i].t_deliver < pending_[best].t_deliver) best = i;
+  if (pending_[best].t_deliver > t_now) return false;
+  out = pending_[best];
+  for (std::size_t i = best + 1; i < count_; ++i) pending_[i - 1] = pending_[i];
+  --count_;
+  return true;
+}
+
+}  // namespace juggler::runtime
