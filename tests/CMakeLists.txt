@@ -14,6 +14,7 @@ set(JUGGLER_TEST_TARGETS
   test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim test_perception=juggler::sim
   test_status=juggler::sim  # every status enum: names, kCamel, normal outcomes not coded as degradations
   test_timing=juggler::sim  # the interval choice, the preview, patterns (docs/timing.md)
+  test_patterns=juggler::sim  # siteswap, ball-ball contact, clearance (docs/patterns.md)
   test_soak=juggler::sim    # long runs, streamed error windows (docs/soak.md)
   test_sweep=juggler::sim   # Monte-Carlo sweeps (docs/sweep.md)
   test_identification=juggler::estimation  # online identification (docs/identification.md)

@@ -475,7 +475,7 @@ TEST(ScenarioKeys, EveryDocumentedKeyIsAcceptedAndNoOther) {
     EXPECT_NE(error_of(uyaml).find(upath + ": unknown key"), std::string::npos)
         << upath << " is not documented but accepted:\n" << uyaml << error_of(uyaml);
   }
-  EXPECT_EQ(sections_checked.size(), 40u);  // every section without <joint> keys (docs/scenario_keys.md)
+  EXPECT_EQ(sections_checked.size(), 41u);  // every section without <joint> keys (docs/scenario_keys.md)
 }
 
 TEST(Scenario, StrictUrdfIsTheScenariosChoice) {

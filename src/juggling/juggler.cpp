@@ -19,6 +19,14 @@ std::array<planning::MotionState, 2> default_rest() {
 void JugglerConfig::validate() const {
   schedule.validate();
   const Validator v("JugglerConfig");
+  // The loop follows one ball (docs/patterns.md): a pattern of several balls compiles
+  // (juggling/siteswap.h) but is refused here until the loop juggles several.
+  if (const auto& p = schedule.pattern; p && p->balls > 1) {
+    const std::string what = "1: pattern '" + p->name + "' juggles " + std::to_string(p->balls) +
+                             " balls, and this loop juggles one (several balls need the multi-ball loop, "
+                             "docs/patterns.md)";
+    v.fail("schedule.pattern.balls", p->balls, what.c_str());
+  }
   for (int k = 0; k < 2; ++k) {
     const auto& s = rest[static_cast<std::size_t>(k)];
     const std::string f = std::string("rest[") + paddle_name(k) + "]";

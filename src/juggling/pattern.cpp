@@ -36,6 +36,13 @@ double Pattern::interval(int i, double free_lo, double free_hi) const {
   return 0.5 * (t.interval_min + t.interval_max);
 }
 
+double Pattern::flight(int j, double free_lo, double free_hi) const {
+  double t = 0.0;
+  const int n = at(j).next_impact;
+  for (int i = j; i < j + n; ++i) t += interval(i, free_lo, free_hi);
+  return t;
+}
+
 double Pattern::longest_interval(int i, double free_hi) const {
   if (i == 0) return first_interval;
   const Throw& t = at(i);
@@ -53,6 +60,7 @@ void Pattern::validate() const {
   v.require(cycle >= 0 && cycle <= static_cast<int>(throws.size()), "cycle", cycle,
             "a count of the last throws that repeat, in [0, throws] (0: all)");
   v.require(impacts >= 0, "impacts", impacts, "a count >= 0 (0: one pass over the throws; or until_stopped)");
+  v.require(balls >= 1 && balls <= 35, "balls", balls, "a count of balls in [1, 35]");
   for (std::size_t i = 0; i < throws.size(); ++i) {
     const Throw& t = throws[i];
     const Validator w = v.nested("throws[" + std::to_string(i) + "]");
@@ -75,6 +83,10 @@ void Pattern::validate() const {
     }
     w.require(std::isnan(t.apex) || std::isnan(t.interval), "interval", t.interval,
               "either a desired interval or an apex height, not both");
+    w.require(t.next_impact >= 1 && t.next_impact <= 64 && (balls > 1 || t.next_impact == 1), "next_impact",
+              t.next_impact,
+              balls > 1 ? "the impacts until this ball is hit again, in [1, 64]"
+                        : "1 with one ball (the ball is hit at every impact)");
   }
 }
 

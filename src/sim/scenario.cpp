@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "juggler/juggling/siteswap.h"
 #include "scenario_schema.h"
 
 namespace juggler::sim {
@@ -175,6 +176,46 @@ void parse_throw_interval(const Ctx& c, const YAML::Node& n, const std::string& 
   }
 }
 
+/// pattern: {siteswap: "1", beat: 0.5, start_hand, targets | placements, first_interval,
+/// first_target, impacts, name}: compiled into the explicit throw list (docs/patterns.md).
+void parse_siteswap_pattern(const Ctx& c, const YAML::Node& n, juggling::Pattern& p) {
+  const std::string P = "pattern";
+  if (const YAML::Node pl = n["placements"]) schema::check_keys(c, pl, "pattern.placements", "pattern.placements");
+  if (n["throws"]) c.fail("pattern.throws", "give either siteswap or throws, not both");
+  if (n["cycle"]) c.fail("pattern.cycle", "a siteswap repeats whole (no cycle)");
+  if (!n["beat"]) c.fail("pattern.beat", "missing: a siteswap needs the time of one beat (s)");
+  juggling::SiteswapOptions o;
+  o.name = p.name;
+  o.first_interval = p.first_interval;
+  o.first_target = p.first_target;
+  o.impacts = p.impacts;
+  o.beat = number(c, n["beat"], P, P, "beat");
+  if (n["start_hand"]) o.start_hand = get_choice(c, n["start_hand"], "pattern.start_hand", row(P, "start_hand"));
+  if (const YAML::Node t = n["targets"]) {
+    if (!t.IsSequence()) c.fail("pattern.targets", "expected a list of [x, y, z], one per beat");
+    for (std::size_t i = 0; i < t.size(); ++i)
+      o.targets.push_back(get_vec3(c, t[i], "pattern.targets[" + std::to_string(i) + "]", row(P, "targets")));
+  }
+  if (const YAML::Node pl = n["placements"]) {
+    if (n["targets"]) c.fail("pattern.placements", "give either targets or placements, not both");
+    for (int h = 0; h < 2; ++h) {
+      const char* name = juggling::paddle_name(h);
+      if (!pl[name]) continue;
+      o.has_placement[static_cast<std::size_t>(h)] = true;
+      o.placements[static_cast<std::size_t>(h)] = vec3(c, pl[name], "pattern.placements", "pattern.placements", name);
+    }
+  }
+  const std::string text = get_string(c, n["siteswap"], "pattern.siteswap");
+  juggling::Siteswap s;
+  std::string message;
+  if (juggling::parse_siteswap(text, s, &message) != juggling::SiteswapStatus::kOk) c.fail("pattern.siteswap", message);
+  try {
+    p = juggling::compile_siteswap(s, o);
+  } catch (const std::invalid_argument& e) {
+    c.fail_value("pattern", e.what());
+  }
+}
+
 void parse_pattern(const Ctx& c, const YAML::Node& n, juggling::Pattern& p) {
   const std::string P = "pattern";
   schema::check_keys(c, n, P, P);
@@ -186,6 +227,9 @@ void parse_pattern(const Ctx& c, const YAML::Node& n, juggling::Pattern& p) {
     else p.impacts = get_int(c, i, "pattern.impacts", row(P, "impacts"));
   }
   if (n["cycle"]) p.cycle = get_int(c, n["cycle"], "pattern.cycle", row(P, "cycle"));
+  if (n["siteswap"]) return parse_siteswap_pattern(c, n, p);
+  for (const char* k : {"beat", "start_hand", "targets", "placements"})
+    if (n[k]) c.fail(std::string("pattern.") + k, "needs pattern.siteswap (docs/patterns.md)");
   const YAML::Node th = n["throws"];
   if (!th || !th.IsSequence() || th.size() == 0) c.fail("pattern.throws", "expected a list of throws {hand, target, apex, interval}");
   const std::string T = "pattern.throws[]";

@@ -307,7 +307,19 @@ std::vector<Key> build() {
       .other("impacts", T::kOther, "an impact count, or until_stopped (needs simulator.max_impacts); 0: one pass",
              closed(0, 1e7), "impacts")
       .other("cycle", T::kInteger, "the last `cycle` throws repeat (0: all)", closed(0, 1e6), "throws")
-      .other("throws", T::kList, "impact j does throws[j-1] (required)");
+      .other("throws", T::kList, "impact j does throws[j-1] (required without siteswap)")
+      .other("siteswap", T::kText,
+             "the pattern in siteswap notation instead of throws, e.g. \"1\" (docs/patterns.md)")
+      .other("beat", T::kNumber, "siteswap: the time of one beat (a throw n flies n beats)", open_closed(0, 5), "s")
+      .other("start_hand", T::kEnum, "siteswap: the paddle of the first beat (default right)", none, "", nullptr,
+             {{"right", juggling::kRight}, {"left", juggling::kLeft}})
+      .other("targets", T::kList, "siteswap: the target of each beat's throw, [[x, y, z], ...] (one per beat)", kWorld,
+             "m")
+      .other("placements", T::kSection,
+             "siteswap: where throws landing on each paddle are aimed (without targets; default: the previous impact)");
+  b.at("pattern.placements")
+      .other("right", T::kVec3, "the target of throws landing on the right paddle", kWorld, "m")
+      .other("left", T::kVec3, "the target of throws landing on the left paddle", kWorld, "m");
   b.at("pattern.throws[]")
       .other("hand", T::kEnum, "the paddle", none, "", nullptr,
              {{"right", juggling::kRight}, {"left", juggling::kLeft}, {"any", juggling::kAnyPaddle}})

@@ -12,7 +12,10 @@
 //   config.schedule.pattern = std::make_shared<const juggling::Pattern>(p);
 //
 // Impact j (from 1) does throws[j-1]; past the list the last `cycle` throws repeat (all
-// of them when cycle = 0). Throw j's interval is the flight from impact j to impact j+1.
+// of them when cycle = 0). Throw j's interval is the time from impact j to impact j+1:
+// with one ball the ball's flight. With several balls (a siteswap compiled by
+// juggling/siteswap.h, docs/patterns.md) impacts j and j+1 hit different balls: the ball
+// of impact j is hit next at impact j + next_impact, after flight(j).
 #include <cmath>
 #include <limits>
 #include <string>
@@ -43,6 +46,8 @@ struct Throw {
   /// (the timing's own range).
   double interval_min = std::numeric_limits<double>::quiet_NaN();
   double interval_max = std::numeric_limits<double>::quiet_NaN();
+  /// The ball of this impact is hit next at impact j + next_impact (1: one ball).
+  int next_impact = 1;
 
   bool fixed() const { return std::isnan(interval_min) && std::isnan(interval_max); }
   bool free() const { return interval_min == 0.0 && interval_max == std::numeric_limits<double>::infinity(); }
@@ -59,6 +64,9 @@ struct Pattern {
   std::vector<Throw> throws;         ///< impact j does throws[j-1] (see the file comment)
   int cycle = 0;                     ///< the last `cycle` throws repeat (0: all of them)
   int impacts = 0;                   ///< impacts of a run: 0 = throws.size(), kUntilStopped, or a count
+  /// Balls in the air (a siteswap's digits' mean). The loop of today juggles one:
+  /// JugglerConfig::validate refuses more (docs/patterns.md).
+  int balls = 1;
 
   int impact_count() const { return impacts == 0 ? static_cast<int>(throws.size()) : impacts; }
   /// The throw of impact j >= 1.
@@ -74,6 +82,9 @@ struct Pattern {
   /// Nominal interval i (0: the first flight, j: after impact j): fixed, desired, or the
   /// middle of the range (free: `free_lo`, `free_hi`).
   double interval(int i, double free_lo = 0.3, double free_hi = 0.8) const;
+  /// The flight of the ball hit at impact j >= 1 until it is hit again: the nominal
+  /// intervals j .. j + next_impact - 1 (one ball: interval(j)).
+  double flight(int j, double free_lo = 0.3, double free_hi = 0.8) const;
   /// The longest interval i can take (free: `free_hi`).
   double longest_interval(int i, double free_hi = 0.8) const;
   /// Throws std::invalid_argument naming the pattern, the throw and the field.
