@@ -180,7 +180,6 @@ void parse_throw_interval(const Ctx& c, const YAML::Node& n, const std::string& 
 /// first_target, impacts, name}: compiled into the explicit throw list (docs/patterns.md).
 void parse_siteswap_pattern(const Ctx& c, const YAML::Node& n, juggling::Pattern& p) {
   const std::string P = "pattern";
-  if (const YAML::Node pl = n["placements"]) schema::check_keys(c, pl, "pattern.placements", "pattern.placements");
   if (n["throws"]) c.fail("pattern.throws", "give either siteswap or throws, not both");
   if (n["cycle"]) c.fail("pattern.cycle", "a siteswap repeats whole (no cycle)");
   if (!n["beat"]) c.fail("pattern.beat", "missing: a siteswap needs the time of one beat (s)");
@@ -227,6 +226,7 @@ void parse_pattern(const Ctx& c, const YAML::Node& n, juggling::Pattern& p) {
     else p.impacts = get_int(c, i, "pattern.impacts", row(P, "impacts"));
   }
   if (n["cycle"]) p.cycle = get_int(c, n["cycle"], "pattern.cycle", row(P, "cycle"));
+  if (const YAML::Node pl = n["placements"]) schema::check_keys(c, pl, "pattern.placements", "pattern.placements");
   if (n["siteswap"]) return parse_siteswap_pattern(c, n, p);
   for (const char* k : {"beat", "start_hand", "targets", "placements"})
     if (n[k]) c.fail(std::string("pattern.") + k, "needs pattern.siteswap (docs/patterns.md)");
