@@ -482,13 +482,14 @@ TEST(Clearance, PaddleAgainstABall) {
   // Through the disk: the gap is -r at the crossing (the ball passes the surface).
   const juggling::BallFlight through{ball::BallState(Vec3(0.1, 0, z0), Vec3::Zero()), 0.0, 0.02};
   EXPECT_NEAR(juggling::paddle_clearance(held, 0.15, vacuum, through, 0.0, 0.4, o).gap, -0.02, 1e-9);
-  // A moving paddle: from rest to (0.4, 0, 0.1) in 0.3 s, a ball flying across.
+  // A moving paddle: from rest to (0.4, 0, 0.1) in 0.3 s, a ball falling beside its path,
+  // grazed by the rim mid-way (overlapping by 1.6 mm at 0.211 s in a 30,000-sample scan).
   planning::PaddleTrajectory moving;
   ASSERT_EQ(moving.reset(0.0, rest), planning::PlanStatus::kOk);
   planning::MotionState goal;
   goal.position = Vec3(0.4, 0, 0.1);
   ASSERT_TRUE(planning::usable(moving.append(goal, 0.3).status));
-  const juggling::BallFlight across{ball::BallState(Vec3(0.6, 0.05, 0.4), Vec3(-1.2, 0, 0.5)), 0.0, 0.02};
+  const juggling::BallFlight across{ball::BallState(Vec3(0.2, 0.16, 0.3), Vec3(0.3, 0, 0.0)), 0.0, 0.02};
   const juggling::ClearanceResult m = juggling::paddle_clearance(moving, 0.15, vacuum, across, 0.0, 0.3, o);
   ASSERT_EQ(m.status, juggling::ClearanceStatus::kOk);
   double best = 1e9;
@@ -501,6 +502,9 @@ TEST(Clearance, PaddleAgainstABall) {
   }
   EXPECT_LE(m.gap, best + 1e-12);
   EXPECT_NEAR(m.gap, best, 1e-7);
+  EXPECT_TRUE(m.violates);
+  EXPECT_GT(m.time, 0.2);  // inside the interval, not at an end
+  EXPECT_LT(m.time, 0.22);
   std::printf("moving paddle: gap %.6f m at %.4f s (dense scan %.6f m), %d evaluations\n", m.gap, m.time, best,
               m.samples);
   planning::PaddleTrajectory unplanned;

@@ -17,7 +17,9 @@
 #include <juggler/ball/rebound.h>
 #include <juggler/batting/impact_plan.h>
 #include <juggler/estimation/ball_estimator.h>
+#include <juggler/juggling/clearance.h>
 #include <juggler/juggling/interval_decision.h>
+#include <juggler/juggling/siteswap.h>
 #include <juggler/juggling/loop.h>
 #include <juggler/nls/levenberg_marquardt.h>
 #include <juggler/juggling/motion_check.h>
@@ -217,6 +219,32 @@ TEST(Status, IntervalStatus) {
   static_assert(is_status_enum_v<S>);
   const S all[] = {S::kOk, S::kInfeasible, S::kNoPlan, S::kInvalidRange};
   expect_names_cover(juggling::kIntervalStatusNames, all);
+}
+
+TEST(Status, SiteswapStatus) {
+  using S = juggling::SiteswapStatus;
+  static_assert(is_status_enum_v<S>);
+  const S all[] = {S::kOk, S::kEmpty, S::kBadCharacter, S::kTooLong, S::kCollision, S::kNonIntegerMean, S::kNoBall};
+  expect_names_cover(juggling::kSiteswapStatusNames, all);
+  for (const S s : all) EXPECT_LE(static_cast<int>(s), 0) << to_string(s);  // a pattern is valid or refused
+  juggling::Siteswap sw;
+  EXPECT_EQ(juggling::parse_siteswap("31", sw), S::kOk);
+}
+
+TEST(Status, ClearanceStatus) {
+  using S = juggling::ClearanceStatus;
+  static_assert(is_status_enum_v<S>);
+  const S all[] = {S::kOk, S::kInvalidInput, S::kFlightFailed, S::kPaddleFailed};
+  expect_names_cover(juggling::kClearanceStatusNames, all);
+  // A margin violated is a finding (ClearanceResult::violates), not a status.
+  EXPECT_FALSE(has_member(juggling::kClearanceStatusNames, "kViolated"));
+  const juggling::BallFlight a{ball::BallState(Vec3(0, 0, 1), Vec3::Zero()), 0.0, 0.02};
+  const juggling::BallFlight b{ball::BallState(Vec3(0.01, 0, 1), Vec3::Zero()), 0.0, 0.02};
+  juggling::ClearanceOptions o;
+  o.margin = 0.1;
+  const juggling::ClearanceResult r = juggling::ball_clearance(ball::drag_free_model(), a, b, 0.0, 0.1, o);
+  EXPECT_EQ(r.status, S::kOk);
+  EXPECT_TRUE(r.violates);
 }
 
 TEST(Status, JugglerStatusAndLoopAction) {
