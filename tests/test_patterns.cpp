@@ -248,6 +248,7 @@ TEST(Siteswap, ScenarioKey) {
   };
   EXPECT_THAT(error("{siteswap: \"32\", beat: 0.25}"), HasSubstr("pattern.siteswap: siteswap \"32\": two balls land on beat 1"));
   EXPECT_THAT(error("{siteswap: \"31\", beat: 0.25}"), HasSubstr("juggles 2 balls, and this loop juggles one"));
+  EXPECT_THAT(error("{siteswap: 31, beat: 0.25}"), HasSubstr("juggles 2 balls"));  // unquoted: the same text
   EXPECT_THAT(error("{siteswap: \"1\"}"), HasSubstr("pattern.beat: missing"));
   EXPECT_THAT(error("{siteswap: \"1\", beat: 0.5, throws: [{interval: 0.5}]}"), HasSubstr("either siteswap or throws"));
   EXPECT_THAT(error("{beat: 0.5, throws: [{interval: 0.5}]}"), HasSubstr("pattern.beat: needs pattern.siteswap"));
