@@ -2,6 +2,7 @@
 // validity, its compilation into juggling::Pattern's throw lists (case 1 is "1": the same
 // schedule and the same run), ball-ball contact against its closed form, and the
 // clearance checks on cases built to violate a margin.
+#define EIGEN_RUNTIME_NO_MALLOC  // the contact and the clearance checks allocate nothing (below)
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -18,6 +19,8 @@
 #include <juggler/juggling/siteswap.h>
 #include <juggler/sim/result.h>
 #include <juggler/sim/scenario.h>
+
+#include "alloc_counter.h"
 
 using namespace juggler;
 using ::testing::HasSubstr;
@@ -511,6 +514,31 @@ TEST(Clearance, PaddleAgainstABall) {
   planning::PaddleTrajectory unplanned;
   EXPECT_EQ(juggling::paddle_clearance(unplanned, 0.15, vacuum, b, 0.0, 0.4, o).status,
             juggling::ClearanceStatus::kPaddleFailed);
+}
+
+// The contact and both clearance checks: no allocation (operator new and Eigen's malloc).
+TEST(Clearance, NothingAllocates) {
+  const ball::FlightModel<> air = ball::make_flight_model(ball::BallParams());
+  const juggling::BallFlight a{ball::BallState(Vec3(0, 0, 0.5), Vec3(1.0, 0, 2.0), Vec3(0, 30, 0)), 0.0, 0.02};
+  const juggling::BallFlight b{ball::BallState(Vec3(0.7, 0.05, 0.5), Vec3(-1.0, 0, 2.0)), 0.0, 0.02};
+  planning::PaddleTrajectory paddle;
+  paddle.reserve(2);
+  planning::MotionState rest, goal;
+  goal.position = Vec3(0.4, 0, 0.1);
+  ASSERT_EQ(paddle.reset(0.0, rest), planning::PlanStatus::kOk);
+  ASSERT_TRUE(planning::usable(paddle.append(goal, 0.3).status));
+  const ball::BallParams p;
+  double sink = 0.0;
+  {
+    test::AllocationCounter counter;
+    Eigen::internal::set_is_malloc_allowed(false);
+    sink += juggling::ball_clearance(air, a, b, 0.0, 0.6).gap;
+    sink += juggling::paddle_clearance(paddle, 0.15, air, b, 0.0, 0.3).gap;
+    sink += ball::ball_contact(p, a.state, p, b.state, {0.9, 0.2}).normal_impulse;
+    Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_EQ(counter.count(), 0u);
+  }
+  EXPECT_TRUE(std::isfinite(sink));
 }
 
 }  // namespace
