@@ -314,6 +314,32 @@ TEST(Siteswap, CaseOneIsSiteswapOne) {
   std::printf("%s\n%s (siteswap \"1\")\n", la.c_str(), lb.c_str());
 }
 
+// Another one-ball siteswap runs today: "2020" bats the ball on the left paddle every two
+// beats (beat 0.25 s: 0.5 s flights), hopping between two targets of its own (one per
+// beat; the empty beats' are ignored) 0.1 m apart: a purely vertical hop stops at the
+// ball's slow apex, beyond the impact solver's work bound (docs/timing.md,
+// one_hand_bounce.yaml). Kinematic paddles.
+TEST(Siteswap, AOneBallSiteswapRuns) {
+  const sim::Scenario s = sim::parse_scenario(
+      "name: siteswap_2020\nball: {position: [0.25, 0, 0.4], velocity: [1.65, -0.2, 0.05]}\npaddles: kinematic\n"
+      "pattern: {siteswap: \"2020\", beat: 0.25, start_hand: left, impacts: 20,\n"
+      "          targets: [[0.6, 0, 0.05], [0, 0, 0], [0.7, 0, 0], [0, 0, 0]]}\n"
+      "timing: {mode: fixed, check: false}\n",
+      ".", "s.yaml");
+  const sim::SimResult r = sim::run(s);
+  EXPECT_TRUE(r.completed()) << r.message;
+  EXPECT_EQ(r.drops, 0);
+  EXPECT_EQ(r.impact_count, 20);
+  for (const auto& i : r.impacts) {
+    EXPECT_EQ(i.paddle, juggling::kLeft) << i.index;
+    if (i.index > 1) {
+      EXPECT_NEAR(i.time - r.impacts[static_cast<std::size_t>(i.index - 2)].time, 0.5, 1e-3);
+    }
+  }
+  EXPECT_LT(r.max_error, 1e-6);  // within 1e-3 mm of its target (kinematic, exact state)
+  std::printf("%s\nmax error %.3g m\n", sim::result_line("siteswap_2020", r).c_str(), r.max_error);
+}
+
 // ---- ball-ball contact ---------------------------------------------------------------------
 
 ball::BallParams ball_of(double mass, double radius = 0.02) {
