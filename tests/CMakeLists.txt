@@ -12,6 +12,7 @@ set(JUGGLER_TEST_TARGETS
   test_planning=juggler::planning test_batting=juggler::batting test_urdf=juggler::robot test_clik=juggler::robot
   test_estimation=juggler::estimation test_camera=juggler::sim test_juggling=juggler::juggling
   test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim test_perception=juggler::sim
+  test_runtime=juggler::sim  # the executive and the camera pipeline: no truth, no waiting, bounded queues (docs/runtime.md)
   test_status=juggler::sim  # every status enum: names, kCamel, normal outcomes not coded as degradations
   test_timing=juggler::sim  # the interval choice, the preview, patterns (docs/timing.md)
   test_patterns=juggler::sim  # siteswap, ball-ball contact, clearance (docs/patterns.md)
