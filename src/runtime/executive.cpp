@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "juggler/ball/dopri5.h"
 #include "juggler/core/validate.h"
 
 namespace juggler::runtime {
@@ -26,26 +27,68 @@ namespace {
 constexpr int kDirty = 4;
 constexpr int kIndex = 3;
 
+/// A predicted ball flight for the gaze: nodes every h from t0 (the planner's flight
+/// model), interpolated by cubic Hermite; beyond them, or without a model, ballistic.
+struct Flight {
+  static constexpr int kNodes = 241;  // 1.2 s at 5 ms
+  static constexpr double kStep = 0.005;
+  bool valid = false;
+  double t0 = 0.0;
+  int n = 0;
+  std::array<Vec3, kNodes> p, v;
+  void predict(const ball::FlightModel<>* model, double t, const ball::BallState& x0) {
+    valid = x0.is_finite() && std::isfinite(t);
+    t0 = t;
+    n = 1;
+    p[0] = x0.p;
+    v[0] = x0.v;
+    if (!valid || !model) return;
+    ball::BallState x = x0, y;
+    for (; n < kNodes; ++n) {
+      if (!ball::usable(ball::integrate_dopri5_fixed(*model, x, kStep, 1, y)) || !y.is_finite()) break;
+      p[static_cast<std::size_t>(n)] = y.p;
+      v[static_cast<std::size_t>(n)] = y.v;
+      x = y;
+    }
+  }
+  void at(double t, Vec3& out_p, Vec3& out_v) const;
+};
+
 /// What the planner hands to the control side.
 struct Snapshot {
   std::array<planning::PaddleTrajectory, 2> trajectory;
   bool has_trajectory = false;
   juggling::ImpactRecord coming;
   bool has_coming = false;
-  double t_ball = 0.0;
-  ball::BallState ball;
-  bool has_ball = false;
+  Flight ball;   // the newest report's flight
+  Flight after;  // the flight the plan throws at the coming impact
   double publish_time = 0.0;
   Snapshot() {
     for (auto& t : trajectory) t.reserve(16);
   }
 };
 
-/// The ballistic flight of (p, v) over tau (the gaze's estimate: drag is a few mm here).
+/// The ballistic flight of (p, v) over tau.
 void fly(const Vec3& p0, const Vec3& v0, double tau, Vec3& p, Vec3& v) {
   const Vec3 g(0.0, 0.0, -kGravity);
   p = p0 + v0 * tau + 0.5 * tau * tau * g;
   v = v0 + tau * g;
+}
+
+void Flight::at(double t, Vec3& out_p, Vec3& out_v) const {
+  const double u = (t - t0) / kStep;
+  if (!(u >= 0.0) || n < 2 || u >= static_cast<double>(n - 1)) {
+    const int i = u >= static_cast<double>(n - 1) ? n - 1 : 0;
+    fly(p[static_cast<std::size_t>(i)], v[static_cast<std::size_t>(i)], t - (t0 + kStep * i), out_p, out_v);
+    return;
+  }
+  const int i = static_cast<int>(u);
+  const double s = u - i, h = kStep;
+  const Vec3 &p0 = p[static_cast<std::size_t>(i)], &p1 = p[static_cast<std::size_t>(i + 1)];
+  const Vec3 &v0 = v[static_cast<std::size_t>(i)], &v1 = v[static_cast<std::size_t>(i + 1)];
+  const double s2 = s * s, s3 = s2 * s;
+  out_p = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * v0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * h * v1;
+  out_v = ((6 * s2 - 6 * s) / h) * p0 + (3 * s2 - 4 * s + 1) * v0 + ((6 * s - 6 * s2) / h) * p1 + (3 * s2 - 2 * s) * v1;
 }
 }  // namespace
 
@@ -112,9 +155,10 @@ struct Executive::Impl {
     const juggling::ImpactRecord* r = loop->record(loop->planned_impacts());
     s.has_coming = r != nullptr;
     if (r) s.coming = *r;
-    s.t_ball = staging.t_ball;
     s.ball = staging.ball;
-    s.has_ball = staging.has_ball;
+    s.after.valid = false;
+    if (r && batting::usable(r->plan.status))
+      s.after.predict(loop->flight_model(), r->planned_time, ball::BallState(r->plan.p_imp, r->plan.v_plus, r->plan.w_plus));
     s.publish_time = publish_time;
   }
   /// Hands slots[back] to the reader.
@@ -161,18 +205,18 @@ struct Executive::Impl {
   }
   bool ball_estimate(double t, Vec3& p, Vec3& v) const {
     const Snapshot& s = published();
-    if (s.has_coming && t >= s.coming.planned_time && s.coming.plan.p_imp.allFinite() &&
-        s.coming.plan.v_plus.allFinite() && batting::usable(s.coming.plan.status)) {
-      fly(s.coming.plan.p_imp, s.coming.plan.v_plus, t - s.coming.planned_time, p, v);
+    if (s.after.valid && t >= s.after.t0) {
+      s.after.at(t, p, v);
       return true;
     }
-    if (!s.has_ball) return false;
-    fly(s.ball.p, s.ball.v, t - s.t_ball, p, v);
+    if (!s.ball.valid) return false;
+    s.ball.at(t, p, v);
     return true;
   }
 
   /// One CLIK step from q at t; node: the velocity feed-forward at t itself.
-  robot::ClikResult clik_step(const robot::VecX& q, double t, robot::VecX& next, bool node) {
+  /// One CLIK step from q at t; the gaze on the ball estimate at t_gaze (the tick's start).
+  robot::ClikResult clik_step(const robot::VecX& q, double t, robot::VecX& next, bool node, double t_gaze) {
     const double dt = options.dt, ahead = options.actuation_delay;
     std::array<robot::PoseTarget, 2> targets;
     for (int k = 0; k < 2; ++k) {
@@ -185,7 +229,7 @@ struct Executive::Impl {
       target.world_w = sample.angular_velocity;
     }
     robot::GazeTarget gaze;
-    gaze.active = options.gaze && clik->gaze_frame() >= 0 && ball_estimate(t, gaze.world_p, gaze.world_v);
+    gaze.active = options.gaze && clik->gaze_frame() >= 0 && ball_estimate(t_gaze, gaze.world_p, gaze.world_v);
     return clik->step(q, targets, gaze, next);
   }
   void note(const robot::ClikResult& r) {
@@ -279,9 +323,7 @@ ExecutiveStatus Executive::start(double t0, const ball::BallState& initial, cons
     if (measured && measured->qd.size() == m.q_cmd.size()) m.qd_cmd = measured->qd;
     else m.qd_cmd.setZero();
   }
-  m.staging.t_ball = t0;
-  m.staging.ball = initial;
-  m.staging.has_ball = true;
+  m.staging.ball.predict(m.loop->flight_model(), t0, initial);
   // The first plan is the control side's at once (nothing else runs yet).
   m.mailbox.store(1);
   m.front = 0;
@@ -341,9 +383,7 @@ ExecutiveStatus Executive::Impl::handle(const BallReport& report, double t_now) 
   if (first) ++stats.plans;
   const int j = L.planned_impacts();
   if (const juggling::ImpactRecord* r = L.record(j)) source->on_plan(*r);
-  staging.t_ball = report.t_state;
-  staging.ball = report.state;
-  staging.has_ball = true;
+  staging.ball.predict(L.flight_model(), report.t_state, report.state);
   double ja = 0.0, jw = 0.0;
   for (int p = 0; p < 2; ++p) {
     planning::MotionSample after;
@@ -395,7 +435,7 @@ ExecutiveStatus Executive::tick(double t, const JointState& measured, JointComma
   if (!m.robot) return ExecutiveStatus::kOk;
   // CLIK from the commanded state (a position-controlled robot's practice; the measured
   // state starts it, start()).
-  const robot::ClikResult r = m.clik_step(m.q_cmd, t, m.q_next, false);
+  const robot::ClikResult r = m.clik_step(m.q_cmd, t, m.q_next, false, t);
   if (static_cast<int>(r.status) < 0) {
     m.fail_clik(r.status, false, t);
     return ExecutiveStatus::kClikFailed;
@@ -403,7 +443,7 @@ ExecutiveStatus Executive::tick(double t, const JointState& measured, JointComma
   m.note(r);
   if (m.options.interpolation == JointInterpolation::kCubic) {
     // The node velocity: the CLIK joint velocity at the set point itself (C1 motion).
-    const robot::ClikResult n = m.clik_step(m.q_next, t + dt, m.q_tmp, true);
+    const robot::ClikResult n = m.clik_step(m.q_next, t + dt, m.q_tmp, true, t);
     if (static_cast<int>(n.status) < 0) {
       m.fail_clik(n.status, true, t);
       return ExecutiveStatus::kClikFailed;

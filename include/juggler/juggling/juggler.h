@@ -108,6 +108,10 @@ class BasicJuggler final : public Loop {
     return &records_[slot(j)];
   }
   const planning::PaddleTrajectory& trajectory(int k) const { return trajectories_[static_cast<std::size_t>(k)]; }
+  const ball::FlightModel<>* flight_model() const override {
+    if constexpr (std::is_same_v<Solver, batting::ImpactSolver<>>) return &solver_.model();
+    else return nullptr;
+  }
   const planning::PaddleTrajectory* paddle_trajectory(int k) const override {
     return k == 0 || k == 1 ? &trajectories_[static_cast<std::size_t>(k)] : nullptr;
   }

@@ -131,6 +131,9 @@ class Loop {
     (void)k;
     return nullptr;
   }
+  /// The planner's model of the ball's flight, when the loop's impact solver has the
+  /// default one (the executive predicts the ball with it for the gaze); nullptr otherwise.
+  virtual const ball::FlightModel<>* flight_model() const { return nullptr; }
   /// The record of impact j, or nullptr when it is not planned (or no longer kept).
   virtual const ImpactRecord* record(int j) const = 0;
   /// 1-based index of the impact planned last (0 before start).
