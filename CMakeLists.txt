@@ -44,6 +44,7 @@ endif()
 #   juggler::juggling    the two-paddle loop, its schedule and collaborators (batting, planning)
 #   juggler::viz         the output layer: crash-safe files and folders, CSV, numbers, gnuplot (core)
 #   juggler::sim         the simulated world, the closed-loop simulator, scenarios (yaml-cpp private)
+#   juggler::mujoco      optional: the MuJoCo world, model generated from the robot (robot, viz, nls; MuJoCo private)
 #   juggler::juggler     everything
 # Orocos KDL's config only sets variables (no imported target, and no include path for
 # its headers' Eigen dependency): wrap it in a target that carries both.
@@ -129,6 +130,14 @@ juggler_add_module(sim DIRS sim DEPS juggler_juggling juggler_robot juggler_esti
 # Build trees find the shipped scenarios and robot in the source tree (sim::data_file);
 # installed programs find them under share/juggler.
 target_compile_definitions(juggler_sim PRIVATE JUGGLER_SOURCE_EXAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/examples")
+# MuJoCo's world (docs/mujoco.md): on when find_package(mujoco CONFIG) found it
+# (cmake/JugglerDependencies.cmake), off otherwise.
+if(TARGET mujoco::mujoco)
+  juggler_add_module(mujoco DIRS mujoco DEPS juggler_robot juggler_viz juggler_nls PRIVATE_DEPS mujoco::mujoco)
+  message(STATUS "juggler: MuJoCo ${mujoco_VERSION} found: building juggler::mujoco")
+else()
+  message(STATUS "juggler: MuJoCo not found (Debian 12: apt-get install libmujoco-dev): juggler::mujoco is off")
+endif()
 
 add_library(juggler_all INTERFACE)
 add_library(juggler::juggler ALIAS juggler_all)

@@ -16,3 +16,20 @@ _juggler_require(orocos_kdl liborocos-kdl-dev)
 _juggler_require(urdfdom liburdfdom-dev)
 
 _juggler_require(yaml-cpp libyaml-cpp-dev)   # the scenario loader of juggler::sim
+
+# Optional: MuJoCo (Debian 12: libmujoco-dev 2.2.2) for juggler::mujoco (docs/mujoco.md).
+# Without it the module is off and everything else builds as before.
+find_package(mujoco CONFIG QUIET)
+if(TARGET mujoco::mujoco)
+  # Debian's libmujoco-dev 2.2.2 names /usr/include/libqhull_r/ among its include folders
+  # without depending on the package that holds it (CMake then refuses the target): keep
+  # only the folders that exist (MuJoCo's public headers need no qhull).
+  get_target_property(_juggler_mujoco_inc mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+  set(_juggler_mujoco_keep "")
+  foreach(_d IN LISTS _juggler_mujoco_inc)
+    if(EXISTS "${_d}")
+      list(APPEND _juggler_mujoco_keep "${_d}")
+    endif()
+  endforeach()
+  set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_juggler_mujoco_keep}")
+endif()

@@ -11,6 +11,8 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libyaml-cpp-dev gnuplot-nox python3-scipy \
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest \
   python3-distributed python3-tqdm python3-matplotlib >/dev/null
+# MuJoCo 2.2.2 for the optional juggler::mujoco module (docs/mujoco.md)
+$SUDO apt-get install -y -qq --no-install-recommends libmujoco-dev >/dev/null
 
 # --- viewer (docs/replay.md) ----------------------------------------------------
 # Debian's chromium for the browser test of the replay page; node with its own npm (the

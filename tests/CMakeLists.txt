@@ -18,6 +18,7 @@ set(JUGGLER_TEST_TARGETS
   test_sweep=juggler::sim   # Monte-Carlo sweeps (docs/sweep.md)
   test_identification=juggler::estimation  # online identification (docs/identification.md)
   test_outputs=juggler::sim   # the output layer (viz) and the recorder through it (docs/bad_input.md, "Outputs")
+  test_mujoco=juggler::mujoco+juggler::sim  # only with MuJoCo (docs/mujoco.md)
   test_examples=juggler_example_support)
 foreach(src ${JUGGLER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)

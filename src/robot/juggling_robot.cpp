@@ -172,6 +172,7 @@ JugglingRobot::JugglingRobot(const JugglingRobotDescription& description, const 
   for (const auto& m : description_.paddles)
     if (!m.link.empty()) attach_frame(d, m.frame, m.link, m.link_T_paddle);
   auto model = std::make_shared<const RobotModel>(d);
+  assembled_ = std::move(d);
   for (int k = 0; k < 2; ++k) paddle_frames_[static_cast<std::size_t>(k)] = model->require_frame(description_.paddles[static_cast<std::size_t>(k)].frame);
   frames_.end_effectors = {description_.paddles[0].frame, description_.paddles[1].frame};
   if (!description_.gaze_frame.empty()) {

@@ -727,6 +727,13 @@ void add_tree(const urdf::Link& root, RobotDescription& out, std::map<std::strin
         if (j.limits->velocity > 0.0) info.velocity = j.limits->velocity;
         if (j.limits->effort > 0.0) info.effort = j.limits->effort;
       }
+      if (j.dynamics) {
+        if (!std::isfinite(j.dynamics->damping) || j.dynamics->damping < 0.0 ||
+            !std::isfinite(j.dynamics->friction) || j.dynamics->friction < 0.0)
+          fail("joint " + in_quotes(j.name) + ": <dynamics> damping and friction must be finite and >= 0");
+        info.damping = j.dynamics->damping;
+        info.friction = j.dynamics->friction;
+      }
       if (j.mimic) {
         info.mimic_multiplier = j.mimic->multiplier;
         info.mimic_offset = j.mimic->offset;

@@ -104,6 +104,10 @@ class JugglingRobot {
 
   const JugglingRobotDescription& description() const { return description_; }
   std::shared_ptr<const RobotModel> model() const { return model_; }
+  /// The assembled description the model was built from (the KDL tree with its
+  /// inertias, the paddle frames attached, the joints with limits and dynamics): what a
+  /// physics engine's model is generated from (docs/mujoco.md).
+  const RobotDescription& assembled_description() const { return assembled_; }
   const ClikFrames& clik_frames() const { return frames_; }
   const ClikOptions& clik_options() const { return clik_options_; }
   /// A new CLIK on the shared model (one per thread).
@@ -117,6 +121,7 @@ class JugglingRobot {
 
  private:
   JugglingRobotDescription description_;
+  RobotDescription assembled_;
   std::shared_ptr<const RobotModel> model_;
   ClikFrames frames_;
   ClikOptions clik_options_;

@@ -47,6 +47,11 @@ struct JointInfo {
   /// UrdfLoadOptions::strict is false, which reads it as none).
   double velocity = std::numeric_limits<double>::infinity();
   double effort = std::numeric_limits<double>::infinity();   ///< N or N m; +inf if absent (0: as velocity)
+  /// URDF <dynamics damping friction>: viscous damping (N m s/rad or N s/m) and Coulomb
+  /// friction (N m or N), 0 when absent; a negative or non-finite value is refused.
+  /// Kinematics ignores them; a physics engine's model uses them (docs/mujoco.md).
+  double damping = 0.0;
+  double friction = 0.0;
   /// Mimic relation q = multiplier * q[mimic_of] + offset; mimic_of = -1 if none.
   int mimic_of = -1;
   double mimic_multiplier = 1.0;

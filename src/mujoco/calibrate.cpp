@@ -1,0 +1,317 @@
+// MuJoCo experiments and the fits of the planner's parameters (include/juggler/mujoco/calibrate.h,
+// docs/mujoco.md "Calibration").
+#include "juggler/mujoco/calibrate.h"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <juggler/ball/rebound.h>
+#include <juggler/nls/levenberg_marquardt.h>
+
+namespace juggler::mujoco {
+namespace {
+
+struct BallState {
+  double t;
+  Vec3 p, v, w;  // w in the world frame
+};
+
+int ball_joint(const Model& model) {
+  const int j = model.joint(kBallJoint);
+  if (j < 0) throw std::invalid_argument("mujoco: the model has no ball joint '" + std::string(kBallJoint) + "'");
+  return j;
+}
+
+void place_ball(const Model& model, int joint, const Vec3& p0, const Vec3& v0, const Vec3& w0) {
+  const mjModel* m = model.model();
+  mjData* d = model.data();
+  mj_resetData(m, d);
+  const int qa = m->jnt_qposadr[joint], va = m->jnt_dofadr[joint];
+  for (int i = 0; i < 3; ++i) {
+    d->qpos[qa + i] = p0[i];
+    d->qvel[va + i] = v0[i];
+    d->qvel[va + 3 + i] = w0[i];  // ball frame = world frame at the identity orientation
+  }
+  d->qpos[qa + 3] = 1.0;
+  d->qpos[qa + 4] = d->qpos[qa + 5] = d->qpos[qa + 6] = 0.0;
+}
+
+BallState ball_state(const Model& model, int joint) {
+  const mjModel* m = model.model();
+  const mjData* d = model.data();
+  const int qa = m->jnt_qposadr[joint], va = m->jnt_dofadr[joint];
+  double R[9];
+  mju_quat2Mat(R, d->qpos + qa + 3);
+  BallState s;
+  s.t = d->time;
+  for (int i = 0; i < 3; ++i) {
+    s.p[i] = d->qpos[qa + i];
+    s.v[i] = d->qvel[va + i];
+  }
+  const Vec3 wl(d->qvel[va + 3], d->qvel[va + 4], d->qvel[va + 5]);
+  Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Rm(R);
+  s.w = Rm * wl;
+  return s;
+}
+
+// The ball's deepest contact distance this step (0 without contact).
+bool in_contact(const mjModel* m, const mjData* d, int ball_geom, double& depth) {
+  depth = 0.0;
+  bool any = false;
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    if (c.geom1 != ball_geom && c.geom2 != ball_geom) continue;
+    (void)m;
+    any = true;
+    depth = std::min(depth, c.dist);
+  }
+  return any;
+}
+
+// Impact fit: the reset map of ball/rebound.h (elastic_racket) for x = (e, k_p), paddle
+// frame = world frame, paddle at rest. Residuals: v+ and r w+ (both m/s) of every impact.
+struct ImpactResidual {
+  static constexpr int NUM_PARAMETERS = 2;
+  static constexpr int NUM_RESIDUALS = Eigen::Dynamic;
+  const std::vector<ImpactSample>* impacts;
+  ball::BallParams ball;
+  int NumResiduals() const { return 6 * static_cast<int>(impacts->size()); }
+  int NumParameters() const { return 2; }
+  bool operator()(const double* x, double* r) const {
+    if (!(x[0] >= 0.0 && x[0] <= 1.0 && x[1] > 0.0)) return false;
+    const ball::ReboundModel map = ball::elastic_racket(x[1], x[0], ball);
+    int k = 0;
+    for (const ImpactSample& s : *impacts) {
+      const ball::PostImpact p = map.apply(Mat3::Identity(), Vec3::Zero(), s.v_minus, s.w_minus);
+      for (int i = 0; i < 3; ++i) r[k++] = s.v_plus[i] - p.v[i];
+      for (int i = 0; i < 3; ++i) r[k++] = ball.radius * (s.w_plus[i] - p.w[i]);
+    }
+    return true;
+  }
+};
+
+// Flight fit: a = -g e3 - k_d |v| v + k_l (w x v) for x = (k_d, k_l).
+struct FlightResidual {
+  static constexpr int NUM_PARAMETERS = 2;
+  static constexpr int NUM_RESIDUALS = Eigen::Dynamic;
+  const std::vector<FlightSample>* samples;
+  double gravity;
+  int NumResiduals() const { return 3 * static_cast<int>(samples->size()); }
+  int NumParameters() const { return 2; }
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    int k = 0;
+    for (const FlightSample& s : *samples) {
+      const Vec3 wxv = s.w.cross(s.v);
+      const double speed = s.v.norm();
+      for (int i = 0; i < 3; ++i) {
+        const double g = i == 2 ? -gravity : 0.0;
+        r[k++] = T(s.a[i] - g) + x[0] * T(speed * s.v[i]) - x[1] * T(wxv[i]);
+      }
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+ImpactSample simulate_impact(const Model& model, const Vec3& p0, const Vec3& v0, const Vec3& w0) {
+  const int joint = ball_joint(model);
+  const mjModel* m = model.model();
+  mjData* d = model.data();
+  const int ball_geom = model.geom(kBallGeom);
+  place_ball(model, joint, p0, v0, w0);
+  ImpactSample out;
+  const double h = m->opt.timestep, g = -m->opt.gravity[2];
+  const int max_steps = static_cast<int>(3.0 / h);
+  BallState before{}, deepest{};
+  double deepest_depth = 0.0, first_contact_t = 0.0, last_contact_t = 0.0;
+  bool touching = false, started = false;
+  for (int step = 0; step < max_steps; ++step) {
+    mj_step1(m, d);  // positions, collisions and velocities of the current state
+    double depth = 0.0;
+    const bool c = in_contact(m, d, ball_geom, depth);
+    const BallState s = ball_state(model, joint);
+    if (c) {
+      if (!touching) {
+        touching = started = true;
+        first_contact_t = s.t;
+        deepest_depth = 1.0;
+      }
+      last_contact_t = s.t;
+      if (depth < deepest_depth) {
+        deepest_depth = depth;
+        deepest = s;
+      }
+    } else if (touching) {
+      // first state after the contact: carry both flights to the deepest instant
+      const double ts = deepest.t;
+      out.v_minus = before.v - Vec3(0.0, 0.0, g * (ts - before.t));
+      out.w_minus = before.w;
+      out.v_plus = s.v + Vec3(0.0, 0.0, g * (s.t - ts));
+      out.w_plus = s.w;
+      out.t_impact = ts;
+      out.duration = last_contact_t - first_contact_t + h;
+      out.penetration = -deepest_depth;
+      out.found = true;
+      return out;
+    } else if (!started) {
+      before = s;
+    }
+    mj_step2(m, d);
+    if (!std::isfinite(d->qpos[m->jnt_qposadr[joint] + 2])) break;
+  }
+  return out;
+}
+
+std::vector<FlightSample> simulate_flight(const Model& model, const Vec3& p0, const Vec3& v0, const Vec3& w0,
+                                          double duration, double dt) {
+  const int joint = ball_joint(model);
+  const mjModel* m = model.model();
+  mjData* d = model.data();
+  const double h = m->opt.timestep;
+  if (!(duration > 0.0 && duration <= 100.0) || !(dt >= h))
+    throw std::invalid_argument("mujoco::simulate_flight: duration must be in (0, 100] s and dt >= the timestep");
+  place_ball(model, joint, p0, v0, w0);
+  const int every = std::max(1, static_cast<int>(std::lround(dt / h)));
+  const int steps = static_cast<int>(duration / h);
+  std::vector<FlightSample> out;
+  out.reserve(static_cast<std::size_t>(steps / every + 1));
+  for (int step = 0; step < steps; ++step) {
+    if (step % every != 0) {
+      mj_step(m, d);
+      continue;
+    }
+    const BallState s = ball_state(model, joint);
+    mj_step(m, d);
+    const BallState n = ball_state(model, joint);
+    // MuJoCo's Euler step: the velocity change over one step / h is the acceleration it
+    // applied at s.
+    FlightSample f;
+    f.t = s.t;
+    f.p = s.p;
+    f.v = s.v;
+    f.w = s.w;
+    f.a = (n.v - s.v) / h;
+    if (d->ncon > 0) break;  // the flight met something: stop before the contact
+    out.push_back(f);
+  }
+  return out;
+}
+
+void CalibrationOptions::validate() const {
+  world.validate();
+  if (!(impact_speed_min > 0.1 && impact_speed_max >= impact_speed_min && impact_speed_max <= 20.0))
+    throw std::invalid_argument("mujoco::CalibrationOptions: impact speeds must satisfy 0.1 < min <= max <= 20 m/s");
+  if (normal_impacts < 1 || normal_impacts > 100 || oblique_impacts < 0 || oblique_impacts > 100 ||
+      spinning_impacts < 0 || spinning_impacts > 100 || flights < 1 || flights > 100)
+    throw std::invalid_argument("mujoco::CalibrationOptions: normal_impacts and flights in [1, 100], "
+                                "oblique_impacts and spinning_impacts in [0, 100]");
+}
+
+Calibration calibrate(const CalibrationOptions& o) {
+  o.validate();
+  Calibration out;
+  out.truth = sphere_aero(o.world.fluid, o.world.ball);
+  const double r = o.world.ball.radius, g = o.world.gravity;
+  Model model = Model::load(generate_mjcf(o.world, 0.15));
+  auto speed = [&](int i, int n) {
+    return n <= 1 ? o.impact_speed_min : o.impact_speed_min + (o.impact_speed_max - o.impact_speed_min) * i / (n - 1);
+  };
+  const double z0 = r + 0.02;  // start 2 cm above the surface: a short approach
+  // normal drops
+  double emin = 1e9, emax = -1e9, esum = 0.0, tsum = 0.0;
+  for (int i = 0; i < o.normal_impacts; ++i) {
+    const ImpactSample s = simulate_impact(model, Vec3(0, 0, z0), Vec3(0, 0, -speed(i, o.normal_impacts)), Vec3::Zero());
+    if (!s.found) {
+      out.status = CalibrationStatus::kNoImpact;
+      return out;
+    }
+    const double e = -s.v_plus.z() / s.v_minus.z();
+    emin = std::min(emin, e);
+    emax = std::max(emax, e);
+    esum += e;
+    tsum += s.duration;
+    out.penetration_max = std::max(out.penetration_max, s.penetration);
+    out.impacts.push_back(s);
+  }
+  out.restitution_measured = esum / o.normal_impacts;
+  out.restitution_spread = emax - emin;
+  out.contact_time_measured = tsum / o.normal_impacts;
+  // oblique impacts (no spin), 20 to 45 degrees from the normal
+  for (int i = 0; i < o.oblique_impacts; ++i) {
+    const double th = (20.0 + 25.0 * (o.oblique_impacts > 1 ? double(i) / (o.oblique_impacts - 1) : 0.0)) * kPi / 180;
+    const double s = speed(i, o.oblique_impacts);
+    const Vec3 v0(s * std::sin(th), 0.0, -s * std::cos(th));
+    const double t_hit = 0.02 / (s * std::cos(th));
+    const ImpactSample m = simulate_impact(model, Vec3(-v0.x() * t_hit, 0, z0), v0, Vec3::Zero());
+    if (!m.found) {
+      out.status = CalibrationStatus::kNoImpact;
+      return out;
+    }
+    out.impacts.push_back(m);
+  }
+  // spinning impacts: vertical, spin about y (and x for one in two), 20 to 100 rad/s
+  for (int i = 0; i < o.spinning_impacts; ++i) {
+    const double w = 20.0 + 80.0 * (o.spinning_impacts > 1 ? double(i) / (o.spinning_impacts - 1) : 0.0);
+    const Vec3 w0 = i % 2 ? Vec3(w, 0, 0) : Vec3(0, -w, 0);
+    const ImpactSample m = simulate_impact(model, Vec3(0, 0, z0), Vec3(0, 0, -speed(i, o.spinning_impacts)), w0);
+    if (!m.found) {
+      out.status = CalibrationStatus::kNoImpact;
+      return out;
+    }
+    out.impacts.push_back(m);
+  }
+  // free flights far beside the paddle, 0.5 s, every other one spinning
+  for (int i = 0; i < o.flights; ++i) {
+    const double s = 3.0 + 3.0 * (o.flights > 1 ? double(i) / (o.flights - 1) : 0.0);
+    const Vec3 v0(s * 0.8, s * 0.1 * (i % 3), 2.5);
+    const Vec3 w0 = i % 2 ? Vec3(0.0, 40.0 + 10.0 * i, 20.0) : Vec3::Zero();
+    const auto f = simulate_flight(model, Vec3(5.0, 0.0, 0.0), v0, w0, 0.5, 1e-3);
+    out.flight_samples.insert(out.flight_samples.end(), f.begin(), f.end());
+  }
+  (void)g;
+
+  bool degraded = false;
+  {
+    nls::LmOptions lo;
+    lo.jacobian = nls::JacobianMode::kCentralDifference;
+    nls::LevenbergMarquardt<ImpactResidual> lm(lo);
+    Eigen::Vector2d lower(0.0, 1e-7), upper(1.0, 0.1);
+    lm.set_bounds(lower, upper);
+    ImpactResidual f{&out.impacts, o.world.ball};
+    Eigen::Vector2d x(std::clamp(out.restitution_measured, 0.05, 1.0), 1.9e-3);
+    const nls::LmSummary s = lm.solve(f, x);
+    if (!nls::usable(s.status)) {
+      out.status = CalibrationStatus::kFitFailed;
+      return out;
+    }
+    out.e = x[0];
+    out.kp = x[1];
+    out.impact_rms = std::sqrt(2.0 * s.final_cost / f.NumResiduals());
+    const nls::CovarianceResult c = lm.covariance(out.impact_cov);
+    degraded = degraded || !nls::is_ok(c.status);
+  }
+  {
+    nls::LevenbergMarquardt<FlightResidual> lm;
+    FlightResidual f{&out.flight_samples, g};
+    Eigen::Vector2d x(0.1, 0.0);
+    const nls::LmSummary s = lm.solve(f, x);
+    if (!nls::usable(s.status)) {
+      out.status = CalibrationStatus::kFitFailed;
+      return out;
+    }
+    out.kd = x[0];
+    out.kl = x[1];
+    out.flight_rms = std::sqrt(2.0 * s.final_cost / f.NumResiduals());
+    const nls::CovarianceResult c = lm.covariance(out.flight_cov);
+    degraded = degraded || !nls::is_ok(c.status);
+  }
+  out.status = degraded ? CalibrationStatus::kCovarianceDegraded : CalibrationStatus::kOk;
+  return out;
+}
+
+}  // namespace juggler::mujoco
