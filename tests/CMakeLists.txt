@@ -47,6 +47,10 @@ foreach(src ${JUGGLER_TEST_SOURCES})
     JUGGLER_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()
+# test_examples also asks the MuJoCo programs for their help when they are built.
+if(TARGET test_examples AND TARGET juggler::mujoco)
+  target_compile_definitions(test_examples PRIVATE JUGGLER_WITH_MUJOCO=1)
+endif()
 # test_outputs runs the programs with a hostile output folder (no shell may run).
 if(TARGET test_outputs AND TARGET run_scenario AND TARGET juggler_sweep)
   add_dependencies(test_outputs run_scenario juggler_sweep)

@@ -3,6 +3,7 @@
 
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <juggler/sim/recorder.h>
 #include <juggler/sim/scenario.h>
@@ -35,8 +36,11 @@ TEST(Examples, EveryProgramHasHelpAndRefusesAnUnknownOption) {
   // --help prints the program's usage, its options and its outputs on stdout and exits 0;
   // an unknown option is an error (exit 2), never run as if it were not there.
   const std::string bin = std::string(JUGGLER_BINARY_DIR) + "/examples/";
-  const char* programs[] = {"case_studies", "run_scenario", "juggler_sweep", "perception_study", "replay_case",
-                            "soak_study",   "mismatch_study", "timing_study", "ball_flight"};
+  std::vector<const char*> programs = {"case_studies", "run_scenario", "juggler_sweep", "perception_study", "replay_case",
+                                       "soak_study",   "mismatch_study", "timing_study", "ball_flight"};
+#ifdef JUGGLER_WITH_MUJOCO
+  programs.push_back("mujoco_calibrate");  // docs/mujoco.md
+#endif
   for (const char* p : programs) {
     viz::RunOptions o;
     o.capture_output = true;

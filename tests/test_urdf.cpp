@@ -418,6 +418,23 @@ TEST(UrdfToy, JacobianWithMimicFoldedEqualsFiniteDifferencesThroughTheMimicRelat
   EXPECT_EQ(J.col(d.joint_index("j5")).norm(), 0.0);
 }
 
+// <dynamics damping friction> is kept for physics engines (docs/mujoco.md); a negative
+// value is refused with the joint named.
+TEST(Urdf, JointDynamicsAreKept) {
+  const std::string links = R"(<link name="a"/><link name="b"/>)";
+  const RobotDescription d = load_urdf_string(xml_with(links + R"(<joint name="j" type="revolute"><parent link="a"/>
+    <child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="5" velocity="2"/>
+    <dynamics damping="0.7" friction="0.25"/></joint>)"));
+  ASSERT_EQ(d.num_joints(), 1);
+  EXPECT_DOUBLE_EQ(d.joints[0].damping, 0.7);
+  EXPECT_DOUBLE_EQ(d.joints[0].friction, 0.25);
+  const std::string e = load_error(xml_with(links + R"(<joint name="j" type="revolute"><parent link="a"/>
+    <child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="5" velocity="2"/>
+    <dynamics damping="-0.7"/></joint>)"));
+  EXPECT_THAT(e, HasSubstr("joint 'j'"));
+  EXPECT_THAT(e, HasSubstr("damping"));
+}
+
 // ---- malformed descriptions: each message names the element and the problem --------
 TEST(UrdfMalformed, UnknownParentLink) {
   const std::string e = load_error(xml_with(R"(<link name="a"/><link name="b"/>

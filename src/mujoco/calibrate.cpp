@@ -8,6 +8,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <juggler/ball/dopri5.h>
 #include <juggler/ball/rebound.h>
 #include <juggler/nls/levenberg_marquardt.h>
 
@@ -266,14 +267,20 @@ Calibration calibrate(const CalibrationOptions& o) {
     out.impacts.push_back(m);
   }
   // free flights far beside the paddle, 0.5 s, every other one spinning
+  std::vector<std::pair<ball::BallState, FlightSample>> ends;
+  out.flight_duration = 0.5;
   for (int i = 0; i < o.flights; ++i) {
     const double s = 3.0 + 3.0 * (o.flights > 1 ? double(i) / (o.flights - 1) : 0.0);
     const Vec3 v0(s * 0.8, s * 0.1 * (i % 3), 2.5);
     const Vec3 w0 = i % 2 ? Vec3(0.0, 40.0 + 10.0 * i, 20.0) : Vec3::Zero();
-    const auto f = simulate_flight(model, Vec3(5.0, 0.0, 0.0), v0, w0, 0.5, 1e-3);
+    const auto f = simulate_flight(model, Vec3(5.0, 0.0, 0.0), v0, w0, out.flight_duration, 1e-3);
+    if (f.empty()) {
+      out.status = CalibrationStatus::kNoImpact;
+      return out;
+    }
+    ends.emplace_back(ball::BallState(f.front().p, f.front().v, f.front().w), f.back());
     out.flight_samples.insert(out.flight_samples.end(), f.begin(), f.end());
   }
-  (void)g;
 
   bool degraded = false;
   {
@@ -309,6 +316,15 @@ Calibration calibrate(const CalibrationOptions& o) {
     out.flight_rms = std::sqrt(2.0 * s.final_cost / f.NumResiduals());
     const nls::CovarianceResult c = lm.covariance(out.flight_cov);
     degraded = degraded || !nls::is_ok(c.status);
+    const ball::FlightModel<> planner(ball::ConstantCoefficients(out.kd, out.kl), g);
+    for (const auto& [x0, last] : ends) {
+      const ball::FlightResult fr = ball::integrate_dopri5(planner, x0, 0.0, last.t);
+      if (!ball::usable(fr.status)) {
+        out.status = CalibrationStatus::kFitFailed;
+        return out;
+      }
+      out.flight_prediction_error = std::max(out.flight_prediction_error, (fr.state.p - last.p).norm());
+    }
   }
   out.status = degraded ? CalibrationStatus::kCovarianceDegraded : CalibrationStatus::kOk;
   return out;

@@ -87,6 +87,11 @@ struct Calibration {
   double kd = 0.0, kl = 0.0;           ///< flight model
   Eigen::Matrix2d flight_cov = Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN());
   double flight_rms = 0.0;             ///< m/s^2
+  /// The planner's flight model with the fitted (k_d, k_l), spin constant, integrated over
+  /// each measured flight from its start: the largest end-point distance to MuJoCo's (m).
+  /// It grows with MuJoCo's spin decay (fluid.angular_drag), which the planner lacks.
+  double flight_prediction_error = 0.0;
+  double flight_duration = 0.0;        ///< s, of each flight
   SphereAero truth;                    ///< the closed form of world.h for the setting
 };
 
