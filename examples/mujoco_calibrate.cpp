@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
     std::printf("\nfitted planner parameters (Levenberg-Marquardt, 1-sigma):\n");
     std::printf("  reset map   e   = %.5f +- %.5f      k_p = %.4e +- %.1e kg   (rms %.4f m/s)\n", r.e, sdi[0], r.kp,
                 sdi[1], r.impact_rms);
-    std::printf("  flight      k_d = %.5f +- %.5f 1/m  k_l = %.4e +- %.1e m    (rms %.4f m/s^2)\n", r.kd, sdf[0], r.kl,
+    std::printf("  flight      k_d = %.5f +- %.5f 1/m  k_l = %.4e +- %.1e m    (rms %.1e m/s^2)\n", r.kd, sdf[0], r.kl,
                 sdf[1], r.flight_rms);
     std::printf("  the planner's flight with them misses MuJoCo's end points by %.2f mm at most after %.2f s\n",
                 1e3 * r.flight_prediction_error, r.flight_duration);
