@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
@@ -21,10 +22,14 @@ namespace {
 using robot::Iso3;
 using robot::RobotModel;
 
-// Full precision: the generated kinematics must match the library's to 1e-9 m.
+// The shortest text that reads back as the same double: the generated kinematics must
+// match the library's to 1e-9 m, and the file stays readable.
 std::string num(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
   return buf;
 }
 std::string vec(const Vec3& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
