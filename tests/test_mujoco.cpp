@@ -107,6 +107,27 @@ TEST(MujocoModel, BadInputIsNamed) {
   mujoco::WorldSetting w;
   w.ball.mass = -1.0;
   EXPECT_THROW(mujoco::generate_mjcf(w), std::invalid_argument);
+  const auto robot = scenario_robot("case1.yaml");
+  mujoco::RobotSpec spec;
+  spec.description = &robot->assembled_description();
+  spec.paddle_frames = {"right_paddle", "no_such_frame"};
+  try {
+    mujoco::generate_mjcf(spec, mujoco::WorldSetting{});
+    ADD_FAILURE() << "a missing paddle frame was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_frame"), std::string::npos) << e.what();
+  }
+  spec.paddle_frames = {"right_paddle", "left_paddle"};
+  spec.paddle_radius = 0.0;
+  EXPECT_THROW(mujoco::generate_mjcf(spec, mujoco::WorldSetting{}), std::invalid_argument);
+  // a model without the robot's joints: map_joints names the first one missing
+  mujoco::Model bare = mujoco::Model::load(mujoco::generate_mjcf(mujoco::WorldSetting{}));
+  try {
+    mujoco::map_joints(bare, *robot->model(), {"right_paddle", "left_paddle"});
+    ADD_FAILURE() << "a model without the robot was mapped";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("base_x"), std::string::npos) << e.what();
+  }
 }
 
 // --- contact mapping ------------------------------------------------------------------
@@ -279,4 +300,56 @@ TEST(MujocoServo, SaturatesAtTheUrdfEffortLimits) {
   EXPECT_GE(servo.update(q, zero, zero).saturated, 1);  // (M couples the arm: its neighbours too)
   const int a = map.actuator[static_cast<std::size_t>(s1)];
   EXPECT_DOUBLE_EQ(std::abs(m.data()->ctrl[a]), model.joints()[static_cast<std::size_t>(s1)].effort);
+}
+
+// The paddle cylinder's top face is the paddle surface: a ball dropped onto the servoed
+// case-study robot's right paddle touches it when its centre is one radius above the
+// paddle frame along the normal, and bounces back along the normal with about the
+// requested restitution (the servoed arm is heavy for a 2.7 g ball).
+TEST(MujocoModel, BallBouncesOnTheRobotsPaddleSurface) {
+  const auto robot = scenario_robot("case1.yaml");
+  mujoco::WorldSetting w;
+  w.fluid.density = 0.0;
+  mujoco::Model m = mujoco::Model::load(mujoco::generate_mjcf(*robot, w));
+  const robot::RobotModel& model = *robot->model();
+  const std::array<std::string, 2> paddles{robot->description().paddles[0].frame, robot->description().paddles[1].frame};
+  const mujoco::JointMap map = mujoco::map_joints(m, model, paddles);
+  mujoco::JointServo servo(m, map, model);
+  const Eigen::VectorXd q0 = robot->rest_configuration(), zero = Eigen::VectorXd::Zero(model.nq());
+  mujoco::set_configuration(m, map, q0);
+  const robot::Iso3 P = mujoco::site_pose(m, map.paddle_site[0]);
+  const Vec3 n = P.linear().col(2);
+  mjData* d = m.data();
+  const Vec3 start = P.translation() + n * (w.ball.radius + 0.05);
+  for (int i = 0; i < 3; ++i) d->qpos[map.ball_qpos + i] = start[i];
+  const int ball_geom = map.ball_geom;
+  double deepest = 0.0, vin = 0.0, vout = 0.0;
+  Vec3 at_deepest = Vec3::Zero();
+  bool touched = false, left = false;
+  for (int step = 0; step < 5000 && !left; ++step) {
+    mj_step1(m.model(), d);
+    if (step % 10 == 0) servo.update(q0, zero, zero);
+    bool c = false;
+    for (int k = 0; k < d->ncon; ++k)
+      if (d->contact[k].geom1 == ball_geom || d->contact[k].geom2 == ball_geom) {
+        c = true;
+        if (d->contact[k].dist < deepest) {
+          deepest = d->contact[k].dist;
+          at_deepest = Vec3(d->qpos[map.ball_qpos], d->qpos[map.ball_qpos + 1], d->qpos[map.ball_qpos + 2]);
+        }
+      }
+    const Vec3 v(d->qvel[map.ball_dof], d->qvel[map.ball_dof + 1], d->qvel[map.ball_dof + 2]);
+    if (c && !touched) touched = true;
+    if (!touched) vin = v.dot(n);
+    if (touched && !c) {
+      vout = v.dot(n);
+      left = true;
+    }
+    mj_step2(m.model(), d);
+  }
+  ASSERT_TRUE(left);
+  const Vec3 rel = P.inverse() * at_deepest;  // ball centre in the paddle frame
+  EXPECT_NEAR(rel.z(), w.ball.radius + deepest, 1e-4);  // centre = radius minus the penetration above the surface
+  EXPECT_LT(std::hypot(rel.x(), rel.y()), 1e-3);
+  EXPECT_NEAR(-vout / vin, w.contact.restitution, 0.03);
 }
