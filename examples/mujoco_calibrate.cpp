@@ -134,13 +134,18 @@ int main(int argc, char** argv) {
                 sdi[1], r.impact_rms);
     std::printf("  flight      k_d = %.5f +- %.5f 1/m  k_l = %.4e +- %.1e m    (rms %.1e m/s^2)\n", r.kd, sdf[0], r.kl,
                 sdf[1], r.flight_rms);
-    std::printf("  the planner's flight with them misses MuJoCo's end points by %.2f mm at most after %.2f s\n",
+    const auto sdt = nls::standard_deviations(r.trajectory_cov);
+    std::printf("  whole flights k_d = %.5f +- %.5f 1/m  k_l = %.4e +- %.1e m    (rms %.2f mm)\n", r.kd_flight, sdt[0],
+                r.kl_flight, sdt[1], 1e3 * r.trajectory_rms);
+    std::printf("  the planner's flight with the whole-flight fit misses MuJoCo's end points by %.2f mm at most\n",
+                1e3 * r.trajectory_prediction_error);
+    std::printf("  the planner's flight with the instantaneous fit misses them by %.2f mm at most after %.2f s\n",
                 1e3 * r.flight_prediction_error, r.flight_duration);
     std::printf("  closed form k_d = %.5f 1/m, k_l = %.4e m (docs/mujoco.md), Stokes %.2e 1/s, spin decay %.3e 1/rad\n",
                 r.truth.kd, r.truth.kl, r.truth.linear_drag, r.truth.spin_decay_quadratic);
     std::printf("RESULT mujoco_calibrate e=%.4f e_sd=%.1e kp=%.3e kp_sd=%.1e kd=%.5f kd_sd=%.1e kd_truth=%.5f kl=%.3e "
-                "kl_sd=%.1e kl_truth=%.3e flight_error_mm=%.2f status=%s\n",
-                r.e, sdi[0], r.kp, sdi[1], r.kd, sdf[0], r.truth.kd, r.kl, sdf[1], r.truth.kl, 1e3 * r.flight_prediction_error,
+                "kl_sd=%.1e kl_truth=%.3e kd_flight=%.5f kl_flight=%.3e flight_error_mm=%.2f status=%s\n",
+                r.e, sdi[0], r.kp, sdi[1], r.kd, sdf[0], r.truth.kd, r.kl, sdf[1], r.truth.kl, r.kd_flight, r.kl_flight, 1e3 * r.trajectory_prediction_error,
                 mujoco::to_string(r.status));
     return 0;
   } catch (const std::exception& e) {

@@ -230,6 +230,10 @@ TEST(MujocoCalibrate, RecoversRestitutionAndDragOfAKnownSetting) {
   EXPECT_NEAR(c.kd, c.truth.kd, 0.03 * c.truth.kd);
   EXPECT_NEAR(c.truth.kd, o.world.ball.kd(), 1e-12);  // from_planner round trip
   EXPECT_NEAR(c.kl, c.truth.kl, 0.05 * c.truth.kl);
+  // whole flights (positions against the planner's DOPRI5 flight): the same drag
+  EXPECT_NEAR(c.kd_flight, c.truth.kd, 0.03 * c.truth.kd);
+  EXPECT_NEAR(c.kl_flight, c.truth.kl, 0.05 * c.truth.kl);
+  EXPECT_LT(c.trajectory_prediction_error, 2e-3);  // m after 0.5 s (MuJoCo's Euler step's own error)
   EXPECT_GT(c.kp, 0.0);
   EXPECT_TRUE(std::isfinite(c.impact_cov(0, 0)) && c.impact_cov(0, 0) > 0.0);
   EXPECT_TRUE(std::isfinite(c.flight_cov(0, 0)) && c.flight_cov(0, 0) > 0.0);

@@ -117,6 +117,38 @@ struct FlightResidual {
   }
 };
 
+// Trajectory fit: the planner's flight (spin constant) from each flight's first sample,
+// its positions against MuJoCo's every `stride` samples, x = (k_d, k_l).
+struct TrajectoryResidual {
+  static constexpr int NUM_PARAMETERS = 2;
+  static constexpr int NUM_RESIDUALS = Eigen::Dynamic;
+  const std::vector<std::vector<FlightSample>>* flights;
+  double gravity;
+  std::size_t stride;
+  int count = 0;
+  int NumResiduals() const { return count; }
+  int NumParameters() const { return 2; }
+  bool operator()(const double* x, double* r) const {
+    if (!(x[0] >= 0.0) || !std::isfinite(x[1])) return false;
+    const ball::FlightModel<> planner(ball::ConstantCoefficients(x[0], x[1]), gravity);
+    ball::Dopri5Options opt;
+    opt.rtol = opt.atol = 1e-11;
+    int k = 0;
+    for (const auto& f : *flights) {
+      ball::BallState s(f.front().p, f.front().v, f.front().w);
+      double t = f.front().t;
+      for (std::size_t i = stride; i < f.size(); i += stride) {
+        const ball::FlightResult fr = ball::integrate_dopri5(planner, s, t, f[i].t - t, opt);
+        if (!ball::usable(fr.status)) return false;
+        s = fr.state;
+        t = f[i].t;
+        for (int j = 0; j < 3; ++j) r[k++] = f[i].p[j] - s.p[j];
+      }
+    }
+    return true;
+  }
+};
+
 }  // namespace
 
 ImpactSample simulate_impact(const Model& model, const Vec3& p0, const Vec3& v0, const Vec3& w0) {
@@ -267,7 +299,7 @@ Calibration calibrate(const CalibrationOptions& o) {
     out.impacts.push_back(m);
   }
   // free flights far beside the paddle, 0.5 s, every other one spinning
-  std::vector<std::pair<ball::BallState, FlightSample>> ends;
+  std::vector<std::vector<FlightSample>> flights;
   out.flight_duration = 0.5;
   for (int i = 0; i < o.flights; ++i) {
     const double s = 3.0 + 3.0 * (o.flights > 1 ? double(i) / (o.flights - 1) : 0.0);
@@ -278,7 +310,7 @@ Calibration calibrate(const CalibrationOptions& o) {
       out.status = CalibrationStatus::kNoImpact;
       return out;
     }
-    ends.emplace_back(ball::BallState(f.front().p, f.front().v, f.front().w), f.back());
+    flights.push_back(f);
     out.flight_samples.insert(out.flight_samples.end(), f.begin(), f.end());
   }
 
@@ -317,13 +349,43 @@ Calibration calibrate(const CalibrationOptions& o) {
     const nls::CovarianceResult c = lm.covariance(out.flight_cov);
     degraded = degraded || !nls::is_ok(c.status);
     const ball::FlightModel<> planner(ball::ConstantCoefficients(out.kd, out.kl), g);
-    for (const auto& [x0, last] : ends) {
-      const ball::FlightResult fr = ball::integrate_dopri5(planner, x0, 0.0, last.t);
+    for (const auto& fl : flights) {
+      const ball::FlightResult fr = ball::integrate_dopri5(
+          planner, ball::BallState(fl.front().p, fl.front().v, fl.front().w), fl.front().t, fl.back().t - fl.front().t);
       if (!ball::usable(fr.status)) {
         out.status = CalibrationStatus::kFitFailed;
         return out;
       }
-      out.flight_prediction_error = std::max(out.flight_prediction_error, (fr.state.p - last.p).norm());
+      out.flight_prediction_error = std::max(out.flight_prediction_error, (fr.state.p - fl.back().p).norm());
+    }
+  }
+  {
+    // the planner's best constant (k_d, k_l) over whole flights (MuJoCo's spin decays)
+    nls::LmOptions lo;
+    lo.jacobian = nls::JacobianMode::kCentralDifference;
+    nls::LevenbergMarquardt<TrajectoryResidual> lm(lo);
+    TrajectoryResidual f{&flights, g, 10};
+    for (const auto& fl : flights) f.count += 3 * static_cast<int>((fl.size() - 1) / f.stride);
+    Eigen::Vector2d x(out.kd, out.kl);
+    const nls::LmSummary s = lm.solve(f, x);
+    if (!nls::usable(s.status)) {
+      out.status = CalibrationStatus::kFitFailed;
+      return out;
+    }
+    out.kd_flight = x[0];
+    out.kl_flight = x[1];
+    out.trajectory_rms = std::sqrt(2.0 * s.final_cost / f.NumResiduals());
+    const nls::CovarianceResult c = lm.covariance(out.trajectory_cov);
+    degraded = degraded || !nls::is_ok(c.status);
+    const ball::FlightModel<> planner(ball::ConstantCoefficients(out.kd_flight, out.kl_flight), g);
+    for (const auto& fl : flights) {
+      const ball::FlightResult fr = ball::integrate_dopri5(
+          planner, ball::BallState(fl.front().p, fl.front().v, fl.front().w), fl.front().t, fl.back().t - fl.front().t);
+      if (!ball::usable(fr.status)) {
+        out.status = CalibrationStatus::kFitFailed;
+        return out;
+      }
+      out.trajectory_prediction_error = std::max(out.trajectory_prediction_error, (fr.state.p - fl.back().p).norm());
     }
   }
   out.status = degraded ? CalibrationStatus::kCovarianceDegraded : CalibrationStatus::kOk;

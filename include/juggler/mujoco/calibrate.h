@@ -6,8 +6,10 @@
 //  - impacts: the reset map ball::elastic_racket(k_p, e) (ball/rebound.h), parameters
 //    (e, k_p), residuals the measured minus the predicted (v+, r w+) of every impact;
 //  - flights: a = -g e3 - k_d |v| v + k_l (w x v) (ball/aerodynamics.h), parameters
-//    (k_d, k_l), residuals the measured minus the modelled accelerations (central
-//    differences of MuJoCo's velocities at samples 1 ms apart).
+//    (k_d, k_l), residuals the measured minus the modelled accelerations (MuJoCo's
+//    velocity change over one step / the timestep, at samples 1 ms apart); and the same
+//    parameters fitted to whole flights (positions every 10 ms against the planner's
+//    flight from the flight's start), the values a planner with constant spin should use.
 // Impact measurement: the states of the last step before the contact and the first step
 // after it, carried by gravity to the instant of deepest penetration (the impact instant
 // of the soft contact, docs/mujoco.md): the reset map's v- and v+ at one instant.
@@ -92,6 +94,14 @@ struct Calibration {
   /// It grows with MuJoCo's spin decay (fluid.angular_drag), which the planner lacks.
   double flight_prediction_error = 0.0;
   double flight_duration = 0.0;        ///< s, of each flight
+  /// The planner's best constant (k_d, k_l) over whole flights: positions every 10 ms
+  /// against the planner's flight (ball::integrate_dopri5, spin constant) from each
+  /// flight's start. Equal to (kd, kl) when the spin keeps; with MuJoCo's angular drag the
+  /// lift that fits the decaying spin on average.
+  double kd_flight = 0.0, kl_flight = 0.0;
+  Eigen::Matrix2d trajectory_cov = Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double trajectory_rms = 0.0;               ///< m
+  double trajectory_prediction_error = 0.0;  ///< m, as flight_prediction_error with these
   SphereAero truth;                    ///< the closed form of world.h for the setting
 };
 
