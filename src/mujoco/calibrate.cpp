@@ -195,7 +195,8 @@ ImpactSample simulate_impact(const Model& model, const Vec3& p0, const Vec3& v0,
       before = s;
     }
     mj_step2(m, d);
-    if (!std::isfinite(d->qpos[m->jnt_qposadr[joint] + 2])) break;
+    // MuJoCo resets a diverged state (bad acceleration) and counts a warning: no impact
+    if (d->warning[mjWARN_BADQACC].number > 0 || !std::isfinite(d->qpos[m->jnt_qposadr[joint] + 2])) break;
   }
   return out;
 }
@@ -229,7 +230,7 @@ std::vector<FlightSample> simulate_flight(const Model& model, const Vec3& p0, co
     f.v = s.v;
     f.w = s.w;
     f.a = (n.v - s.v) / h;
-    if (d->ncon > 0) break;  // the flight met something: stop before the contact
+    if (d->ncon > 0 || d->warning[mjWARN_BADQACC].number > 0) break;  // met something, or diverged: stop
     out.push_back(f);
   }
   return out;

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -98,6 +99,17 @@ void paddle_geom(std::ostringstream& os, const std::string& indent, const std::s
   os << indent << "<geom name=\"" << kPaddleGeomPrefix << xml_name(name) << "\" type=\"cylinder\" size=\""
      << num(radius) << " " << num(0.5 * thickness) << "\" pos=\"0 0 " << num(-0.5 * thickness)
      << "\" contype=\"2\" conaffinity=\"0\" condim=\"6\" rgba=\"0.8 0.1 0.1 1\"/>\n";
+}
+
+// MuJoCo's default warning handler appends to MUJOCO_LOG.TXT in the working folder, a file
+// no one asked for (docs/bad_input.md, "Outputs"): warnings go to stderr instead. (Its
+// errors stay MuJoCo's: they print and exit, and must not return into MuJoCo.)
+void warning_to_stderr(const char* message) { std::fprintf(stderr, "MuJoCo warning: %s\n", message); }
+void install_handlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    if (mju_user_warning == nullptr) mju_user_warning = warning_to_stderr;
+  });
 }
 
 ContactParameters checked_contact(const WorldSetting& w) {
@@ -244,6 +256,7 @@ std::string generate_mjcf(const WorldSetting& w, double paddle_radius) {
 
 Model Model::load(const std::string& mjcf) {
   if (mjcf.empty()) throw std::runtime_error("mujoco::Model::load: empty MJCF text");
+  install_handlers();
   // mjVFS holds 2000 file names of 1000 bytes: on the heap.
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
