@@ -324,8 +324,7 @@ TEST(MujocoModel, BallBouncesOnTheRobotsPaddleSurface) {
   const robot::Iso3 P = mujoco::site_pose(m, map.paddle_site[0]);
   const Vec3 n = P.linear().col(2);
   mjData* d = m.data();
-  const Vec3 start = P.translation() + n * (w.ball.radius + 0.05);
-  for (int i = 0; i < 3; ++i) d->qpos[map.ball_qpos + i] = start[i];
+  mujoco::set_ball_state(m, map.ball_joint, ball::BallState(P.translation() + n * (w.ball.radius + 0.05), Vec3::Zero()));
   const int ball_geom = map.ball_geom;
   double deepest = 0.0, vin = 0.0, vout = 0.0;
   Vec3 at_deepest = Vec3::Zero();
@@ -342,7 +341,7 @@ TEST(MujocoModel, BallBouncesOnTheRobotsPaddleSurface) {
           at_deepest = Vec3(d->qpos[map.ball_qpos], d->qpos[map.ball_qpos + 1], d->qpos[map.ball_qpos + 2]);
         }
       }
-    const Vec3 v(d->qvel[map.ball_dof], d->qvel[map.ball_dof + 1], d->qvel[map.ball_dof + 2]);
+    const Vec3 v = mujoco::ball_state(m, map.ball_joint).v;
     if (c && !touched) touched = true;
     if (!touched) vin = v.dot(n);
     if (touched && !c) {

@@ -15,11 +15,6 @@
 namespace juggler::mujoco {
 namespace {
 
-struct BallState {
-  double t;
-  Vec3 p, v, w;  // w in the world frame
-};
-
 int ball_joint(const Model& model) {
   const int j = model.joint(kBallJoint);
   if (j < 0) throw std::invalid_argument("mujoco: the model has no ball joint '" + std::string(kBallJoint) + "'");
@@ -27,35 +22,18 @@ int ball_joint(const Model& model) {
 }
 
 void place_ball(const Model& model, int joint, const Vec3& p0, const Vec3& v0, const Vec3& w0) {
-  const mjModel* m = model.model();
-  mjData* d = model.data();
-  mj_resetData(m, d);
-  const int qa = m->jnt_qposadr[joint], va = m->jnt_dofadr[joint];
-  for (int i = 0; i < 3; ++i) {
-    d->qpos[qa + i] = p0[i];
-    d->qvel[va + i] = v0[i];
-    d->qvel[va + 3 + i] = w0[i];  // ball frame = world frame at the identity orientation
-  }
-  d->qpos[qa + 3] = 1.0;
-  d->qpos[qa + 4] = d->qpos[qa + 5] = d->qpos[qa + 6] = 0.0;
+  mj_resetData(model.model(), model.data());
+  set_ball_state(model, joint, ball::BallState(p0, v0, w0));
 }
 
-BallState ball_state(const Model& model, int joint) {
-  const mjModel* m = model.model();
-  const mjData* d = model.data();
-  const int qa = m->jnt_qposadr[joint], va = m->jnt_dofadr[joint];
-  double R[9];
-  mju_quat2Mat(R, d->qpos + qa + 3);
-  BallState s;
-  s.t = d->time;
-  for (int i = 0; i < 3; ++i) {
-    s.p[i] = d->qpos[qa + i];
-    s.v[i] = d->qvel[va + i];
-  }
-  const Vec3 wl(d->qvel[va + 3], d->qvel[va + 4], d->qvel[va + 5]);
-  Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Rm(R);
-  s.w = Rm * wl;
-  return s;
+struct TimedState {
+  double t;
+  Vec3 p, v, w;  // w in the world frame
+};
+
+TimedState ball_state_at(const Model& model, int joint) {
+  const ball::BallState b = ball_state(model, joint);
+  return TimedState{model.data()->time, b.p, b.v, b.w};
 }
 
 // The ball's deepest contact distance this step (0 without contact).
@@ -160,14 +138,14 @@ ImpactSample simulate_impact(const Model& model, const Vec3& p0, const Vec3& v0,
   ImpactSample out;
   const double h = m->opt.timestep, g = -m->opt.gravity[2];
   const int max_steps = static_cast<int>(3.0 / h);
-  BallState before{}, deepest{};
+  TimedState before{}, deepest{};
   double deepest_depth = 0.0, first_contact_t = 0.0, last_contact_t = 0.0;
   bool touching = false, started = false;
   for (int step = 0; step < max_steps; ++step) {
     mj_step1(m, d);  // positions, collisions and velocities of the current state
     double depth = 0.0;
     const bool c = in_contact(m, d, ball_geom, depth);
-    const BallState s = ball_state(model, joint);
+    const TimedState s = ball_state_at(model, joint);
     if (c) {
       if (!touching) {
         touching = started = true;
@@ -219,9 +197,9 @@ std::vector<FlightSample> simulate_flight(const Model& model, const Vec3& p0, co
       mj_step(m, d);
       continue;
     }
-    const BallState s = ball_state(model, joint);
+    const TimedState s = ball_state_at(model, joint);
     mj_step(m, d);
-    const BallState n = ball_state(model, joint);
+    const TimedState n = ball_state_at(model, joint);
     // MuJoCo's Euler step: the velocity change over one step / h is the acceleration it
     // applied at s.
     FlightSample f;

@@ -322,6 +322,7 @@ JointMap map_joints(const Model& model, const robot::RobotModel& robot, const st
   }
   const int bj = model.joint(kBallJoint);
   if (bj < 0) throw std::runtime_error("mujoco::map_joints: the model has no ball joint '" + std::string(kBallJoint) + "'");
+  map.ball_joint = bj;
   map.ball_qpos = m->jnt_qposadr[bj];
   map.ball_dof = m->jnt_dofadr[bj];
   map.ball_body = model.body(kBallBody);
@@ -333,6 +334,35 @@ void set_configuration(const Model& model, const JointMap& map, const Eigen::Ref
   mjData* d = model.data();
   for (std::size_t i = 0; i < map.qpos.size(); ++i) d->qpos[map.qpos[i]] = q[static_cast<Eigen::Index>(i)];
   mj_kinematics(model.model(), d);
+}
+
+ball::BallState ball_state(const Model& model, int joint) {
+  const mjModel* m = model.model();
+  const mjData* d = model.data();
+  const int qa = m->jnt_qposadr[joint], va = m->jnt_dofadr[joint];
+  double R[9];
+  mju_quat2Mat(R, d->qpos + qa + 3);
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Rm(R);
+  ball::BallState s;
+  for (int i = 0; i < 3; ++i) {
+    s.p[i] = d->qpos[qa + i];
+    s.v[i] = d->qvel[va + i];
+  }
+  s.w = Rm * Vec3(d->qvel[va + 3], d->qvel[va + 4], d->qvel[va + 5]);
+  return s;
+}
+
+void set_ball_state(const Model& model, int joint, const ball::BallState& s) {
+  const mjModel* m = model.model();
+  mjData* d = model.data();
+  const int qa = m->jnt_qposadr[joint], va = m->jnt_dofadr[joint];
+  for (int i = 0; i < 3; ++i) {
+    d->qpos[qa + i] = s.p[i];
+    d->qvel[va + i] = s.v[i];
+    d->qvel[va + 3 + i] = s.w[i];  // ball frame = world frame at the identity orientation
+  }
+  d->qpos[qa + 3] = 1.0;
+  d->qpos[qa + 4] = d->qpos[qa + 5] = d->qpos[qa + 6] = 0.0;
 }
 
 robot::Iso3 site_pose(const Model& model, int site) {

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include <juggler/ball/state.h>
 #include <juggler/core/types.h>
 #include <juggler/mujoco/world.h>
 #include <juggler/robot/juggling_robot.h>
@@ -97,6 +98,7 @@ struct JointMap {
   std::vector<int> dof;       ///< per library joint: index in qvel / qfrc
   std::vector<int> actuator;  ///< per library joint: its motor, or -1 (mimic joints)
   std::array<int, 2> paddle_site{{-1, -1}};
+  int ball_joint = -1;        ///< the ball's free joint (ball_state, set_ball_state)
   int ball_qpos = -1;         ///< 7 entries: position, quaternion (w x y z)
   int ball_dof = -1;          ///< 6 entries: linear velocity (world), angular velocity (ball frame)
   int ball_body = -1;
@@ -108,6 +110,12 @@ JointMap map_joints(const Model& model, const robot::RobotModel& robot, const st
 /// Sets the robot joints of qpos to q (library order, mimic joints included) and runs
 /// mj_kinematics. q must have robot.nq() entries.
 void set_configuration(const Model& model, const JointMap& map, const Eigen::Ref<const Eigen::VectorXd>& q);
+
+/// The ball's state in the world frame (p, v, and the spin w rotated from MuJoCo's ball
+/// frame), read from qpos / qvel: what a plant's camera takes its frames of.
+ball::BallState ball_state(const Model& model, int ball_joint);
+/// Places the ball at `state` (world frame), identity orientation; qpos / qvel only.
+void set_ball_state(const Model& model, int ball_joint, const ball::BallState& state);
 
 /// The world pose of a site after mj_kinematics / mj_forward.
 robot::Iso3 site_pose(const Model& model, int site);
