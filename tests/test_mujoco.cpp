@@ -4,6 +4,8 @@
 
 #include <mujoco/mujoco.h>
 
+#include <kdl/treeidsolver_recursive_newton_euler.hpp>
+
 #include <cmath>
 #include <random>
 
@@ -62,6 +64,60 @@ void check_kinematics(const robot::JugglingRobot& robot) {
 }
 
 }  // namespace
+
+// The inertias: MuJoCo's gravity torques (qfrc_bias at rest) and mass matrix (armature 0)
+// against KDL's recursive Newton-Euler on the same tree, at 20 random configurations. The
+// only difference allowed is MuJoCo's boundmass (1e-6 kg on massless frames, about a metre
+// from the joints: 1e-5 N m).
+void check_dynamics(const robot::JugglingRobot& robot) {
+  mujoco::WorldSetting w;
+  w.armature = 0.0;
+  mujoco::Model m = mujoco::Model::load(mujoco::generate_mjcf(robot, w));
+  const robot::RobotModel& model = *robot.model();
+  const std::array<std::string, 2> paddles{robot.description().paddles[0].frame, robot.description().paddles[1].frame};
+  const mujoco::JointMap map = mujoco::map_joints(m, model, paddles);
+  const KDL::Tree& tree = robot.assembled_description().tree;
+  KDL::TreeIdSolver_RNE gravity_rne(tree, KDL::Vector(0, 0, -w.gravity)), inertia_rne(tree, KDL::Vector::Zero());
+  const unsigned n = tree.getNrOfJoints();
+  ASSERT_EQ(static_cast<int>(n), model.nq());
+  const int nv = m.model()->nv;
+  std::vector<double> M(static_cast<std::size_t>(nv * nv));
+  std::mt19937 rng(11);
+  double worst_g = 0.0, worst_m = 0.0, largest_g = 0.0;
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd q(model.nq());
+    for (int i = 0; i < model.nq(); ++i) {
+      double lo = model.lower_limits()[i], hi = model.upper_limits()[i];
+      if (!std::isfinite(lo) || !std::isfinite(hi)) lo = -kPi, hi = kPi;
+      q[i] = std::uniform_real_distribution<double>(lo, hi)(rng);
+    }
+    mujoco::set_configuration(m, map, q);
+    mj_forward(m.model(), m.data());
+    mj_fullM(m.model(), M.data(), m.data()->qM);
+    KDL::JntArray kq(n), zero(n), tau(n);
+    for (unsigned i = 0; i < n; ++i) kq(i) = q[static_cast<Eigen::Index>(i)];
+    ASSERT_GE(gravity_rne.CartToJnt(kq, zero, zero, KDL::WrenchMap(), tau), 0);
+    for (unsigned i = 0; i < n; ++i) {
+      worst_g = std::max(worst_g, std::abs(m.data()->qfrc_bias[map.dof[i]] - tau(i)));
+      largest_g = std::max(largest_g, std::abs(tau(i)));
+    }
+    for (unsigned j = 0; j < n; ++j) {
+      KDL::JntArray e(n);
+      e(j) = 1.0;
+      ASSERT_GE(inertia_rne.CartToJnt(kq, zero, e, KDL::WrenchMap(), tau), 0);
+      for (unsigned i = 0; i < n; ++i)
+        worst_m = std::max(worst_m, std::abs(M[static_cast<std::size_t>(map.dof[i] * nv + map.dof[j])] - tau(i)));
+    }
+  }
+  std::printf("dynamics: gravity torques up to %.3g N m, worst difference %.2e N m; mass matrix worst difference %.2e\n", largest_g, worst_g, worst_m);
+  EXPECT_GT(largest_g, 1.0);  // the check has something to check
+  EXPECT_LT(worst_g, 1e-4);   // N m
+  EXPECT_LT(worst_m, 1e-5);   // kg m^2
+}
+
+TEST(MujocoModel, CaseStudyRobotDynamicsMatchKdl) { check_dynamics(*scenario_robot("case1.yaml")); }
+
+TEST(MujocoModel, BaxterDynamicsMatchKdl) { check_dynamics(*scenario_robot("baxter_case1.yaml")); }
 
 TEST(MujocoModel, CaseStudyRobotKinematicsMatchTheLibrary) { check_kinematics(*scenario_robot("case1.yaml")); }
 
