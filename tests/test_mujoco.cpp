@@ -290,6 +290,12 @@ TEST(MujocoCalibrate, RecoversRestitutionAndDragOfAKnownSetting) {
   EXPECT_NEAR(c.kd_flight, c.truth.kd, 0.03 * c.truth.kd);
   EXPECT_NEAR(c.kl_flight, c.truth.kl, 0.05 * c.truth.kl);
   EXPECT_LT(c.trajectory_prediction_error, 2e-3);  // m after 0.5 s (MuJoCo's Euler step's own error)
+  // MuJoCo on one thread is deterministic: a second calibration is bit-identical
+  const mujoco::Calibration again = mujoco::calibrate(o);
+  EXPECT_EQ(again.e, c.e);
+  EXPECT_EQ(again.kp, c.kp);
+  EXPECT_EQ(again.kd_flight, c.kd_flight);
+  EXPECT_EQ(again.kl_flight, c.kl_flight);
   EXPECT_GT(c.kp, 0.0);
   EXPECT_TRUE(std::isfinite(c.impact_cov(0, 0)) && c.impact_cov(0, 0) > 0.0);
   EXPECT_TRUE(std::isfinite(c.flight_cov(0, 0)) && c.flight_cov(0, 0) > 0.0);
