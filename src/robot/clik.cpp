@@ -121,8 +121,17 @@ ClikResult Clik::invalid_count(const Eigen::Ref<const VecX>& q, Eigen::Ref<VecX>
   return result;
 }
 
+// The weighted damped least-squares solve (docs/model.md section 6) in four steps:
+// factorise (damping), the primary and null-space terms, the gaze projection, the split
+// into qdot1 (primary) and qdot2 (lower priority).
 bool Clik::solve_weighted(bool gaze_active, double& min_sv, double& lambda) {
-  const RobotModel& m = *model_;
+  if (!factorise_damped(min_sv, lambda)) return false;
+  primary_and_null_space();
+  if (gaze_active && !project_gaze()) return false;
+  return split_priorities();
+}
+
+bool Clik::factorise_damped(double& min_sv, double& lambda) {
   Jw_.noalias() = J_ * s_.asDiagonal();
   A_.noalias() = Jw_ * Jw_.transpose();
   eig_.compute(A_, Eigen::EigenvaluesOnly);
@@ -137,7 +146,10 @@ bool Clik::solve_weighted(bool gaze_active, double& min_sv, double& lambda) {
   lambda = std::sqrt(lambda2);
   A_.diagonal().array() += lambda2;
   llt_.compute(A_);
-  if (llt_.info() != Eigen::Success) return false;
+  return llt_.info() == Eigen::Success;
+}
+
+void Clik::primary_and_null_space() {
   y_ = r_;
   llt_.solveInPlace(y_);
   u_.noalias() = Jw_.transpose() * y_;
@@ -154,26 +166,31 @@ bool Clik::solve_weighted(bool gaze_active, double& min_sv, double& lambda) {
     llt_.solveInPlace(tmp_m_);
     u0_.noalias() -= Jw_.transpose() * tmp_m_;
   }
+}
 
-  if (gaze_active) {
-    Jgw_.noalias() = Jg_ * s_.asDiagonal();
-    B_.noalias() = Jw_ * Jgw_.transpose();
-    llt_.solveInPlace(B_);
-    M_ = Jgw_;
-    M_.noalias() -= B_.transpose() * Jw_;            // Jg N1 (weighted)
-    G_.noalias() = M_ * M_.transpose();
-    G_.diagonal().array() += options_.gaze_damping * options_.gaze_damping + 1e-12;
-    const Eigen::LLT<Eigen::Matrix2d> g_llt(G_);
-    if (g_llt.info() != Eigen::Success) return false;
-    tmp2_.noalias() = Jgw_ * u_;
-    tmp2_ = g_llt.solve(rg_ - tmp2_);
-    u_.noalias() += M_.transpose() * tmp2_;
-    if (options_.null_space_gain > 0.0) {
-      tmp2_.noalias() = M_ * u0_;
-      tmp2_ = g_llt.solve(tmp2_);
-      u0_.noalias() -= M_.transpose() * tmp2_;
-    }
+bool Clik::project_gaze() {
+  Jgw_.noalias() = Jg_ * s_.asDiagonal();
+  B_.noalias() = Jw_ * Jgw_.transpose();
+  llt_.solveInPlace(B_);
+  M_ = Jgw_;
+  M_.noalias() -= B_.transpose() * Jw_;            // Jg N1 (weighted)
+  G_.noalias() = M_ * M_.transpose();
+  G_.diagonal().array() += options_.gaze_damping * options_.gaze_damping + 1e-12;
+  const Eigen::LLT<Eigen::Matrix2d> g_llt(G_);
+  if (g_llt.info() != Eigen::Success) return false;
+  tmp2_.noalias() = Jgw_ * u_;
+  tmp2_ = g_llt.solve(rg_ - tmp2_);
+  u_.noalias() += M_.transpose() * tmp2_;
+  if (options_.null_space_gain > 0.0) {
+    tmp2_.noalias() = M_ * u0_;
+    tmp2_ = g_llt.solve(tmp2_);
+    u0_.noalias() -= M_.transpose() * tmp2_;
   }
+  return true;
+}
+
+bool Clik::split_priorities() {
+  const RobotModel& m = *model_;
   // qdot = qdot1 (primary) + qdot2 (gaze and null-space terms), kept apart so that the
   // velocity limits can cut the lower-priority part first.
   u0_ += u_;
@@ -192,39 +209,28 @@ bool Clik::solve_weighted(bool gaze_active, double& min_sv, double& lambda) {
   return qdot_.allFinite();
 }
 
-ClikResult Clik::step(const Eigen::Ref<const VecX>& q, const PoseTarget* targets, const GazeTarget& gaze,
-                      Eigen::Ref<VecX> q_next) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const RobotModel& m = *model_;
-  const int n = m.nq();
-  const int ne = num_end_effectors();
-  ClikResult result;
-  auto finish = [&](ClikStatus status) {
-    result.status = status;
-    if (static_cast<int>(status) < 0) {
-      if (q_next.size() == q.size()) q_next = q;
-      qdot_.setZero();
-    }
-    result.time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    return result;
-  };
-  if (q.size() != n || q_next.size() != n || targets == nullptr || !q.allFinite()) return finish(ClikStatus::kInvalidInput);
-  for (int e = 0; e < ne; ++e) {
+bool Clik::valid_input(const Eigen::Ref<const VecX>& q, const PoseTarget* targets, const GazeTarget& gaze,
+                       const Eigen::Ref<VecX>& q_next) const {
+  const int n = model_->nq();
+  if (q.size() != n || q_next.size() != n || targets == nullptr || !q.allFinite()) return false;
+  for (int e = 0; e < num_end_effectors(); ++e) {
     const PoseTarget& t = targets[e];
     const double qn = t.world_q.norm();
     if (!finite3(t.world_p) || !finite3(t.world_v) || !finite3(t.world_w) || !t.world_q.coeffs().allFinite() ||
         !(qn > 0.5 && qn < 2.0))
-      return finish(ClikStatus::kInvalidInput);
+      return false;
   }
-  const bool gaze_active = gaze.active && gaze_frame_ >= 0;
-  if (gaze_active && (!finite3(gaze.world_p) || !finite3(gaze.world_v))) return finish(ClikStatus::kInvalidInput);
+  return !(gaze.active && gaze_frame_ >= 0) || (finite3(gaze.world_p) && finite3(gaze.world_v));
+}
 
+void Clik::primary_task(const Eigen::Ref<const VecX>& q, const PoseTarget* targets, ClikResult& result) {
+  const RobotModel& m = *model_;
   kin_q_ = q;
   forward_kinematics(m, kin_, q);
 
   // Primary task: stacked pose errors and Jacobians.
   J_.setZero();
-  for (int e = 0; e < ne; ++e) {
+  for (int e = 0; e < num_end_effectors(); ++e) {
     const PoseTarget& t = targets[e];
     const Iso3& T = kin_.world_T_frame[static_cast<std::size_t>(ee_frames_[static_cast<std::size_t>(e)])];
     const Vec3 p = T.translation();
@@ -243,38 +249,41 @@ ClikResult Clik::step(const Eigen::Ref<const VecX>& q, const PoseTarget* targets
     frame_jacobian(m, kin_, ee_chains_[static_cast<std::size_t>(e)], p, block);
   }
   fold_mimic_columns(m, J_);
+}
 
+void Clik::gaze_task(const GazeTarget& gaze, ClikResult& result) {
+  const RobotModel& m = *model_;
   // Secondary task: gaze (2 rows, the angular velocity across the optical axis).
-  if (gaze_active) {
-    const Iso3& T = kin_.world_T_frame[static_cast<std::size_t>(gaze_frame_)];
-    const Vec3 a = T.linear() * gaze_axis_;
-    const Vec3 d = gaze.world_p - T.translation();
-    const double dist = d.norm();
-    if (dist > 1e-6) {
-      const Vec3 dn = d / dist;
-      const Vec3 err = a.cross(dn);
-      result.gaze_error = std::atan2(err.norm(), a.dot(dn));
-      const Vec3 w_des = dn.cross(gaze.world_v) / dist + options_.gaze_gain * err;
-      // Basis across the optical axis.
-      const Vec3 b1 = a.unitOrthogonal();
-      const Vec3 b2 = a.cross(b1);
-      Jg6_.setZero();
-      frame_jacobian(m, kin_, gaze_chain_, T.translation(), Jg6_);
-      fold_mimic_columns(m, Jg6_);
-      Jg_.row(0).noalias() = b1.transpose() * Jg6_.bottomRows<3>();
-      Jg_.row(1).noalias() = b2.transpose() * Jg6_.bottomRows<3>();
-      rg_ << b1.dot(w_des), b2.dot(w_des);
-    } else {
-      Jg_.setZero();
-      rg_.setZero();
-    }
+  const Iso3& T = kin_.world_T_frame[static_cast<std::size_t>(gaze_frame_)];
+  const Vec3 a = T.linear() * gaze_axis_;
+  const Vec3 d = gaze.world_p - T.translation();
+  const double dist = d.norm();
+  if (dist > 1e-6) {
+    const Vec3 dn = d / dist;
+    const Vec3 err = a.cross(dn);
+    result.gaze_error = std::atan2(err.norm(), a.dot(dn));
+    const Vec3 w_des = dn.cross(gaze.world_v) / dist + options_.gaze_gain * err;
+    // Basis across the optical axis.
+    const Vec3 b1 = a.unitOrthogonal();
+    const Vec3 b2 = a.cross(b1);
+    Jg6_.setZero();
+    frame_jacobian(m, kin_, gaze_chain_, T.translation(), Jg6_);
+    fold_mimic_columns(m, Jg6_);
+    Jg_.row(0).noalias() = b1.transpose() * Jg6_.bottomRows<3>();
+    Jg_.row(1).noalias() = b2.transpose() * Jg6_.bottomRows<3>();
+    rg_ << b1.dot(w_des), b2.dot(w_des);
+  } else {
+    Jg_.setZero();
+    rg_.setZero();
   }
+}
 
+bool Clik::weighted_passes(const Eigen::Ref<const VecX>& q, bool gaze_active, ClikResult& result) {
   // Pass 1 with the nominal weights.
   f_.setOnes();
   s_ = weights_.cwiseSqrt();
   double min_sv = 0.0, lambda = 0.0;
-  if (!solve_weighted(gaze_active, min_sv, lambda)) return finish(ClikStatus::kNumericalFailure);
+  if (!solve_weighted(gaze_active, min_sv, lambda)) return false;
 
   // Pass 2 if a joint moves towards a limit inside the buffer zone: weight it down.
   if (options_.limit_buffer > 0.0) {
@@ -290,24 +299,22 @@ ClikResult Clik::step(const Eigen::Ref<const VecX>& q, const PoseTarget* targets
     }
     if (slowed > 0) {
       s_ = (weights_.array() * f_.array()).sqrt().matrix();
-      if (!solve_weighted(gaze_active, min_sv, lambda)) return finish(ClikStatus::kNumericalFailure);
+      if (!solve_weighted(gaze_active, min_sv, lambda)) return false;
       result.slowed_joints = slowed;
     }
   }
   result.min_singular_value = min_sv;
   result.damping = lambda;
+  return true;
+}
 
+void Clik::joint_bounds(const Eigen::Ref<const VecX>& q) {
   // Joint bounds of this step (docs/timing.md, "CLIK within the limits"): the velocity
   // limits, and the position limits folded in, so that q + dt qdot stays in its range (a
-  // joint already outside may only move back). By priority: first shrink the
-  // lower-priority part qdot2 (gaze, null space) by alpha in [0, 1]; if the primary part
-  // alone breaks a bound, drop qdot2 and saturate the most overdriven joint at its bound,
-  // the others taking over its share of the task (one more weighted solve per joint, up to
-  // max_saturations); if that cannot meet the task within the bounds, scale qdot1
-  // uniformly (its direction, hence the task direction, is kept).
+  // joint already outside may only move back).
   const double inf = std::numeric_limits<double>::infinity();
   const double dt = options_.dt;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < model_->nq(); ++i) {
     double lo = -inf, hi = inf;
     if (options_.respect_velocity_limits) {
       lo = -vmax_[i];
@@ -320,96 +327,152 @@ ClikResult Clik::step(const Eigen::Ref<const VecX>& q, const PoseTarget* targets
     lo_[i] = lo;
     hi_[i] = hi;
   }
-  auto within = [&](const VecX& v) {
+}
+
+bool Clik::within_bounds(const VecX& v) const {
+  for (int i = 0; i < v.size(); ++i)
+    if (v[i] < lo_[i] || v[i] > hi_[i]) return false;
+  return true;
+}
+
+double Clik::cut_secondary() {
+  double alpha = 1.0;
+  for (int i = 0; i < model_->nq(); ++i) {
+    const double v = qdot1_[i] + qdot2_[i];
+    if (v >= lo_[i] && v <= hi_[i]) continue;
+    const double bound = v > hi_[i] ? hi_[i] - qdot1_[i] : lo_[i] - qdot1_[i];
+    alpha = std::min(alpha, std::max(0.0, bound / qdot2_[i]));
+  }
+  if (alpha < 1.0) qdot_ = qdot1_ + alpha * qdot2_;
+  return alpha;
+}
+
+bool Clik::saturate_in_null_space(int& saturated) {
+  const RobotModel& m = *model_;
+  const int n = m.nq();
+  qfree_ = qdot1_;  // the unsaturated primary motion (the fallback scales it)
+  r0_ = r_;
+  qsat_.setZero();
+  while (saturated < options_.max_saturations) {
+    int worst = -1;
+    double worst_ratio = 1.0;
+    for (int i = 0; i < n; ++i) {
+      if (s_[i] <= 0.0) continue;  // locked, weighted to 0 at a limit, or saturated already
+      const double v = qdot1_[i];
+      const double bound = v > hi_[i] ? hi_[i] : v < lo_[i] ? lo_[i] : v;
+      if (bound == v) continue;
+      const double ratio = std::abs(v) / std::max(std::abs(bound), 1e-300);
+      if (ratio > worst_ratio) {
+        worst_ratio = ratio;
+        worst = i;
+      }
+    }
+    if (worst < 0) break;
+    qsat_[worst] = std::clamp(qdot1_[worst], lo_[worst], hi_[worst]);
+    s_[worst] = 0.0;
+    ++saturated;
+    r_ = r0_;
+    r_.noalias() -= J_ * qsat_;  // the saturated joints' share of the task
+    double sv = 0.0, lam = 0.0;
+    if (!solve_weighted(false, sv, lam)) return false;
     for (int i = 0; i < n; ++i)
-      if (v[i] < lo_[i] || v[i] > hi_[i]) return false;
-    return true;
-  };
+      if (s_[i] <= 0.0 && qsat_[i] != 0.0) qdot1_[i] = qsat_[i];
+    for (int i = 0; i < n; ++i) {
+      const JointInfo& j = m.joints()[static_cast<std::size_t>(i)];
+      if (j.mimic_of >= 0) qdot1_[i] = j.mimic_multiplier * qdot1_[j.mimic_of];
+    }
+  }
+  r_ = r0_;
+  return true;
+}
+
+bool Clik::saturation_meets_task(int saturated) {
+  // Accepted when within the bounds and the task is met as well as without saturation.
+  if (saturated == 0 || !within_bounds(qdot1_)) return false;
+  tmp_m_.noalias() = J_ * qdot1_;
+  tmp_m_ -= r0_;
+  const double res_sat = tmp_m_.norm();
+  tmp_m_.noalias() = J_ * qfree_;
+  tmp_m_ -= r0_;
+  return res_sat <= tmp_m_.norm() + 1e-9 * (1.0 + r0_.norm());
+}
+
+double Clik::scale_primary() {
+  double scale = 1.0;
+  qdot1_ = qfree_;
+  for (int i = 0; i < model_->nq(); ++i) {
+    const double v = qfree_[i];
+    if (v > hi_[i]) scale = std::min(scale, hi_[i] / v);
+    else if (v < lo_[i]) scale = std::min(scale, lo_[i] / v);
+  }
+  scale = std::max(0.0, scale);
+  qdot_ = scale * qfree_;
+  return scale;
+}
+
+bool Clik::respect_bounds(ClikResult& result) {
+  // By priority (docs/timing.md, "CLIK within the limits"): first shrink the
+  // lower-priority part qdot2 (gaze, null space) by alpha in [0, 1]; if the primary part
+  // alone breaks a bound, drop qdot2 and saturate the most overdriven joint at its bound,
+  // the others taking over its share of the task (one more weighted solve per joint, up to
+  // max_saturations); if that cannot meet the task within the bounds, scale qdot1
+  // uniformly (its direction, hence the task direction, is kept).
   double scale = 1.0, alpha = 1.0;
   int saturated = 0;
-  if (within(qdot1_)) {
-    for (int i = 0; i < n; ++i) {
-      const double v = qdot1_[i] + qdot2_[i];
-      if (v >= lo_[i] && v <= hi_[i]) continue;
-      const double bound = v > hi_[i] ? hi_[i] - qdot1_[i] : lo_[i] - qdot1_[i];
-      alpha = std::min(alpha, std::max(0.0, bound / qdot2_[i]));
-    }
-    if (alpha < 1.0) qdot_ = qdot1_ + alpha * qdot2_;
+  if (within_bounds(qdot1_)) {
+    alpha = cut_secondary();
   } else {
     alpha = 0.0;
-    qfree_ = qdot1_;  // the unsaturated primary motion (the fallback below scales it)
-    r0_ = r_;
-    qsat_.setZero();
-    while (saturated < options_.max_saturations) {
-      int worst = -1;
-      double worst_ratio = 1.0;
-      for (int i = 0; i < n; ++i) {
-        if (s_[i] <= 0.0) continue;  // locked, weighted to 0 at a limit, or saturated already
-        const double v = qdot1_[i];
-        const double bound = v > hi_[i] ? hi_[i] : v < lo_[i] ? lo_[i] : v;
-        if (bound == v) continue;
-        const double ratio = std::abs(v) / std::max(std::abs(bound), 1e-300);
-        if (ratio > worst_ratio) {
-          worst_ratio = ratio;
-          worst = i;
-        }
-      }
-      if (worst < 0) break;
-      qsat_[worst] = std::clamp(qdot1_[worst], lo_[worst], hi_[worst]);
-      s_[worst] = 0.0;
-      ++saturated;
-      r_ = r0_;
-      r_.noalias() -= J_ * qsat_;  // the saturated joints' share of the task
-      double sv = 0.0, lam = 0.0;
-      if (!solve_weighted(false, sv, lam)) return finish(ClikStatus::kNumericalFailure);
-      for (int i = 0; i < n; ++i)
-        if (s_[i] <= 0.0 && qsat_[i] != 0.0) qdot1_[i] = qsat_[i];
-      for (int i = 0; i < n; ++i) {
-        const JointInfo& j = m.joints()[static_cast<std::size_t>(i)];
-        if (j.mimic_of >= 0) qdot1_[i] = j.mimic_multiplier * qdot1_[j.mimic_of];
-      }
-    }
-    r_ = r0_;
-    // Accepted when within the bounds and the task is met as well as without saturation.
-    bool met = saturated > 0 && within(qdot1_);
-    if (met) {
-      tmp_m_.noalias() = J_ * qdot1_;
-      tmp_m_ -= r0_;
-      const double res_sat = tmp_m_.norm();
-      tmp_m_.noalias() = J_ * qfree_;
-      tmp_m_ -= r0_;
-      met = res_sat <= tmp_m_.norm() + 1e-9 * (1.0 + r0_.norm());
-    }
-    if (met) {
+    if (!saturate_in_null_space(saturated)) return false;
+    if (saturation_meets_task(saturated)) {
       qdot_ = qdot1_;
     } else {
       saturated = 0;
-      qdot1_ = qfree_;
-      for (int i = 0; i < n; ++i) {
-        const double v = qfree_[i];
-        if (v > hi_[i]) scale = std::min(scale, hi_[i] / v);
-        else if (v < lo_[i]) scale = std::min(scale, lo_[i] / v);
-      }
-      scale = std::max(0.0, scale);
-      qdot_ = scale * qfree_;
+      scale = scale_primary();
     }
   }
   result.velocity_scale = scale;
   result.secondary_scale = alpha;
   result.saturated_joints = saturated;
+  return true;
+}
 
+bool Clik::integrate(const Eigen::Ref<const VecX>& q, Eigen::Ref<VecX> q_next) const {
   q_next = q + options_.dt * qdot_;
-  m.apply_mimic(q_next);
+  model_->apply_mimic(q_next);
   if (options_.respect_position_limits)  // rounding of q + dt (limit - q) / dt
     for (const int i : limited_joints_)
       if (q[i] >= lower_[i] && q[i] <= upper_[i]) q_next[i] = std::clamp(q_next[i], lower_[i], upper_[i]);
-  if (!q_next.allFinite()) return finish(ClikStatus::kNumericalFailure);
+  return q_next.allFinite();
+}
+
+ClikResult Clik::step(const Eigen::Ref<const VecX>& q, const PoseTarget* targets, const GazeTarget& gaze,
+                      Eigen::Ref<VecX> q_next) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ClikResult result;
+  auto finish = [&](ClikStatus status) {
+    result.status = status;
+    if (static_cast<int>(status) < 0) {
+      if (q_next.size() == q.size()) q_next = q;
+      qdot_.setZero();
+    }
+    result.time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+  };
+  if (!valid_input(q, targets, gaze, q_next)) return finish(ClikStatus::kInvalidInput);
+  const bool gaze_active = gaze.active && gaze_frame_ >= 0;
+  primary_task(q, targets, result);
+  if (gaze_active) gaze_task(gaze, result);
+  if (!weighted_passes(q, gaze_active, result)) return finish(ClikStatus::kNumericalFailure);
+  joint_bounds(q);
+  if (!respect_bounds(result)) return finish(ClikStatus::kNumericalFailure);
+  if (!integrate(q, q_next)) return finish(ClikStatus::kNumericalFailure);
 
   ClikStatus status = ClikStatus::kOk;
-  if (alpha < 1.0) status = ClikStatus::kSecondaryLimited;
-  if (min_sv < options_.singular_threshold) status = ClikStatus::kNearSingular;
+  if (result.secondary_scale < 1.0) status = ClikStatus::kSecondaryLimited;
+  if (result.min_singular_value < options_.singular_threshold) status = ClikStatus::kNearSingular;
   if (result.slowed_joints > 0) status = ClikStatus::kJointLimitSlowed;
-  if (scale < 1.0) status = ClikStatus::kVelocityLimited;
+  if (result.velocity_scale < 1.0) status = ClikStatus::kVelocityLimited;
   return finish(status);
 }
 

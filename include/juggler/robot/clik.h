@@ -187,8 +187,27 @@ class Clik {
 
  private:
   ClikResult invalid_count(const Eigen::Ref<const VecX>& q, Eigen::Ref<VecX> q_next);
+  // The steps of step(), in order (src/robot/clik.cpp). Each returns false on a numerical
+  // failure where it can fail.
+  bool valid_input(const Eigen::Ref<const VecX>& q, const PoseTarget* targets, const GazeTarget& gaze,
+                   const Eigen::Ref<VecX>& q_next) const;
+  void primary_task(const Eigen::Ref<const VecX>& q, const PoseTarget* targets, ClikResult& result);  // FK, errors, J
+  void gaze_task(const GazeTarget& gaze, ClikResult& result);                                       // Jg, rg
+  bool weighted_passes(const Eigen::Ref<const VecX>& q, bool gaze_active, ClikResult& result);       // nominal, near limits
+  void joint_bounds(const Eigen::Ref<const VecX>& q);                                               // lo_, hi_
+  bool respect_bounds(ClikResult& result);  // secondary cut, saturation, uniform scale
+  bool integrate(const Eigen::Ref<const VecX>& q, Eigen::Ref<VecX> q_next) const;
   // One weighted solve with column scales s_ (fills u_ -> qdot_). Returns false on failure.
   bool solve_weighted(bool gaze_active, double& min_sv, double& lambda);
+  bool factorise_damped(double& min_sv, double& lambda);  // Jw_, A_, llt_: the damping
+  void primary_and_null_space();                          // y_, u_, u0_
+  bool project_gaze();                                    // the gaze task in the primary null space
+  bool split_priorities();                                // qdot1_, qdot2_, qdot_
+  bool within_bounds(const VecX& v) const;
+  double cut_secondary();                                 // alpha
+  bool saturate_in_null_space(int& saturated);
+  bool saturation_meets_task(int saturated);
+  double scale_primary();                                 // the uniform scale
 
   std::shared_ptr<const RobotModel> model_;
   ClikOptions options_;
