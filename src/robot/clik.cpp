@@ -15,6 +15,27 @@ void require(bool ok, const std::string& field, const std::string& range, double
     throw std::invalid_argument("ClikOptions::" + field + " = " + std::to_string(value) + ": expected " + range);
 }
 bool finite3(const Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
+// The cold start of the inverse iteration: fixed vectors with no symmetry (not
+// orthogonal to the eigenvectors a symmetric robot's mirrored arms give), orthonormal.
+bool orthonormalise(Eigen::Ref<Eigen::Matrix<double, Eigen::Dynamic, 2>> X) {
+  for (int pass = 0; pass < 2; ++pass) {   // Gram-Schmidt, twice (Giraud et al. 2005)
+    const double n0 = X.col(0).norm();
+    if (!(n0 > 0.0) || !std::isfinite(n0)) return false;
+    X.col(0) /= n0;
+    X.col(1) -= X.col(0).dot(X.col(1)) * X.col(0);
+    const double n1 = X.col(1).norm();
+    if (!(n1 > 1e-300) || !std::isfinite(n1)) return false;
+    X.col(1) /= n1;
+  }
+  return true;
+}
+void reset_warm_start(Eigen::Ref<Eigen::Matrix<double, Eigen::Dynamic, 2>> X) {
+  for (int i = 0; i < X.rows(); ++i) {
+    X(i, 0) = 1.0 + 0.37 * i;
+    X(i, 1) = std::cos(1.3 * i + 0.4);
+  }
+  orthonormalise(X);
+}
 }  // namespace
 
 void ClikOptions::validate() const {
@@ -89,6 +110,12 @@ Clik::Clik(std::shared_ptr<const RobotModel> model, const ClikFrames& frames, co
   M_ = MatX::Zero(2, n);
   B_ = MatX::Zero(rows, 2);
   A_ = MatX::Zero(rows, rows);
+  Ad_ = MatX::Zero(rows, rows);
+  C_ = MatX::Zero(rows, rows);
+  X_ = MatX::Zero(rows, 2 * (2 + options_.max_saturations));   // pass 1, pass 2, the saturation solves
+  for (int j = 0; j < X_.cols(); j += 2) reset_warm_start(X_.middleCols<2>(j));
+  Z_ = MatX::Zero(rows, 2);
+  AZ_ = MatX::Zero(rows, 2);
   r_ = VecX::Zero(rows);
   y_ = VecX::Zero(rows);
   tmp_m_ = VecX::Zero(rows);
@@ -110,6 +137,7 @@ Clik::Clik(std::shared_ptr<const RobotModel> model, const ClikFrames& frames, co
   // Eigen 3.4 and the assignment copies it (UBSan: "load of value 32767, which is not a
   // valid value for type 'ComputationInfo'"). compute() sizes and sets every member.
   llt_.compute(MatX::Identity(rows, rows));
+  llt_cert_.compute(MatX::Identity(rows, rows));
   eig_.compute(MatX::Identity(rows, rows), Eigen::EigenvaluesOnly);
 }
 
@@ -134,19 +162,100 @@ bool Clik::solve_weighted(bool gaze_active, double& min_sv, double& lambda) {
 bool Clik::factorise_damped(double& min_sv, double& lambda) {
   Jw_.noalias() = J_ * s_.asDiagonal();
   A_.noalias() = Jw_ * Jw_.transpose();
-  eig_.compute(A_, Eigen::EigenvaluesOnly);
-  if (eig_.info() != Eigen::Success) return false;
-  min_sv = std::sqrt(std::max(0.0, eig_.eigenvalues()[0]));
-  double lambda2 = options_.damping * options_.damping;
-  if (options_.damping_mode == ClikOptions::Damping::kAdaptive) {
-    const double ratio = min_sv / options_.singular_threshold;
-    lambda2 = ratio < 1.0 ? lambda2 * (1.0 - ratio * ratio) : 0.0;
+  const bool adaptive = options_.damping_mode == ClikOptions::Damping::kAdaptive;
+  // lambda^2 = max(lambda^2, 1e-12): the floor keeps the factorisation defined for locked rows.
+  auto damping_of = [&](double sv) {
+    double lambda2 = options_.damping * options_.damping;
+    if (adaptive) {
+      const double ratio = sv / options_.singular_threshold;
+      lambda2 = ratio < 1.0 ? lambda2 * (1.0 - ratio * ratio) : 0.0;
+    }
+    return std::max(lambda2, 1e-12);
+  };
+  auto factorise = [&](double lambda2) {
+    Ad_ = A_;
+    Ad_.diagonal().array() += lambda2;
+    llt_.compute(Ad_);
+    return llt_.info() == Eigen::Success;
+  };
+  // The estimate works on the factorisation the solve needs: with fixed damping the final
+  // one; adaptive, the one of the floor (the final one unless near singular, s < eps).
+  const double delta = adaptive ? 1e-12 : damping_of(0.0);
+  double mu = 0.0;
+  const bool estimated = !options_.exact_sigma_min && factorise(delta) && smallest_eigenvalue(delta, mu);
+  if (!estimated) {
+    if (!options_.exact_sigma_min) ++sigma_fallbacks_;
+    eig_.compute(A_, Eigen::EigenvaluesOnly);
+    if (eig_.info() != Eigen::Success) return false;
+    mu = eig_.eigenvalues()[0];
   }
-  lambda2 = std::max(lambda2, 1e-12);   // keeps the factorisation defined for locked rows
+  min_sv = std::sqrt(std::max(0.0, mu));
+  const double lambda2 = damping_of(min_sv);
   lambda = std::sqrt(lambda2);
-  A_.diagonal().array() += lambda2;
-  llt_.compute(A_);
-  return llt_.info() == Eigen::Success;
+  if (estimated && lambda2 == delta) return true;  // llt_ holds chol(A_ + lambda^2 I) already
+  return factorise(lambda2);
+}
+
+// Block inverse iteration (two vectors, so that two close smallest eigenvalues, e.g. a
+// robot's two arms in mirrored poses, do not slow it) on A_ + delta I = L L^T (llt_),
+// warm-started from this solve's vectors of the last step: Z = (A_ + delta I)^-1 X,
+// orthonormalised; Rayleigh-Ritz on span(Z): X = Z V with V the eigenvectors of the 2 x 2
+// Z^T (A_ + delta I) Z. Its smallest eigenvalue rho bounds the smallest eigenvalue of
+// A_ + delta I from above (Courant-Fischer): mu = rho - delta >= mu_min(A_), converging
+// as (mu_1 / mu_3)^2 per iteration. The bound from below is a certificate: the Cholesky
+// factorisation of A_ - (1 - tol) mu I succeeds only if every eigenvalue of A_ exceeds
+// (1 - tol) mu (Sylvester's inertia). Iterations stop when rho changes by less than
+// tol / 4 relative; at most kSigmaMinIterations, two certificates (at the first stop
+// and, if it failed, after up to three more iterations). mu below kSigmaMinFloor
+// trace(A_) is accepted as is (numerically singular; the eigensolver's own error there is
+// of the same order). No allocation: every vector and matrix is preallocated.
+bool Clik::smallest_eigenvalue(double delta, double& mu) {
+  const double tol = kSigmaMinTolerance;
+  const Eigen::Index slot = std::min<Eigen::Index>(solve_index_++, X_.cols() / 2 - 1);
+  auto X = X_.middleCols<2>(2 * slot);
+  if (!X.allFinite() || !(std::abs(X.col(0).squaredNorm() - 1.0) < 0.5)) reset_warm_start(X);
+  const double floor = kSigmaMinFloor * A_.trace();
+  double rho_prev = std::numeric_limits<double>::infinity();
+  int certificates = 0;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> ritz;
+  for (int k = 1; k <= kSigmaMinIterations; ++k) {
+    Z_ = X;
+    llt_.solveInPlace(Z_);
+    ++sigma_iterations_;
+    if (!orthonormalise(Z_)) break;
+    AZ_.noalias() = Ad_ * Z_;                    // Ad_ = A_ + delta I (factorise_damped)
+    Eigen::Matrix2d H;
+    H.noalias() = Z_.transpose() * AZ_;
+    H(0, 1) = H(1, 0) = 0.5 * (H(0, 1) + H(1, 0));
+    ritz.computeDirect(H);
+    X.noalias() = Z_ * ritz.eigenvectors();      // the smallest Ritz vector first
+    const double rho = ritz.eigenvalues()[0];
+    if (!std::isfinite(rho)) break;
+    mu = rho - delta;
+    const bool settled = rho_prev - rho <= 0.25 * tol * rho;
+    rho_prev = rho;
+    if (!settled && k < kSigmaMinIterations) continue;
+    if (mu <= floor) return true;
+    C_ = A_;
+    C_.diagonal().array() -= (1.0 - tol) * mu;
+    llt_cert_.compute(C_);
+    if (llt_cert_.info() == Eigen::Success) return true;
+    if (++certificates == 2) break;
+    k = std::max(k, kSigmaMinIterations - 3);  // a few more iterations, then the last certificate
+  }
+  // Not certified (slow convergence, or X without a component along the smallest
+  // eigenvector): the next step goes on from the first vector, the second one mixed
+  // with the cold start (a component along every eigenvector, in general).
+  if (X.allFinite()) {
+    Z_ = X;
+    reset_warm_start(X);
+    X.col(1) += Z_.col(1);
+    X.col(0) = Z_.col(0);
+    if (!orthonormalise(X)) reset_warm_start(X);
+  } else {
+    reset_warm_start(X);
+  }
+  return false;
 }
 
 void Clik::primary_and_null_space() {
@@ -305,6 +414,8 @@ bool Clik::weighted_passes(const Eigen::Ref<const VecX>& q, bool gaze_active, Cl
   }
   result.min_singular_value = min_sv;
   result.damping = lambda;
+  result.sigma_iterations = sigma_iterations_;   // the saturation solves (respect_bounds) add theirs
+  result.sigma_fallbacks = sigma_fallbacks_;
   return true;
 }
 
@@ -434,6 +545,8 @@ bool Clik::respect_bounds(ClikResult& result) {
   result.velocity_scale = scale;
   result.secondary_scale = alpha;
   result.saturated_joints = saturated;
+  result.sigma_iterations = sigma_iterations_;
+  result.sigma_fallbacks = sigma_fallbacks_;
   return true;
 }
 
@@ -460,6 +573,9 @@ ClikResult Clik::step(const Eigen::Ref<const VecX>& q, const PoseTarget* targets
     return result;
   };
   if (!valid_input(q, targets, gaze, q_next)) return finish(ClikStatus::kInvalidInput);
+  sigma_iterations_ = 0;
+  sigma_fallbacks_ = 0;
+  solve_index_ = 0;
   const bool gaze_active = gaze.active && gaze_frame_ >= 0;
   primary_task(q, targets, result);
   if (gaze_active) gaze_task(gaze, result);

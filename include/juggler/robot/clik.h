@@ -72,6 +72,16 @@ JUGGLER_STATUS_NAMES(ClikStatus,
     JUGGLER_STATUS_ROW(kNumericalFailure, "numerical failure: factorisation failed or non-finite result"));
 
 inline constexpr int kClikMaxEndEffectors = 4;
+/// The smallest singular value s of the weighted Jacobian Jw, without exact_sigma_min:
+/// the estimate s_est satisfies s <= s_est <= s / sqrt(1 - kSigmaMinTolerance) (relative
+/// error <= 5.1e-5), or s_est^2 is below kSigmaMinFloor * trace(Jw Jw^T) (numerically
+/// singular: s is as well), up to rounding of order 1e-16 trace(Jw Jw^T). At most
+/// kSigmaMinIterations inverse iterations and two Cholesky factorisations of the
+/// rows x rows matrix per solve; when they do not certify the bound, the full eigensolver
+/// (the fallback, ClikResult::sigma_fallbacks).
+inline constexpr double kSigmaMinTolerance = 1e-4;
+inline constexpr double kSigmaMinFloor = 1e-13;
+inline constexpr int kSigmaMinIterations = 8;
 
 struct ClikOptions {
   double dt = 1e-3;                ///< integration step (s), in (0, 0.1]
@@ -97,6 +107,11 @@ struct ClikOptions {
   double velocity_limit_fraction = 1.0;  ///< fraction of the URDF velocity limit used, in (0, 1]
   double gaze_gain = 40.0;         ///< gaze task gain (1/s), >= 0
   double gaze_damping = 0.05;      ///< damping of the gaze task, >= 0
+  /// The smallest singular value of the weighted Jacobian (adaptive damping, kNearSingular):
+  /// false, warm-started inverse iteration on the damped factorisation each solve needs
+  /// anyway, certified to kSigmaMinTolerance (src/robot/clik.cpp); true, a full symmetric
+  /// eigensolver on every solve (the reference, several times slower).
+  bool exact_sigma_min = false;
   /// Throws std::invalid_argument naming the field and its expected range.
   void validate() const;
 };
@@ -138,6 +153,8 @@ struct ClikResult {
   double gaze_error = 0.0;             ///< angle between optical axis and target (rad)
   double min_singular_value = 0.0;     ///< of the weighted primary Jacobian
   double damping = 0.0;                ///< lambda used
+  int sigma_iterations = 0;            ///< inverse iterations for min_singular_value, summed over the step's solves
+  int sigma_fallbacks = 0;             ///< solves where the estimate was not certified and the eigensolver ran
   /// < 1 when the limits kept the primary task from being met: the uniform scale applied
   /// (kVelocityLimited).
   double velocity_scale = 1.0;
@@ -200,6 +217,8 @@ class Clik {
   // One weighted solve with column scales s_ (fills u_ -> qdot_). Returns false on failure.
   bool solve_weighted(bool gaze_active, double& min_sv, double& lambda);
   bool factorise_damped(double& min_sv, double& lambda);  // Jw_, A_, llt_: the damping
+  // The smallest eigenvalue of A_ from llt_ = chol(A_ + delta I); false: not certified.
+  bool smallest_eigenvalue(double delta, double& mu);
   void primary_and_null_space();                          // y_, u_, u0_
   bool project_gaze();                                    // the gaze task in the primary null space
   bool split_priorities();                                // qdot1_, qdot2_, qdot_
@@ -223,12 +242,17 @@ class Clik {
   // Workspace (sized at construction).
   KinematicsData kin_;
   MatX J_, Jw_, Jg6_, Jg_, Jgw_, M_, B_;
-  MatX A_;
+  MatX A_, Ad_, C_;                    // Jw Jw^T; + lambda^2 I; - the certificate's shift
   VecX r_, y_, u_, u0_, tmp_m_, qdot_, qdot1_, qdot2_, s_, f_, kin_q_;
   Eigen::Matrix<double, 2, 1> rg_, tmp2_;
   Eigen::Matrix2d G_;
   Eigen::LLT<MatX> llt_;
+  Eigen::LLT<MatX> llt_cert_;
   Eigen::SelfAdjointEigenSolver<MatX> eig_;
+  MatX X_;                             // block inverse iteration: two vectors per solve of a step
+  Eigen::Matrix<double, Eigen::Dynamic, 2> Z_, AZ_;
+  int solve_index_ = 0;                // this step's solves so far
+  int sigma_iterations_ = 0, sigma_fallbacks_ = 0;  // this step's counts
 };
 
 }  // namespace juggler::robot
