@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -152,8 +153,20 @@ ClikResult Clik::invalid_count(const Eigen::Ref<const VecX>& q, Eigen::Ref<VecX>
 // The weighted damped least-squares solve (docs/model.md section 6) in four steps:
 // factorise (damping), the primary and null-space terms, the gaze projection, the split
 // into qdot1 (primary) and qdot2 (lower priority).
-bool Clik::solve_weighted(bool gaze_active, double& min_sv, double& lambda) {
-  if (!factorise_damped(min_sv, lambda)) return false;
+bool Clik::solve_weighted(bool gaze_active, double& min_sv, double& lambda, bool nominal) {
+  // The nominal weights at the q of the last step whose last solve was the nominal one
+  // (the cubic interpolation's node step, then the next tick's step): Jw_, A_ and llt_
+  // hold that factorisation still, bit for bit what factorise_damped would recompute.
+  if (nominal && nominal_valid_) {
+    min_sv = nominal_min_sv_;
+    lambda = nominal_lambda_;
+  } else {
+    nominal_valid_ = false;
+    if (!factorise_damped(min_sv, lambda)) return false;
+    nominal_valid_ = nominal;
+    nominal_min_sv_ = min_sv;
+    nominal_lambda_ = lambda;
+  }
   primary_and_null_space();
   if (gaze_active && !project_gaze()) return false;
   return split_priorities();
@@ -334,11 +347,20 @@ bool Clik::valid_input(const Eigen::Ref<const VecX>& q, const PoseTarget* target
 
 void Clik::primary_task(const Eigen::Ref<const VecX>& q, const PoseTarget* targets, ClikResult& result) {
   const RobotModel& m = *model_;
-  kin_q_ = q;
-  forward_kinematics(m, kin_, q);
+  // The kinematics and Jacobians depend on q only: at the q of the last step (bit for bit;
+  // the cubic interpolation's node step and the next tick's step) they are kept.
+  const bool same_q =
+      kin_valid_ && std::memcmp(q.data(), kin_q_.data(), static_cast<std::size_t>(q.size()) * sizeof(double)) == 0;
+  if (!same_q) {
+    kin_q_ = q;
+    forward_kinematics(m, kin_, q);
+    kin_valid_ = true;
+    gaze_jacobian_valid_ = false;
+    nominal_valid_ = false;
+    J_.setZero();
+  }
 
   // Primary task: stacked pose errors and Jacobians.
-  J_.setZero();
   for (int e = 0; e < num_end_effectors(); ++e) {
     const PoseTarget& t = targets[e];
     const Iso3& T = kin_.world_T_frame[static_cast<std::size_t>(ee_frames_[static_cast<std::size_t>(e)])];
@@ -354,10 +376,11 @@ void Clik::primary_task(const Eigen::Ref<const VecX>& q, const PoseTarget* targe
     result.max_orientation_error = std::max(result.max_orientation_error, result.orientation_error[static_cast<std::size_t>(e)]);
     r_.segment<3>(6 * e) = t.world_v + options_.gain_position * ep;
     r_.segment<3>(6 * e + 3) = t.world_w + options_.gain_orientation * eo;
+    if (same_q) continue;
     auto block = J_.middleRows(6 * e, 6);
     frame_jacobian(m, kin_, ee_chains_[static_cast<std::size_t>(e)], p, block);
   }
-  fold_mimic_columns(m, J_);
+  if (!same_q) fold_mimic_columns(m, J_);
 }
 
 void Clik::gaze_task(const GazeTarget& gaze, ClikResult& result) {
@@ -375,9 +398,12 @@ void Clik::gaze_task(const GazeTarget& gaze, ClikResult& result) {
     // Basis across the optical axis.
     const Vec3 b1 = a.unitOrthogonal();
     const Vec3 b2 = a.cross(b1);
-    Jg6_.setZero();
-    frame_jacobian(m, kin_, gaze_chain_, T.translation(), Jg6_);
-    fold_mimic_columns(m, Jg6_);
+    if (!gaze_jacobian_valid_) {   // kept with the kinematics (primary_task)
+      Jg6_.setZero();
+      frame_jacobian(m, kin_, gaze_chain_, T.translation(), Jg6_);
+      fold_mimic_columns(m, Jg6_);
+      gaze_jacobian_valid_ = true;
+    }
     Jg_.row(0).noalias() = b1.transpose() * Jg6_.bottomRows<3>();
     Jg_.row(1).noalias() = b2.transpose() * Jg6_.bottomRows<3>();
     rg_ << b1.dot(w_des), b2.dot(w_des);
@@ -392,7 +418,7 @@ bool Clik::weighted_passes(const Eigen::Ref<const VecX>& q, bool gaze_active, Cl
   f_.setOnes();
   s_ = weights_.cwiseSqrt();
   double min_sv = 0.0, lambda = 0.0;
-  if (!solve_weighted(gaze_active, min_sv, lambda)) return false;
+  if (!solve_weighted(gaze_active, min_sv, lambda, true)) return false;
 
   // Pass 2 if a joint moves towards a limit inside the buffer zone: weight it down.
   if (options_.limit_buffer > 0.0) {

@@ -215,7 +215,8 @@ class Clik {
   bool respect_bounds(ClikResult& result);  // secondary cut, saturation, uniform scale
   bool integrate(const Eigen::Ref<const VecX>& q, Eigen::Ref<VecX> q_next) const;
   // One weighted solve with column scales s_ (fills u_ -> qdot_). Returns false on failure.
-  bool solve_weighted(bool gaze_active, double& min_sv, double& lambda);
+  // nominal: the nominal weights (pass 1), whose factorisation may be kept for the next step.
+  bool solve_weighted(bool gaze_active, double& min_sv, double& lambda, bool nominal = false);
   bool factorise_damped(double& min_sv, double& lambda);  // Jw_, A_, llt_: the damping
   // The smallest eigenvalue of A_ from llt_ = chol(A_ + delta I); false: not certified.
   bool smallest_eigenvalue(double delta, double& mu);
@@ -252,6 +253,10 @@ class Clik {
   MatX X_;                             // block inverse iteration: two vectors per solve of a step
   Eigen::Matrix<double, Eigen::Dynamic, 2> Z_, AZ_;
   int solve_index_ = 0;                // this step's solves so far
+  // What is kept from the last step for a step at the same q (bit for bit): kin_, J_ and
+  // Jg6_; the nominal solve's Jw_, A_, llt_ while no other solve has overwritten them.
+  bool kin_valid_ = false, gaze_jacobian_valid_ = false, nominal_valid_ = false;
+  double nominal_min_sv_ = 0.0, nominal_lambda_ = 0.0;
   int sigma_iterations_ = 0, sigma_fallbacks_ = 0;  // this step's counts
 };
 
