@@ -9,7 +9,7 @@ file(GLOB JUGGLER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tes
 set(JUGGLER_TEST_TARGETS
   test_core=juggler::core test_jet=juggler::core test_so3=juggler::core test_ball=juggler::ball
   test_flight=juggler::ball test_nls=juggler::nls+juggler::viz test_nls_plain=juggler::nls+juggler::viz test_nist=juggler::nls
-  test_planning=juggler::planning test_batting=juggler::batting test_urdf=juggler::robot test_clik=juggler::robot
+  test_planning=juggler::planning test_batting=juggler::batting test_urdf=juggler::robot test_clik=juggler::robot test_clik_sigma=juggler::robot
   test_estimation=juggler::estimation test_camera=juggler::sim test_juggling=juggler::juggling
   test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim test_perception=juggler::sim
   test_status=juggler::sim  # every status enum: names, kCamel, normal outcomes not coded as degradations
@@ -54,7 +54,7 @@ endif()
 # The tests scripts/sanitize.sh --subset runs (docs/bad_input.md): one target, so that
 # Makefiles build the programs in parallel (a list of --target goals is built one after
 # the other).
-set(JUGGLER_SANITIZE_SUBSET test_urdf test_clik test_sim test_scenario test_batting test_fuzz_replay)
+set(JUGGLER_SANITIZE_SUBSET test_urdf test_clik test_clik_sigma test_sim test_scenario test_batting test_fuzz_replay)
 add_custom_target(juggler_sanitize_subset)
 foreach(t ${JUGGLER_SANITIZE_SUBSET})
   if(TARGET ${t})

@@ -10,7 +10,10 @@
 // - Jw = J W^1/2, W = diag(joint weights); a weight of 0 locks a joint (the base by
 //   default on the semi-humanoid). Jw# = Jw^T (Jw Jw^T + lambda^2 I)^-1, damped least
 //   squares with fixed or adaptive damping (lambda^2 = lambda_max^2 (1 - (s/eps)^2) when
-//   the smallest singular value s of Jw drops below eps).
+//   the smallest singular value s of Jw drops below eps). s comes from a warm-started
+//   block inverse iteration on the Cholesky factorisation the solve needs anyway,
+//   certified to a relative error <= 5.1e-5 (kSigmaMinTolerance; the full eigensolver
+//   when it is not certified, or always with ClikOptions::exact_sigma_min).
 // - optional gaze task (2 rows, lower priority, projected into the primary null space):
 //   the optical axis of a camera frame points at a target point.
 // - joint limits: a null-space gradient pushes joints towards mid-range, and a joint that
@@ -29,7 +32,13 @@
 //
 // The model is immutable and shared (std::shared_ptr, no dangling reference); a Clik
 // object owns its preallocated workspace: step() does no heap allocation, no string
-// lookup and never throws. One Clik per thread.
+// lookup and never throws. One Clik per thread. A step at the q of the last step (bit for
+// bit: the cubic interpolation's node step, then the next tick's step) keeps that step's
+// kinematics, Jacobians and nominal factorisation: the same figures, without recomputing.
+// The worst case of a step: one forward kinematics, 2 + max_saturations weighted solves,
+// each one or two Cholesky factorisations of rows x rows (rows = 6 end effectors),
+// kSigmaMinIterations block inverse iterations, two certificate factorisations and, when
+// not certified, the eigensolver.
 //
 // Velocity of the motion: qdot is the constant joint velocity over [t, t + dt]. With the
 // targets sampled at t it runs ahead of v_d(t) by about dt * a / 2 (a = task
