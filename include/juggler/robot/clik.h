@@ -10,7 +10,10 @@
 // - Jw = J W^1/2, W = diag(joint weights); a weight of 0 locks a joint (the base by
 //   default on the semi-humanoid). Jw# = Jw^T (Jw Jw^T + lambda^2 I)^-1, damped least
 //   squares with fixed or adaptive damping (lambda^2 = lambda_max^2 (1 - (s/eps)^2) when
-//   the smallest singular value s of Jw drops below eps).
+//   the smallest singular value s of Jw drops below eps). s comes from a warm-started
+//   block inverse iteration on the Cholesky factorisation the solve needs anyway,
+//   certified to a relative error <= 5.1e-5 (kSigmaMinTolerance; the full eigensolver
+//   when it is not certified, or always with ClikOptions::exact_sigma_min).
 // - optional gaze task (2 rows, lower priority, projected into the primary null space):
 //   the optical axis of a camera frame points at a target point.
 // - joint limits: a null-space gradient pushes joints towards mid-range, and a joint that
@@ -29,7 +32,13 @@
 //
 // The model is immutable and shared (std::shared_ptr, no dangling reference); a Clik
 // object owns its preallocated workspace: step() does no heap allocation, no string
-// lookup and never throws. One Clik per thread.
+// lookup and never throws. One Clik per thread. A step at the q of the last step (bit for
+// bit: the cubic interpolation's node step, then the next tick's step) keeps that step's
+// kinematics, Jacobians and nominal factorisation: the same figures, without recomputing.
+// The worst case of a step: one forward kinematics, 2 + max_saturations weighted solves,
+// each one or two Cholesky factorisations of rows x rows (rows = 6 end effectors),
+// kSigmaMinIterations block inverse iterations, two certificate factorisations and, when
+// not certified, the eigensolver.
 //
 // Velocity of the motion: qdot is the constant joint velocity over [t, t + dt]. With the
 // targets sampled at t it runs ahead of v_d(t) by about dt * a / 2 (a = task
@@ -72,6 +81,16 @@ JUGGLER_STATUS_NAMES(ClikStatus,
     JUGGLER_STATUS_ROW(kNumericalFailure, "numerical failure: factorisation failed or non-finite result"));
 
 inline constexpr int kClikMaxEndEffectors = 4;
+/// The smallest singular value s of the weighted Jacobian Jw, without exact_sigma_min:
+/// the estimate s_est satisfies s <= s_est <= s / sqrt(1 - kSigmaMinTolerance) (relative
+/// error <= 5.1e-5), or s_est^2 is below kSigmaMinFloor * trace(Jw Jw^T) (numerically
+/// singular: s is as well), up to rounding of order 1e-16 trace(Jw Jw^T). At most
+/// kSigmaMinIterations inverse iterations and two Cholesky factorisations of the
+/// rows x rows matrix per solve; when they do not certify the bound, the full eigensolver
+/// (the fallback, ClikResult::sigma_fallbacks).
+inline constexpr double kSigmaMinTolerance = 1e-4;
+inline constexpr double kSigmaMinFloor = 1e-13;
+inline constexpr int kSigmaMinIterations = 8;
 
 struct ClikOptions {
   double dt = 1e-3;                ///< integration step (s), in (0, 0.1]
@@ -97,6 +116,11 @@ struct ClikOptions {
   double velocity_limit_fraction = 1.0;  ///< fraction of the URDF velocity limit used, in (0, 1]
   double gaze_gain = 40.0;         ///< gaze task gain (1/s), >= 0
   double gaze_damping = 0.05;      ///< damping of the gaze task, >= 0
+  /// The smallest singular value of the weighted Jacobian (adaptive damping, kNearSingular):
+  /// false, warm-started inverse iteration on the damped factorisation each solve needs
+  /// anyway, certified to kSigmaMinTolerance (src/robot/clik.cpp); true, a full symmetric
+  /// eigensolver on every solve (the reference, several times slower).
+  bool exact_sigma_min = false;
   /// Throws std::invalid_argument naming the field and its expected range.
   void validate() const;
 };
@@ -138,6 +162,8 @@ struct ClikResult {
   double gaze_error = 0.0;             ///< angle between optical axis and target (rad)
   double min_singular_value = 0.0;     ///< of the weighted primary Jacobian
   double damping = 0.0;                ///< lambda used
+  int sigma_iterations = 0;            ///< inverse iterations for min_singular_value, summed over the step's solves
+  int sigma_fallbacks = 0;             ///< solves where the estimate was not certified and the eigensolver ran
   /// < 1 when the limits kept the primary task from being met: the uniform scale applied
   /// (kVelocityLimited).
   double velocity_scale = 1.0;
@@ -187,8 +213,30 @@ class Clik {
 
  private:
   ClikResult invalid_count(const Eigen::Ref<const VecX>& q, Eigen::Ref<VecX> q_next);
+  // The steps of step(), in order (src/robot/clik.cpp). Each returns false on a numerical
+  // failure where it can fail.
+  bool valid_input(const Eigen::Ref<const VecX>& q, const PoseTarget* targets, const GazeTarget& gaze,
+                   const Eigen::Ref<VecX>& q_next) const;
+  void primary_task(const Eigen::Ref<const VecX>& q, const PoseTarget* targets, ClikResult& result);  // FK, errors, J
+  void gaze_task(const GazeTarget& gaze, ClikResult& result);                                       // Jg, rg
+  bool weighted_passes(const Eigen::Ref<const VecX>& q, bool gaze_active, ClikResult& result);       // nominal, near limits
+  void joint_bounds(const Eigen::Ref<const VecX>& q);                                               // lo_, hi_
+  bool respect_bounds(ClikResult& result);  // secondary cut, saturation, uniform scale
+  bool integrate(const Eigen::Ref<const VecX>& q, Eigen::Ref<VecX> q_next) const;
   // One weighted solve with column scales s_ (fills u_ -> qdot_). Returns false on failure.
-  bool solve_weighted(bool gaze_active, double& min_sv, double& lambda);
+  // nominal: the nominal weights (pass 1), whose factorisation may be kept for the next step.
+  bool solve_weighted(bool gaze_active, double& min_sv, double& lambda, bool nominal = false);
+  bool factorise_damped(double& min_sv, double& lambda);  // Jw_, A_, llt_: the damping
+  // The smallest eigenvalue of A_ from llt_ = chol(A_ + delta I); false: not certified.
+  bool smallest_eigenvalue(double delta, double& mu);
+  void primary_and_null_space();                          // y_, u_, u0_
+  bool project_gaze();                                    // the gaze task in the primary null space
+  bool split_priorities();                                // qdot1_, qdot2_, qdot_
+  bool within_bounds(const VecX& v) const;
+  double cut_secondary();                                 // alpha
+  bool saturate_in_null_space(int& saturated);
+  bool saturation_meets_task(int saturated);
+  double scale_primary();                                 // the uniform scale
 
   std::shared_ptr<const RobotModel> model_;
   ClikOptions options_;
@@ -204,12 +252,21 @@ class Clik {
   // Workspace (sized at construction).
   KinematicsData kin_;
   MatX J_, Jw_, Jg6_, Jg_, Jgw_, M_, B_;
-  MatX A_;
+  MatX A_, Ad_, C_;                    // Jw Jw^T; + lambda^2 I; - the certificate's shift
   VecX r_, y_, u_, u0_, tmp_m_, qdot_, qdot1_, qdot2_, s_, f_, kin_q_;
   Eigen::Matrix<double, 2, 1> rg_, tmp2_;
   Eigen::Matrix2d G_;
   Eigen::LLT<MatX> llt_;
+  Eigen::LLT<MatX> llt_cert_;
   Eigen::SelfAdjointEigenSolver<MatX> eig_;
+  MatX X_;                             // block inverse iteration: two vectors per solve of a step
+  Eigen::Matrix<double, Eigen::Dynamic, 2> Z_, AZ_;
+  int solve_index_ = 0;                // this step's solves so far
+  // What is kept from the last step for a step at the same q (bit for bit): kin_, J_ and
+  // Jg6_; the nominal solve's Jw_, A_, llt_ while no other solve has overwritten them.
+  bool kin_valid_ = false, gaze_jacobian_valid_ = false, nominal_valid_ = false;
+  double nominal_min_sv_ = 0.0, nominal_lambda_ = 0.0;
+  int sigma_iterations_ = 0, sigma_fallbacks_ = 0;  // this step's counts
 };
 
 }  // namespace juggler::robot
