@@ -43,7 +43,10 @@ endif()
 #   juggler::estimation  ball-state estimation from camera frames, identification (ball, nls)
 #   juggler::juggling    the two-paddle loop, its schedule and collaborators (batting, planning)
 #   juggler::viz         the output layer: crash-safe files and folders, CSV, numbers, gnuplot (core)
-#   juggler::sim         the simulated world, the closed-loop simulator, scenarios (yaml-cpp private)
+#   juggler::runtime     the code a robot runs: executive, camera pipeline, ball sources (docs/runtime.md)
+#   juggler::sim         the plant: the simulated world, robot and sensors driving the executive
+#   juggler::config      scenarios: the schema, parsing, assembly (yaml-cpp private)
+#   juggler::study       Monte-Carlo sweeps; juggler::replay the browser replay writer
 #   juggler::mujoco      optional: the MuJoCo world, model generated from the robot (robot, viz, nls; MuJoCo private)
 #   juggler::juggler     everything
 # Orocos KDL's config only sets variables (no imported target, and no include path for
@@ -127,10 +130,13 @@ juggler_add_module(juggling DIRS juggling DEPS juggler_batting juggler_planning)
 juggler_add_module(robot DIRS robot DEPS juggler_juggling juggler_kdl PRIVATE_DEPS urdfdom::urdfdom_model)
 juggler_add_module(viz DIRS viz DEPS juggler_core)  # output layer: files, folders, CSV, gnuplot (docs/bad_input.md)
 juggler_add_module(runtime DIRS runtime DEPS juggler_juggling juggler_robot juggler_estimation)  # the code a robot runs (docs/runtime.md)
-juggler_add_module(sim DIRS sim DEPS juggler_runtime juggler_juggling juggler_robot juggler_estimation juggler_viz PRIVATE_DEPS yaml-cpp)
+juggler_add_module(sim DIRS sim DEPS juggler_runtime juggler_juggling juggler_robot juggler_estimation juggler_viz)  # the plant (docs/runtime.md)
+juggler_add_module(config DIRS config DEPS juggler_sim PRIVATE_DEPS yaml-cpp)  # scenarios: parsing, the schema, assembly
+juggler_add_module(study DIRS study DEPS juggler_config PRIVATE_DEPS yaml-cpp)  # Monte-Carlo sweeps (docs/sweep.md)
+juggler_add_module(replay DIRS replay DEPS juggler_config juggler_viz)  # the browser replay writer (docs/replay.md)
 # Build trees find the shipped scenarios and robot in the source tree (sim::data_file);
 # installed programs find them under share/juggler.
-target_compile_definitions(juggler_sim PRIVATE JUGGLER_SOURCE_EXAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/examples")
+target_compile_definitions(juggler_config PRIVATE JUGGLER_SOURCE_EXAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/examples")
 # MuJoCo's world (docs/mujoco.md): on when find_package(mujoco CONFIG) found it
 # (cmake/JugglerDependencies.cmake), off otherwise.
 if(TARGET mujoco::mujoco)
@@ -170,7 +176,7 @@ configure_file(cmake/JugglerDependencies.cmake ${CMAKE_CURRENT_BINARY_DIR}/Juggl
 
 # --- viewer (docs/replay.md): the browser replay page --------------------------
 # viewer/ bundles the page's script with esbuild (npm packages pinned in its lock file);
-# write_replay (src/sim/replay.cpp) finds the bundle in the build tree or the install
+# write_replay (src/replay/replay.cpp) finds the bundle in the build tree or the install
 # prefix, and works without it (it then says what to build).
 find_program(JUGGLER_NODE node)
 find_program(JUGGLER_NPM npm)
@@ -180,7 +186,7 @@ else()
   set(_juggler_viewer_default OFF)
 endif()
 option(JUGGLER_BUILD_VIEWER "Bundle the browser replay page (viewer/, needs node and npm)" ${_juggler_viewer_default})
-set_source_files_properties(src/sim/replay.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(src/replay/replay.cpp PROPERTIES COMPILE_DEFINITIONS
   "JUGGLER_VIEWER_BUILD_DIR=\"${CMAKE_BINARY_DIR}/viewer\";JUGGLER_VIEWER_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/juggler/viewer\"")
 if(JUGGLER_BUILD_VIEWER)
   add_subdirectory(viewer)

@@ -29,7 +29,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 namespace {
 using namespace juggler;

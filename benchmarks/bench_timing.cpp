@@ -37,7 +37,7 @@
 #include <juggler/batting/impact_solver.h>
 #include <juggler/juggling/timing.h>
 #include <juggler/robot/feasibility.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 #include "bench_support.h"
 

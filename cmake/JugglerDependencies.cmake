@@ -15,7 +15,7 @@ _juggler_require(NLopt libnlopt-dev)
 _juggler_require(orocos_kdl liborocos-kdl-dev)
 _juggler_require(urdfdom liburdfdom-dev)
 
-_juggler_require(yaml-cpp libyaml-cpp-dev)   # the scenario loader of juggler::sim
+_juggler_require(yaml-cpp libyaml-cpp-dev)   # the scenario loader of juggler::config and the sweeps of juggler::study
 
 # Optional: MuJoCo (Debian 12: libmujoco-dev 2.2.2) for juggler::mujoco (docs/mujoco.md).
 # Without it the module is off and everything else builds as before.

@@ -1,7 +1,7 @@
 # Thin example programs over the library: examples/<name>.cpp, with what they share in
 # examples/support/ (flags, tables, gnuplot figures: not part of the library).
 add_library(juggler_example_support STATIC support/support.cpp)
-target_link_libraries(juggler_example_support PUBLIC juggler::sim)
+target_link_libraries(juggler_example_support PUBLIC juggler::config juggler::replay)
 target_include_directories(juggler_example_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(juggler_example_support PRIVATE ${JUGGLER_WARNING_FLAGS})
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 #include "support/support.h"
 

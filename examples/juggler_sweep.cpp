@@ -6,7 +6,7 @@
 //                 [--out DIR] [--allow-outside-output] [--no-figures] [--quiet]
 //
 //   SPEC: uniform:LO:HI, normal:MEAN:SD, grid:V1,V2,..., or relative to the scenario's value:
-//         scale:LO:HI, scale_normal:MEAN:SD, scale_grid:F1,F2,...   (include/juggler/sim/sweep.h)
+//         scale:LO:HI, scale_normal:MEAN:SD, scale_grid:F1,F2,...   (include/juggler/study/sweep.h)
 //   --samples 10, --seed 1, --threads all cores, --impacts the scenario's, --survive N the
 //   envelope's impact count (default: every impact), --kinematic: paddles kinematic (no
 //   robot), --bins 10 per parameter, --out sweep_output. Caps (docs/sweep.md, "Limits"):
@@ -30,7 +30,7 @@
 #include <thread>
 #include <vector>
 
-#include <juggler/sim/sweep.h>
+#include <juggler/study/sweep.h>
 #include <juggler/viz/output_dir.h>
 #include <juggler/viz/text.h>
 

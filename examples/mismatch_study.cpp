@@ -27,7 +27,7 @@
 #include <vector>
 
 #include <juggler/sim/recorder.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 #include "support/support.h"
 

@@ -28,7 +28,7 @@
 #include <vector>
 
 #include <juggler/sim/camera_sensor.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 #include <juggler/viz/output_dir.h>
 #include <juggler/viz/text.h>
 

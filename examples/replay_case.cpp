@@ -8,8 +8,8 @@
 #include <exception>
 #include <string>
 
-#include <juggler/sim/replay.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/replay/replay.h>
+#include <juggler/config/scenario.h>
 
 #include "support/support.h"
 

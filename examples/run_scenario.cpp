@@ -1,4 +1,4 @@
-// Runs a juggling scenario from a YAML file (format: include/juggler/sim/scenario.h),
+// Runs a juggling scenario from a YAML file (format: include/juggler/config/scenario.h),
 // e.g. examples/scenarios/case1.yaml, without recompiling.
 //   run_scenario FILE.yaml [--kinematic] [--linear] [--noise] [--out DIR] [--urdf FILE] [--no-figures]
 // The scenario's own output folder is used unless --out is given.
@@ -9,7 +9,7 @@
 #include <exception>
 #include <string>
 
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 #include "support/support.h"
 

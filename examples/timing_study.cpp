@@ -31,7 +31,7 @@
 #include <vector>
 
 #include <juggler/robot/juggling_robot.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 #include "support/support.h"
 

@@ -31,7 +31,7 @@
 #include <juggler/batting/impact_solver.h>
 #include <juggler/robot/robot_model.h>
 #include <juggler/robot/urdf_loader.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 namespace juggler::fuzz {
 

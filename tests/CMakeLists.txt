@@ -10,17 +10,17 @@ set(JUGGLER_TEST_TARGETS
   test_core=juggler::core test_jet=juggler::core test_so3=juggler::core test_ball=juggler::ball
   test_flight=juggler::ball test_nls=juggler::nls+juggler::viz test_nls_plain=juggler::nls+juggler::viz test_nist=juggler::nls
   test_planning=juggler::planning test_batting=juggler::batting test_urdf=juggler::robot test_clik=juggler::robot test_clik_sigma=juggler::robot
-  test_estimation=juggler::estimation test_camera=juggler::sim test_juggling=juggler::juggling
-  test_sim=juggler::sim test_scenario=juggler::sim test_case_studies=juggler::sim test_perception=juggler::sim
-  test_runtime=juggler::sim  # the executive and the camera pipeline: no truth, no waiting, bounded queues (docs/runtime.md)
-  test_status=juggler::sim  # every status enum: names, kCamel, normal outcomes not coded as degradations
-  test_timing=juggler::sim  # the interval choice, the preview, patterns (docs/timing.md)
-  test_patterns=juggler::sim  # siteswap, ball-ball contact, clearance (docs/patterns.md)
-  test_soak=juggler::sim    # long runs, streamed error windows (docs/soak.md)
-  test_sweep=juggler::sim   # Monte-Carlo sweeps (docs/sweep.md)
+  test_estimation=juggler::estimation test_camera=juggler::config test_juggling=juggler::juggling
+  test_sim=juggler::config test_scenario=juggler::config test_case_studies=juggler::config test_perception=juggler::config
+  test_runtime=juggler::config  # the executive and the camera pipeline: no truth, no waiting, bounded queues (docs/runtime.md)
+  test_status=juggler::config  # every status enum: names, kCamel, normal outcomes not coded as degradations
+  test_timing=juggler::config  # the interval choice, the preview, patterns (docs/timing.md)
+  test_patterns=juggler::config  # siteswap, ball-ball contact, clearance (docs/patterns.md)
+  test_soak=juggler::config    # long runs, streamed error windows (docs/soak.md)
+  test_sweep=juggler::study   # Monte-Carlo sweeps (docs/sweep.md)
   test_identification=juggler::estimation  # online identification (docs/identification.md)
-  test_outputs=juggler::sim   # the output layer (viz) and the recorder through it (docs/bad_input.md, "Outputs")
-  test_mujoco=juggler::mujoco+juggler::sim  # only with MuJoCo (docs/mujoco.md)
+  test_outputs=juggler::config   # the output layer (viz) and the recorder through it (docs/bad_input.md, "Outputs")
+  test_mujoco=juggler::mujoco+juggler::config  # only with MuJoCo (docs/mujoco.md)
   test_examples=juggler_example_support)
 foreach(src ${JUGGLER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include <juggler/sim/recorder.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 using namespace juggler;
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include <juggler/sim/recorder.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 #include <juggler/viz/spawn.h>
 
 #include "support/support.h"

@@ -14,7 +14,7 @@
 #include <juggler/mujoco/servo.h>
 #include <juggler/mujoco/world.h>
 #include <juggler/robot/robot_model.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 using namespace juggler;
 

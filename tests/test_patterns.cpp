@@ -18,7 +18,7 @@
 #include <juggler/juggling/juggler.h>
 #include <juggler/juggling/siteswap.h>
 #include <juggler/sim/result.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 #include "alloc_counter.h"
 

@@ -16,7 +16,7 @@
 #include <juggler/ball/dopri5.h>
 #include <juggler/juggling/juggler.h>
 #include <juggler/sim/camera_sensor.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 #include <juggler/sim/simulator.h>
 
 using namespace juggler;

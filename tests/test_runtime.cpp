@@ -15,7 +15,7 @@
 #include <juggler/runtime/camera_pipeline.h>
 #include <juggler/runtime/executive.h>
 #include <juggler/sim/camera_sensor.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 using namespace juggler;
 using ::testing::HasSubstr;

@@ -13,7 +13,7 @@
 #include <sstream>
 
 #include <juggler/robot/juggling_robot.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 using namespace juggler;
 using ::testing::HasSubstr;
@@ -438,7 +438,7 @@ TEST(ScenarioKeys, TheReferenceIsCurrent) {
   std::stringstream committed;
   committed << f.rdbuf();
   EXPECT_TRUE(committed.str() == generated)
-      << "docs/scenario_keys.md is stale (the schema tables of src/sim/scenario_schema.cpp changed): regenerate it with\n"
+      << "docs/scenario_keys.md is stale (the schema tables of src/config/scenario_schema.cpp changed): regenerate it with\n"
       << "  JUGGLER_WRITE_KEYS=1 build/tests/test_scenario --gtest_filter='ScenarioKeys.*'";
 }
 

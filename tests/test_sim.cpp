@@ -17,7 +17,7 @@
 
 #include <juggler/juggling/juggler.h>
 #include <juggler/sim/recorder.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 #include <juggler/sim/simulator.h>
 
 using namespace juggler;

@@ -16,7 +16,7 @@
 
 #include <juggler/sim/error_windows.h>
 #include <juggler/sim/recorder.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 #include "alloc_counter.h"
 

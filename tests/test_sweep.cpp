@@ -19,7 +19,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <juggler/sim/sweep.h>
+#include <juggler/study/sweep.h>
 
 namespace {
 using namespace juggler;

@@ -23,7 +23,7 @@
 #include "juggler/juggling/timing.h"
 #include "juggler/robot/clik.h"
 #include "juggler/robot/feasibility.h"
-#include "juggler/sim/scenario.h"
+#include "juggler/config/scenario.h"
 
 // malloc counting (NLopt is C: it allocates with malloc, not operator new).
 #include "malloc_counter.h"

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <juggler/sim/replay.h>
+#include <juggler/replay/replay.h>
 #include <juggler/viz/output_dir.h>
 #include <juggler/viz/spawn.h>
 #include <juggler/viz/text.h>

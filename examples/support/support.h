@@ -12,7 +12,7 @@
 
 #include <juggler/sim/recorder.h>
 #include <juggler/sim/result.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 namespace juggler::examples {
 

@@ -17,7 +17,7 @@ import juggler
 
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python3 -m juggler.run", description=__doc__.splitlines()[0])
-    p.add_argument("scenario", help="the scenario file (format: include/juggler/sim/scenario.h)")
+    p.add_argument("scenario", help="the scenario file (format: include/juggler/config/scenario.h)")
     p.add_argument("--kinematic", action="store_true", help="paddles move exactly as planned (no robot)")
     p.add_argument("--linear", action="store_true", help="linear joint interpolation between ticks")
     p.add_argument("--noise", action="store_true", help="sensor noise 1 mm, 0.02 m/s")

@@ -1,6 +1,6 @@
 """Scenarios built in Python, runs with a progress bar, results as NumPy tables.
 
-A scenario dict has the keys of the YAML format (include/juggler/sim/scenario.h,
+A scenario dict has the keys of the YAML format (include/juggler/config/scenario.h,
 docs/python.md): it is written as JSON text (a subset of YAML) and parsed by the one C++
 parser, sim::parse_scenario, so a dict and the equivalent YAML file give the same
 scenario, with the same error messages.

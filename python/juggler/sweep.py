@@ -5,7 +5,7 @@
 Calling the module itself, `juggler.sweep(...)`, is the old name of dask_sweep: it still
 works for one release and warns (DeprecationWarning).
 
-The unit of work is the C++ run_sweep_sample (include/juggler/sim/sweep.h): one sample's
+The unit of work is the C++ run_sweep_sample (include/juggler/study/sweep.h): one sample's
 row is a function of (spec, sample index) only, so the table is the same whatever the
 number of workers, the batching or the order the tasks finish in. Tasks are batches of
 sample indices; each returns its rows as text fields in the C++ column order
@@ -25,8 +25,8 @@ import numpy as np
 from . import _juggler
 from .scenario import scenario_yaml
 
-# Column types (sim/sweep.h, SweepRow; the integer() and text() fields of record() in
-# src/sim/sweep.cpp): the integers and the text; every other column (the varied values
+# Column types (study/sweep.h, SweepRow; the integer() and text() fields of record() in
+# src/study/sweep.cpp): the integers and the text; every other column (the varied values
 # and draws, the errors, the times) is float64. A column the C++ sweep adds later is
 # float64 if every row parses as a number, else text.
 _INTEGER = {"sample": "i8", "sensor_seed": "u8", "impacts": "i8", "scheduled_impacts": "i8", "drops": "i8",
@@ -152,7 +152,7 @@ def dask_sweep(scenario, vary=(), samples=10, seed=1, client=None, impacts=0, ki
     """A Monte-Carlo sweep of `samples` runs of a scenario through dask.distributed.
 
     scenario: a YAML file or a scenario dict (see make_spec); vary: PATH=SPEC strings
-    (e.g. 'world.rebound.restitution=scale:0.85:1.15', include/juggler/sim/sweep.h);
+    (e.g. 'world.rebound.restitution=scale:0.85:1.15', include/juggler/study/sweep.h);
     seed: the sweep's seed (sample k's draws and sensor noise are functions of (seed, k));
     impacts: impacts per sample (0: the scenario's; more stretches its pattern);
     kinematic: paddles move as planned (no robot).

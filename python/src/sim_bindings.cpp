@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 namespace juggler::python {
 namespace {
@@ -78,7 +78,7 @@ void bind_sim(py::module_& m) {
       .value("cubic", sim::JointInterpolation::kCubic);
 
   py::class_<Scenario>(m, "Scenario",
-                       "Everything one run needs (include/juggler/sim/scenario.h has the YAML format). Load one "
+                       "Everything one run needs (include/juggler/config/scenario.h has the YAML format). Load one "
                        "with load_scenario or parse_scenario; the fields below are the ones run_scenario's flags "
                        "change.")
       .def_readwrite("name", &Scenario::name, "RESULT line and output file names")

@@ -1,4 +1,4 @@
-// The Monte-Carlo sweep of include/juggler/sim/sweep.h (docs/sweep.md) in the juggler
+// The Monte-Carlo sweep of include/juggler/study/sweep.h (docs/sweep.md) in the juggler
 // Python module (docs/python.md): the spec, one sample (pure and thread-safe: the unit of
 // work of juggler.sweep's Dask tasks, python/juggler/sweep.py), the threaded C++ run_sweep
 // and the table's columns and fields, each released from the GIL while C++ runs.
@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include <juggler/sim/sweep.h>
+#include <juggler/study/sweep.h>
 
 namespace juggler::python {
 
@@ -17,7 +17,7 @@ void bind_sweep(py::module_& m) {
   using sim::SweepSpec;
 
   py::class_<SweepParameter>(m, "SweepParameter",
-                             "One varied value of a sweep: PATH=SPEC (sim/sweep.h), PATH a dotted YAML key of the "
+                             "One varied value of a sweep: PATH=SPEC (study/sweep.h), PATH a dotted YAML key of the "
                              "scenario, SPEC uniform:LO:HI, normal:MEAN:SD, grid:V1,V2,..., scale:LO:HI, "
                              "scale_normal:MEAN:SD or scale_grid:F1,F2,... (scale: factors of the scenario's value).")
       .def_static("parse", &sim::parse_sweep_parameter, py::arg("text"),

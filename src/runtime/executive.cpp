@@ -2,6 +2,7 @@
 #include "juggler/runtime/executive.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -121,6 +122,14 @@ struct Executive::Impl {
   robot::ClikStatus clik_status = robot::ClikStatus::kOk;
   double clik_fail_t = 0.0;
   ExecutiveStats stats;
+  // Timing (set_timing): histograms of 1 us bins, the worst call.
+  bool timing = false;
+  std::array<long, 2001> tick_hist{}, service_hist{};
+  double tick_worst = 0.0, service_worst = 0.0;
+  static void note_time(std::array<long, 2001>& h, double& worst, double us) {
+    worst = std::max(worst, us);
+    ++h[static_cast<std::size_t>(std::clamp(us, 0.0, 2000.0))];
+  }
 
   const Snapshot& published() const { return slots[static_cast<std::size_t>(front)]; }
 
@@ -285,6 +294,9 @@ Executive& Executive::operator=(Executive&&) noexcept = default;
 ExecutiveStatus Executive::start(double t0, const ball::BallState& initial, const JointState* measured) {
   Impl& m = *impl_;
   m.stats = ExecutiveStats();
+  m.tick_hist.fill(0);
+  m.service_hist.fill(0);
+  m.tick_worst = m.service_worst = 0.0;
   m.message.clear();
   m.pending_count = 0;
   m.last_tick = -std::numeric_limits<double>::infinity();
@@ -407,16 +419,32 @@ ExecutiveStatus Executive::service(double t_now) {
   const ExecutiveStatus s = status();
   if (s != ExecutiveStatus::kOk) return s;
   if (!std::isfinite(t_now)) return ExecutiveStatus::kInvalidInput;
+  const auto w0 = m.timing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
+  const long published = m.stats.publications;
   m.release(t_now);
   BallReport report;
+  ExecutiveStatus out = ExecutiveStatus::kOk;
   while (m.source->poll(t_now + 1e-12, report)) {
-    const ExecutiveStatus r = m.handle(report, t_now);
-    if (r != ExecutiveStatus::kOk) return r;
+    out = m.handle(report, t_now);
+    if (out != ExecutiveStatus::kOk) break;
   }
-  return ExecutiveStatus::kOk;
+  if (m.timing && m.stats.publications != published)
+    Impl::note_time(m.service_hist, m.service_worst,
+                    std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - w0).count());
+  return out;
 }
 
 ExecutiveStatus Executive::tick(double t, const JointState& measured, JointCommand& command) {
+  Impl& m = *impl_;
+  if (!m.timing) return tick_untimed(t, measured, command);
+  const auto w0 = std::chrono::steady_clock::now();
+  const ExecutiveStatus s = tick_untimed(t, measured, command);
+  Impl::note_time(m.tick_hist, m.tick_worst,
+                  std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - w0).count());
+  return s;
+}
+
+ExecutiveStatus Executive::tick_untimed(double t, const JointState& measured, JointCommand& command) {
   Impl& m = *impl_;
   const ExecutiveStatus s = status();
   if (s != ExecutiveStatus::kOk) return s;
@@ -490,6 +518,33 @@ const juggling::Loop& Executive::loop() const { return *impl_->loop; }
 BallSource& Executive::source() { return *impl_->source; }
 const robot::JugglingRobot* Executive::robot() const { return impl_->robot.get(); }
 void Executive::set_observer(ExecutiveObserver* observer) { impl_->observer = observer; }
+void Executive::set_timing(bool on) { impl_->timing = on; }
+
+namespace {
+double percentile(const std::array<long, 2001>& h, double q, long& n) {
+  n = 0;
+  for (long c : h) n += c;
+  if (n == 0) return 0.0;
+  const double want = q * static_cast<double>(n);
+  long seen = 0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    seen += h[i];
+    if (static_cast<double>(seen) >= want) return static_cast<double>(i) + 1.0;  // the bin's upper edge
+  }
+  return static_cast<double>(h.size());
+}
+}  // namespace
+
+CallTiming Executive::timing() const {
+  const Impl& m = *impl_;
+  CallTiming c;
+  c.tick_p50_us = percentile(m.tick_hist, 0.5, c.ticks);
+  c.tick_p99_us = percentile(m.tick_hist, 0.99, c.ticks);
+  c.tick_worst_us = m.tick_worst;
+  c.service_p99_us = percentile(m.service_hist, 0.99, c.services);
+  c.service_worst_us = m.service_worst;
+  return c;
+}
 
 // ---- ReportQueue (runtime/ball_source.h) -------------------------------------------
 void ReportQueue::reset(double, const ball::BallState&) {

@@ -3,12 +3,12 @@
 # Debian chromium driven by playwright-core (viewer/node_modules). Without node, the
 # bundle or chromium the browser test reports itself skipped.
 add_executable(test_replay test_replay.cpp)
-target_link_libraries(test_replay PRIVATE juggler::sim GTest::gtest GTest::gtest_main)
+target_link_libraries(test_replay PRIVATE juggler::replay GTest::gtest GTest::gtest_main)
 target_compile_options(test_replay PRIVATE ${JUGGLER_WARNING_FLAGS})
 gtest_discover_tests(test_replay DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 120)
 
 add_executable(replay_synthetic replay_synthetic.cpp)
-target_link_libraries(replay_synthetic PRIVATE juggler::sim)
+target_link_libraries(replay_synthetic PRIVATE juggler::replay)
 target_compile_options(replay_synthetic PRIVATE ${JUGGLER_WARNING_FLAGS})
 target_compile_definitions(replay_synthetic PRIVATE JUGGLER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 

@@ -10,7 +10,7 @@
 #include <juggler/robot/robot_model.h>
 #include <juggler/robot/semi_humanoid.h>
 #include <juggler/robot/urdf_loader.h>
-#include <juggler/sim/replay.h>
+#include <juggler/replay/replay.h>
 
 #include <cmath>
 #include <cstdio>

@@ -1,7 +1,7 @@
 // The replay writer (docs/replay.md): the thinning rule, its error messages, the numbers
 // the page reads back, mesh embedding, and the per-frame link poses against the closed
 // form of a planar two-link arm.
-#include <juggler/sim/replay.h>
+#include <juggler/replay/replay.h>
 
 #include <gtest/gtest.h>
 

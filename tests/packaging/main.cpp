@@ -9,7 +9,7 @@
 #include <juggler/batting/impact_solver.h>
 #include <juggler/juggling/juggler.h>
 #include <juggler/robot/urdf_loader.h>
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 #include <juggler/core/version.h>
 

@@ -114,6 +114,14 @@ struct ExecutiveStats {
   double max_angular_accel_jump = 0.0;   ///< rad/s^2: at a re-plan
 };
 
+/// What tick() and service() cost, when timed (Executive::set_timing): wall time per call
+/// in 1 us bins up to 2 ms (benchmarks/bench_runtime.cpp prints it).
+struct CallTiming {
+  long ticks = 0, services = 0;
+  double tick_p50_us = 0.0, tick_p99_us = 0.0, tick_worst_us = 0.0;
+  double service_p99_us = 0.0, service_worst_us = 0.0;  ///< service() calls that planned
+};
+
 /// Told of every report the executive polls and every plan it makes (a simulator's
 /// metrics, a logger). Called from service()'s thread.
 class ExecutiveObserver {
@@ -169,8 +177,12 @@ class Executive {
   BallSource& source();
   const robot::JugglingRobot* robot() const;
   void set_observer(ExecutiveObserver* observer);
+  /// Times every tick() and every planning service() call (two clock reads each; off by default).
+  void set_timing(bool on);
+  CallTiming timing() const;
 
  private:
+  ExecutiveStatus tick_untimed(double t, const JointState& measured, JointCommand& command);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -13,7 +13,7 @@
 //  - paddles (sim/paddles.h): kinematic, or the robot's joints following the executive's
 //    commands (the executive runs CLIK);
 //  - sensor (sim/sensor.h): what the source learns of the ball, and when.
-// sim/scenario.h builds all of them from a YAML scenario.
+// config/scenario.h builds all of them from a YAML scenario.
 //
 // Clock: ticks of options.dt (the CLIK rate, 1 ms; a robot whose CLIK step differs is
 // refused). In each tick, as a robot driver would: the sensor sees the world (camera

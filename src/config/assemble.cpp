@@ -1,5 +1,5 @@
 // Scenario checks and the assembly of a simulator from a scenario (see
-// include/juggler/sim/scenario.h).
+// include/juggler/config/scenario.h).
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -11,7 +11,7 @@
 #include "juggler/juggling/juggler.h"
 #include "juggler/juggling/timing.h"
 #include "juggler/robot/feasibility.h"
-#include "juggler/sim/scenario.h"
+#include "juggler/config/scenario.h"
 
 namespace juggler::sim {
 

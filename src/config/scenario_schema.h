@@ -10,7 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "juggler/sim/scenario.h"
+#include "juggler/config/scenario.h"
 
 namespace juggler::sim::schema {
 

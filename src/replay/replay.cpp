@@ -4,7 +4,7 @@
 // (float64 times, float32 positions, normals and joints: 0.1 um at 1 m); the impacts as
 // the shortest round-trip decimal form, so the page draws them exactly; the link export
 // prints fixed decimals (6 for positions: 1 um, 7 for quaternions).
-#include <juggler/sim/replay.h>
+#include <juggler/replay/replay.h>
 
 #include <algorithm>
 #include <charconv>

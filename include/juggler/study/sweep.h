@@ -32,7 +32,7 @@
 // the thread that ran it, nor on the order: run_sweep is deterministic whatever `threads`.
 //
 // Setup is heavy (a robot, an estimator per sample): this header only declares; the code is
-// in src/sim/sweep.cpp.
+// in src/study/sweep.cpp.
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
@@ -40,7 +40,7 @@
 #include <string>
 #include <vector>
 
-#include <juggler/sim/scenario.h>
+#include <juggler/config/scenario.h>
 
 namespace juggler::sim {
 

@@ -1,10 +1,10 @@
-// The replay data of a simulated run (see include/juggler/sim/scenario.h).
+// The replay data of a simulated run (see include/juggler/config/scenario.h).
 #include <filesystem>
 
 #include "juggler/core/file_io.h"
 #include "juggler/robot/urdf_loader.h"
-#include "juggler/sim/replay.h"
-#include "juggler/sim/scenario.h"
+#include "juggler/replay/replay.h"
+#include "juggler/config/scenario.h"
 
 namespace juggler::sim {
 

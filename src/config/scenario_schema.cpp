@@ -1,6 +1,6 @@
 // The scenario's schema: the tables of the options structs, the readers that check each
 // value against its row, the document's limits, and the key reference (see
-// src/sim/scenario_schema.h and docs/scenario_keys.md).
+// src/config/scenario_schema.h and docs/scenario_keys.md).
 #include "scenario_schema.h"
 
 #include <yaml-cpp/eventhandler.h>
@@ -984,9 +984,9 @@ std::string scenario_key_reference() {
   using schema::Key;
   std::ostringstream o;
   o << "# Scenario keys\n\n"
-       "<!-- Generated from the schema tables of src/sim/scenario_schema.cpp by sim::scenario_key_reference();\n"
+       "<!-- Generated from the schema tables of src/config/scenario_schema.cpp by sim::scenario_key_reference();\n"
        "     do not edit. Regenerate: JUGGLER_WRITE_KEYS=1 build/tests/test_scenario --gtest_filter='ScenarioKeys.*' -->\n\n"
-       "Every key a scenario file (YAML, include/juggler/sim/scenario.h) accepts, by section. A key\n"
+       "Every key a scenario file (YAML, include/juggler/config/scenario.h) accepts, by section. A key\n"
        "not listed is refused, naming it; so is a value outside its range (each number of a list\n"
        "or vector is checked), a duplicate key, a second YAML document, a text with control\n"
        "characters, a file over 1 MiB or over 100,000 YAML nodes (docs/bad_input.md). Every key\n"

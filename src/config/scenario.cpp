@@ -1,6 +1,6 @@
-// YAML scenario loader (see include/juggler/sim/scenario.h; the keys: docs/scenario_keys.md,
-// generated from the schema tables of src/sim/scenario_schema.cpp, which drive this parser).
-#include "juggler/sim/scenario.h"
+// YAML scenario loader (see include/juggler/config/scenario.h; the keys: docs/scenario_keys.md,
+// generated from the schema tables of src/config/scenario_schema.cpp, which drive this parser).
+#include "juggler/config/scenario.h"
 
 #include <juggler/core/file_io.h>
 #include <yaml-cpp/yaml.h>

@@ -11,7 +11,7 @@
 // separate: the world copies the planner's numbers unless the scenario says otherwise.
 //
 // YAML: every key, its type, range, unit and meaning are in docs/scenario_keys.md, generated
-// from the schema tables of src/sim/scenario_schema.cpp (the tables that drive the parser;
+// from the schema tables of src/config/scenario_schema.cpp (the tables that drive the parser;
 // a test fails when the file is stale). Every key is optional except ball and schedule or
 // pattern; unknown keys, duplicate keys, a second document, values out of range and text
 // with control characters are errors naming the key; paths are relative to the scenario
@@ -149,7 +149,7 @@ Simulator make_simulator(const Scenario& s);
 /// make_simulator(s).run(s.initial), traces streamed to s.output_dir when set.
 SimResult run(const Scenario& s, Recorder* recorder = nullptr);
 
-/// The browser replay's data (sim/replay.h) of a run of `s` recorded by `rec`: the frames,
+/// The browser replay's data (replay/replay.h) of a run of `s` recorded by `rec`: the frames,
 /// the impacts and, for a one-part robot, its URDF placed in the world. A robot of
 /// several URDF parts is not drawn (the page shows the paddles and the ball).
 struct ReplayData;

@@ -1,5 +1,5 @@
-// Monte-Carlo sweeps (see include/juggler/sim/sweep.h and docs/sweep.md).
-#include "juggler/sim/sweep.h"
+// Monte-Carlo sweeps (see include/juggler/study/sweep.h and docs/sweep.md).
+#include "juggler/study/sweep.h"
 
 #include <juggler/core/file_io.h>
 #include <juggler/viz/text.h>
@@ -27,7 +27,7 @@
 #include <utility>
 
 #include "juggler/sim/error_windows.h"
-#include "scenario_schema.h"
+#include "../config/scenario_schema.h"
 
 namespace juggler::sim {
 namespace {
@@ -219,7 +219,7 @@ bool yaml_numbers(const YAML::Node& n, std::vector<double>& out) {
 
 /// The scenario's effective value at a path its YAML does not set (docs/sweep.md, "Relative
 /// parameters"): the number the parsed scenario uses there, read by the schema's row of
-/// that key (src/sim/scenario_schema.cpp). False: no known value.
+/// that key (src/config/scenario_schema.cpp). False: no known value.
 bool effective_value(const Scenario& s, const std::string& path, std::vector<double>& out) {
   for (const schema::Key& k : schema::keys())
     if (k.get && k.active(s) && k.path() == path) return k.get(s, out);
