@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -406,10 +407,10 @@ TEST(FeasibilityPreview, AgreesWithADenseClikRun) {
   const Case cases[] = {{Vec3(0.05, 0.0, 0.1), Vec3(0.3, 0.0, 0.8), 0.3, 0.5},
                         {Vec3(0.1, 0.05, 0.15), Vec3(0.5, 0.0, 1.5), 0.3, 0.4},
                         {Vec3(0.15, -0.05, 0.2), Vec3(0.6, 0.2, 2.0), 0.25, 0.3}};
+  double coarse_err = 0.0;
   for (const Case& c : cases) {
     const Motion m = hit_motion(s, c.offset, c.v, c.t_hit, c.back);
     const juggling::MotionWindow windows[2] = {{0.0, m.t_hit}, {m.t_hit, m.t_end}};
-    double coarse_err = 0.0;
     for (int samples : {4, 32}) {
       robot::FeasibilityOptions fo;
       fo.samples = samples;
@@ -419,28 +420,24 @@ TEST(FeasibilityPreview, AgreesWithADenseClikRun) {
       const juggling::MotionCheckStatus st = preview.check(m.traj[0], m.traj[1], windows, 2, f);
       // kNotReached (> 0) is the coarse predictor's step error before its correction.
       ASSERT_TRUE(juggling::usable(st)) << juggling::to_string(st);
-      EXPECT_EQ(f.samples, 2 * samples);
+      EXPECT_GE(f.samples, 2 * samples);  // the samples, and the steps it refined
+      EXPECT_TRUE(f.accurate);
       const Dense d = dense_clik(*robot, lim, m, preview.configuration());
       const double speed_err = std::abs(f.joint_speed_ratio - d.speed) / d.speed;
       std::printf("hit |v| %.1f m/s, %2d samples per window: preview speed %.4f margin %.4f pose error %.2e; dense CLIK "
                   "speed %.4f margin %.4f (speed error %.1f%%)\n",
                   c.v.norm(), samples, f.joint_speed_ratio, f.position_margin, f.pose_error, d.speed, d.margin,
                   100.0 * speed_err);
-      // The accuracy docs/timing.md states: the default 4 samples per window within 10% of
-      // the dense run's peak speed ratio and 0.03 of the range in the position margin (the
-      // samples miss the extreme between them: the margin comes out optimistic); 32
-      // samples within 2% and 0.005, closer than 4.
-      if (samples == 4) {
-        EXPECT_LE(speed_err, 0.10);
-        EXPECT_NEAR(f.position_margin, d.margin, 0.03);
-        coarse_err = speed_err;
-      } else {
-        EXPECT_LE(speed_err, 0.02);
-        EXPECT_LE(speed_err, coarse_err + 1e-3);
-        EXPECT_NEAR(f.position_margin, d.margin, 0.005);
-      }
+      // The accuracy docs/timing.md states: the default 4 samples per window (refined where
+      // the interpolation between them moves a figure by more than half the 0.05 tolerance)
+      // within 2% of the dense run's peak speed ratio and 0.02 of the range in the position
+      // margin; 32 samples within 2% and 0.005.
+      EXPECT_LE(speed_err, 0.02);
+      EXPECT_NEAR(f.position_margin, d.margin, samples == 4 ? 0.02 : 0.005);
+      coarse_err = std::max(coarse_err, speed_err);
     }
   }
+  EXPECT_LT(coarse_err, 0.02);
 }
 
 TEST(FeasibilityPreview, BadInputAndLimitsAreNamedOrReported) {
@@ -696,4 +693,138 @@ TEST(TimingRealTime, ChoiceAllocatesOnlyInsideNlopt) {
     }
   }
 #endif
+}
+
+// ---- the preview against the motion that really runs ----------------------------------------
+
+namespace {
+/// One segment of a run between two plans (a plan instant to the coming impact): the
+/// preview's figures over it (started as the loop starts it: from its own committed state)
+/// and the robot's CLIK at 1 kHz along the same references.
+struct SegmentFigures {
+  double t0 = 0.0, t1 = 0.0;
+  juggling::MotionFigures preview;
+  double clik_speed = 0.0, clik_margin = kInf;
+  int clik_speed_joint = -1, clik_margin_joint = -1;
+  bool saturated = false;  ///< a CLIK step of the segment ran a joint at a bound or was limited
+};
+
+const planning::PaddleTrajectory& loop_trajectory(const juggling::Loop& loop, int k) {
+  if (const auto* t = dynamic_cast<const juggling::TimedJuggler*>(&loop)) return t->trajectory(k);
+  return dynamic_cast<const juggling::Juggler&>(loop).trajectory(k);
+}
+
+/// Drives the scenario's loop in a world where every impact happens as planned (the ball
+/// leaves each impact with the planned state), the robot's CLIK stepping at its own 1 kHz
+/// along the loop's references, and a preview (options `fo`) checking each segment.
+std::vector<SegmentFigures> preview_against_clik(const sim::Scenario& s, const robot::FeasibilityOptions& fo,
+                                                 int impacts) {
+  const auto robot = sim::make_robot(s);
+  const robot::JointLimits lim = s.timing.limits.apply(*robot->model());
+  auto loop = sim::make_loop(s, robot);
+  robot::FeasibilityPreview preview(robot, lim, fo);
+  auto clik = robot->make_clik();
+  const double dt = clik->options().dt;
+  VecX q = robot->rest_configuration(), q_next = q;
+  std::vector<SegmentFigures> out;
+  if (!juggling::usable(loop->start(0.0, s.initial))) return out;
+  const int n = std::min(impacts, loop->total_impacts());
+  auto begin_segment = [&](double t0, int j) {
+    const juggling::ImpactRecord* r = loop->record(j);
+    SegmentFigures seg;
+    seg.t0 = t0;
+    seg.t1 = r->planned_time;
+    const juggling::MotionWindow w[1] = {{seg.t0, seg.t1}};
+    const auto& R = loop_trajectory(*loop, 0);
+    const auto& L = loop_trajectory(*loop, 1);
+    if (juggling::usable(preview.begin(t0, R, L)) && juggling::usable(preview.check(R, L, w, 1, seg.preview)))
+      preview.commit();
+    out.push_back(seg);
+  };
+  begin_segment(0.0, 1);
+  int j = 1;
+  std::array<robot::PoseTarget, 2> targets;
+  planning::MotionSample x;
+  for (long tick = 0;; ++tick) {
+    const double t = tick * dt;
+    if (t >= out.back().t1 - 1e-12) {  // impact j happens as planned
+      if (j >= n) break;
+      const juggling::ImpactRecord* r = loop->record(j);
+      const ball::BallState after(r->plan.p_imp, r->plan.v_plus, r->plan.w_plus);
+      const double ti = r->planned_time;
+      if (!juggling::usable(loop->on_impact_state(j, ti, ti, after, ti).status)) break;
+      ++j;
+      begin_segment(ti, j);
+    }
+    for (int k = 0; k < 2; ++k) {
+      loop->reference(k, t, x);
+      robot::PoseTarget& p = targets[static_cast<std::size_t>(k)];
+      p.world_p = x.position;
+      p.world_q = x.orientation;
+      p.world_v = x.linear_velocity;
+      p.world_w = x.angular_velocity;
+    }
+    const robot::ClikResult r = clik->step(q, targets, robot::GazeTarget(), q_next);
+    SegmentFigures& seg = out.back();
+    if (r.saturated_joints > 0 || r.velocity_scale < 1.0 || r.status != robot::ClikStatus::kOk) seg.saturated = true;
+    for (int i = 0; i < q.size(); ++i) {
+      if (!(clik->weights()[i] > 0.0)) continue;
+      const double speed = std::abs(clik->qdot()[i]) / lim.velocity[i];
+      if (speed > seg.clik_speed) {
+        seg.clik_speed = speed;
+        seg.clik_speed_joint = i;
+      }
+      const double range = lim.upper[i] - lim.lower[i];
+      const double margin = std::min(q_next[i] - lim.lower[i], lim.upper[i] - q_next[i]) / range;
+      if (std::isfinite(range) && range > 0.0 && margin < seg.clik_margin) {
+        seg.clik_margin = margin;
+        seg.clik_margin_joint = i;
+      }
+    }
+    q = q_next;
+  }
+  return out;
+}
+
+struct Agreement {
+  int segments = 0, unsaturated = 0;
+  double speed_error = 0.0, margin_error = 0.0;  ///< largest absolute differences, unsaturated segments
+};
+
+Agreement agreement(const std::vector<SegmentFigures>& segs, bool print) {
+  Agreement a;
+  for (const SegmentFigures& g : segs) {
+    ++a.segments;
+    if (print)
+      std::printf("  [%.3f, %.3f] preview speed %.4f (%d) margin %.4f (%d) err %.1e | clik speed %.4f (%d) margin %.4f (%d)%s\n",
+                  g.t0, g.t1, g.preview.joint_speed_ratio, g.preview.speed_joint, g.preview.position_margin,
+                  g.preview.margin_joint, g.preview.pose_error, g.clik_speed, g.clik_speed_joint, g.clik_margin,
+                  g.clik_margin_joint, g.saturated ? " saturated" : "");
+    if (g.saturated) continue;
+    ++a.unsaturated;
+    a.speed_error = std::max(a.speed_error, std::abs(g.preview.joint_speed_ratio - g.clik_speed));
+    if (std::isfinite(g.clik_margin)) a.margin_error = std::max(a.margin_error, std::abs(g.preview.position_margin - g.clik_margin));
+  }
+  return a;
+}
+}  // namespace
+
+TEST(FeasibilityPreview, AgreesWithTheClikRunOnEveryRobot) {
+  struct Robot {
+    const char* name;
+    const char* scenario;
+  };
+  const Robot robots[] = {{"case_study", "scenarios/patterns/alternating.yaml"},
+                          {"baxter", "scenarios/baxter_alternating_free.yaml"},
+                          {"dual_ur5", "scenarios/dual_ur5_case1.yaml"},
+                          {"pr2", "scenarios/pr2_case1.yaml"}};
+  for (const Robot& rb : robots) {
+    const sim::Scenario s = scenario(rb.scenario);
+    const Agreement a = agreement(preview_against_clik(s, s.timing.preview, 30), std::getenv("JUGGLER_PRINT") != nullptr);
+    std::printf("%s: %d segments, %d unsaturated: speed ratio error %.4f, margin error %.4f\n", rb.name, a.segments,
+                a.unsaturated, a.speed_error, a.margin_error);
+    EXPECT_GT(a.unsaturated, 0) << rb.name;
+    EXPECT_LE(a.speed_error, 0.05) << rb.name;
+    EXPECT_LE(a.margin_error, 0.05) << rb.name;
+  }
 }

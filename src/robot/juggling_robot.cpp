@@ -201,6 +201,10 @@ std::unique_ptr<Clik> JugglingRobot::make_clik() const {
   return std::make_unique<Clik>(model_, frames_, clik_options_);
 }
 
+std::unique_ptr<Clik> JugglingRobot::make_clik(const ClikOptions& options) const {
+  return std::make_unique<Clik>(model_, frames_, options);
+}
+
 VecX solve_rest_configuration(Clik& clik, const VecX& q0, const std::array<PoseTarget, 2>& targets,
                               const Vec3& gaze_point, const RestSolveTolerance& tolerance) {
   if (clik.num_end_effectors() != 2)

@@ -48,7 +48,13 @@ struct MotionFigures {
   double position_margin = std::numeric_limits<double>::infinity();
   int margin_joint = -1;
   double pose_error = 0.0;          ///< largest pose error of the preview's inverse kinematics (m + rad)
-  int samples = 0;                  ///< samples taken
+  int samples = 0;                  ///< samples taken (refinements included)
+  int saturated_samples = 0;        ///< samples where the follower ran a joint at a bound (the figures are its bounded motion's)
+  /// The implementation's own estimate of its figures' error (speed ratio, fraction of range).
+  double accuracy = 0.0;
+  /// False when that estimate stays above the implementation's tolerance however it refines
+  /// its steps: the figures may be wrong by more than the tolerance (a run counts these plans).
+  bool accurate = true;
 };
 
 class MotionCheck {

@@ -59,13 +59,21 @@ struct LimitOverrides {
 
 struct FeasibilityOptions {
   int samples = 4;              ///< samples per window, in [1, 64]
-  int iterations = 1;           ///< damped-least-squares corrections per sample, in [1, 10]
+  /// Corrections per sample, in [1, 10]: a sample stops correcting once its pose error is
+  /// within converge_tolerance.
+  int iterations = 3;
   int anchor_iterations = 30;   ///< corrections of begin() to reach the references, in [1, 1000]
   double anchor_tolerance = 1e-7;  ///< pose error begin() stops at (m + rad), > 0
   /// A sample whose pose error exceeds this is not reached (kNotReached): the robot cannot
   /// take that pose, or the preview's steps are too coarse for the motion (m + rad), > 0.
   double reach_tolerance = 0.02;
-  double damping = 1e-3;        ///< lambda of the damped least squares, >= 0
+  double damping = 1e-3;        ///< lambda of the corrections' damped least squares, >= 0
+  /// The figures' tolerance (speed ratio; fraction of the range), in (0, 1]: a step between
+  /// samples is halved while its corrections leave a pose error above converge_tolerance, or
+  /// while the interpolation between its ends moves a figure by more than half of it.
+  double accuracy = 0.05;
+  int max_refinements = 4;      ///< halvings of one step, in [0, 10]
+  double converge_tolerance = 1e-3;  ///< pose error a corrected sample is accepted at (m + rad), > 0
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
@@ -97,10 +105,18 @@ class FeasibilityPreview final : public juggling::MotionCheck {
 
  private:
   bool targets_at(const planning::PaddleTrajectory& right, const planning::PaddleTrajectory& left, double t);
-  // One damped-least-squares correction at q_ towards the targets; fills qdot_ with the
-  // joint velocity of the target twist. Returns the pose error before the correction, or
-  // a negative value on failure.
-  double correct();
+  // One damped-least-squares correction at q_ towards the targets, within the CLIK's
+  // bounds over a step of h from qa_ (h = 0: unbounded). Returns the pose error before the
+  // correction, or a negative value on failure.
+  double correct(double h);
+  // The CLIK's joint velocity at q_ for the targets' twist (its weights, null-space motion,
+  // limit slow-down, saturation and scaling: robot/clik.h), into qdot_. Returns the pose
+  // error at q_, or a negative value on failure; `saturated`: a joint ran at a bound.
+  double velocity(bool& saturated);
+  // The figures of the step from (qa_, va_) at t - h to (q_, qdot_) at t, the joints
+  // interpolated by cubic Hermite; returns the largest change the interpolation made to a
+  // figure (the samples' own error, to first order).
+  double add_step(double h, juggling::MotionFigures& out);
 
   std::shared_ptr<const JugglingRobot> robot_;
   std::shared_ptr<const RobotModel> model_;
@@ -108,16 +124,16 @@ class FeasibilityPreview final : public juggling::MotionCheck {
   FeasibilityOptions options_;
   std::array<int, 2> frames_{{-1, -1}};
   std::array<std::vector<int>, 2> chains_;
-  VecX s_;  // square roots of the CLIK joint weights
-  VecX mid_, inv_range_, u0_;  // CLIK's mid-range gradient (null_space_gain k0)
-  double k0_ = 0.0;
-  Eigen::Matrix<double, 12, 1> z_;
+  std::unique_ptr<Clik> clik_;  // the robot's CLIK without feedback (the velocity solve)
+  std::array<PoseTarget, 2> targets_;
+  VecX s_, sc_;  // square roots of the CLIK joint weights; of this step's corrections
+  VecX vmax_, lower_, upper_;  // the CLIK's bounds
   KinematicsData kin_;
   MatX J_, Jw_, A_;
   Eigen::LLT<MatX> llt_;
-  Eigen::Matrix<double, 12, 1> e_, tw_, y_;
+  Eigen::Matrix<double, 12, 1> e_, y_;
   std::array<planning::MotionSample, 2> ref_;
-  VecX q_, qdot_, qdot_prev_, q_anchor_, qdot_anchor_, q_end_, qdot_end_, q_commit_, qdot_commit_;
+  VecX q_, qdot_, qdot_prev_, qa_, va_, q_step_, accel_, q_anchor_, qdot_anchor_, q_end_, qdot_end_, q_commit_, qdot_commit_;
   double t_anchor_ = 0.0;
   bool have_end_ = false, have_commit_ = false;
 };

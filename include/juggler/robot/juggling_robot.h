@@ -108,6 +108,8 @@ class JugglingRobot {
   const ClikOptions& clik_options() const { return clik_options_; }
   /// A new CLIK on the shared model (one per thread).
   std::unique_ptr<Clik> make_clik() const;
+  /// A CLIK on the same frames with other options (the feasibility preview's velocity solve).
+  std::unique_ptr<Clik> make_clik(const ClikOptions& options) const;
   /// Frame index of paddle k (0 right, 1 left) in model().
   int paddle_frame(int k) const { return paddle_frames_[static_cast<std::size_t>(k)]; }
   /// The joint configuration with both paddles at rest.
