@@ -36,6 +36,9 @@ int main(int argc, char** argv) {
     sim::Scenario s = sim::load_scenario(args.positional);
     args.apply(s, /*use_default_out=*/false);
     const sim::SimResult r = examples::run_and_report(s, stdout, args.report());
+    if (const int inaccurate = sim::preview_inaccurate_plans(r))  // docs/timing.md, "The feasibility preview"
+      std::printf("  warning: the feasibility preview of %d plan(s) could not refine itself within its accuracy "
+                  "(timing.preview.accuracy): their joint figures may be wrong by more than it\n", inaccurate);
     std::printf("%s\n", sim::result_line(s.name, r).c_str());
     return sim::is_ok(r.status) ? 0 : 1;
   } catch (const std::exception& e) {

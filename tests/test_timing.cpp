@@ -809,22 +809,28 @@ Agreement agreement(const std::vector<SegmentFigures>& segs, bool print) {
 }
 }  // namespace
 
-TEST(FeasibilityPreview, AgreesWithTheClikRunOnEveryRobot) {
-  struct Robot {
-    const char* name;
-    const char* scenario;
-  };
-  const Robot robots[] = {{"case_study", "scenarios/patterns/alternating.yaml"},
-                          {"baxter", "scenarios/baxter_alternating_free.yaml"},
-                          {"dual_ur5", "scenarios/dual_ur5_case1.yaml"},
-                          {"pr2", "scenarios/pr2_case1.yaml"}};
-  for (const Robot& rb : robots) {
-    const sim::Scenario s = scenario(rb.scenario);
-    const Agreement a = agreement(preview_against_clik(s, s.timing.preview, 30), std::getenv("JUGGLER_PRINT") != nullptr);
-    std::printf("%s: %d segments, %d unsaturated: speed ratio error %.4f, margin error %.4f\n", rb.name, a.segments,
-                a.unsaturated, a.speed_error, a.margin_error);
-    EXPECT_GT(a.unsaturated, 0) << rb.name;
-    EXPECT_LE(a.speed_error, 0.05) << rb.name;
-    EXPECT_LE(a.margin_error, 0.05) << rb.name;
-  }
+/// The preview (the scenario's options) against the CLIK run along the loop's references,
+/// over `impacts` impacts: on the segments where the CLIK never saturates, the peak joint
+/// speed ratio and the position margin within 0.05 (docs/timing.md, "Accuracy").
+void expect_preview_agrees(const char* name, const char* file, int impacts) {
+  const sim::Scenario s = scenario(file);
+  const std::vector<SegmentFigures> segs = preview_against_clik(s, s.timing.preview, impacts);
+  const Agreement a = agreement(segs, std::getenv("JUGGLER_PRINT") != nullptr);
+  int inaccurate = 0;
+  for (const SegmentFigures& g : segs) inaccurate += g.preview.accurate ? 0 : 1;
+  std::printf("RESULT preview_accuracy robot=%s segments=%d unsaturated=%d speed_error=%.4f margin_error=%.4f "
+              "inaccurate=%d\n", name, a.segments, a.unsaturated, a.speed_error, a.margin_error, inaccurate);
+  EXPECT_GE(a.segments, std::min(impacts, 10));
+  EXPECT_GE(a.unsaturated, a.segments / 2);
+  EXPECT_LE(a.speed_error, 0.05);
+  EXPECT_LE(a.margin_error, 0.05);
+  EXPECT_EQ(inaccurate, 0);
 }
+
+TEST(PreviewAgainstClik, CaseStudyRobot) { expect_preview_agrees("case_study", "scenarios/patterns/alternating.yaml", 100); }
+TEST(PreviewAgainstClik, Baxter) { expect_preview_agrees("baxter", "scenarios/baxter_alternating_free.yaml", 100); }
+TEST(PreviewAgainstClik, TwoUr5) { expect_preview_agrees("dual_ur5", "scenarios/dual_ur5_case1.yaml", 10); }
+// The PR2 of docs/timing.md's accuracy table: case 1, and 100 alternating impacts with the
+// intervals chosen online (the old preview reported its torso 37 times over its limit).
+TEST(PreviewAgainstClik, Pr2Case1) { expect_preview_agrees("pr2", "scenarios/pr2_case1.yaml", 10); }
+TEST(PreviewAgainstClik, Pr2Alternating) { expect_preview_agrees("pr2_alternating", "scenarios/pr2_alternating.yaml", 100); }

@@ -207,6 +207,8 @@ struct IntervalChooser::Impl {
     d.position_margin = c.motion.position_margin;
     d.speed_joint = c.motion.speed_joint;
     d.margin_joint = c.motion.margin_joint;
+    d.preview_accuracy = c.checked ? c.motion.accuracy : 0.0;
+    d.preview_accurate = !c.checked || c.motion.accurate;
     d.paddle_speed = c.paddle_speed;
     d.paddle_acceleration = c.paddle_acceleration;
   }

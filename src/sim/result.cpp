@@ -27,4 +27,11 @@ std::string result_line(const std::string& name, const SimResult& r) {
   return buf;
 }
 
+int preview_inaccurate_plans(const SimResult& r) {
+  int n = 0;
+  for (const ImpactOutcome& o : r.impacts)
+    if (o.timing.checked && !o.timing.preview_accurate) ++n;
+  return n;
+}
+
 }  // namespace juggler::sim

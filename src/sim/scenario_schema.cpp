@@ -381,10 +381,13 @@ std::vector<Key> build() {
   b.at("timing.preview")
       .bind(std::vector<Field<FO>>{
                 integer("samples", &FO::samples, closed(1, 64), "", "samples per window"),
-                integer("iterations", &FO::iterations, closed(1, 10), "", "CLIK iterations per sample"),
+                integer("iterations", &FO::iterations, closed(1, 10), "", "corrections per sample (at most)"),
                 integer("anchor_iterations", &FO::anchor_iterations, closed(1, 1000), "", "iterations at the anchor"),
                 num("reach_tolerance", &FO::reach_tolerance, open_closed(0, 10), "m + rad", "a reached pose's tolerance"),
                 num("damping", &FO::damping, closed(0, 100), "", "the damped least squares' damping"),
+                num("accuracy", &FO::accuracy, open_closed(0, 1), "", "the figures' tolerance (speed ratio, fraction of range)"),
+                integer("max_refinements", &FO::max_refinements, closed(0, 10), "", "halvings of a step"),
+                num("converge_tolerance", &FO::converge_tolerance, open_closed(0, 10), "m + rad", "a corrected sample's pose error"),
             },
             &preview);
 

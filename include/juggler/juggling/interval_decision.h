@@ -36,6 +36,11 @@ struct IntervalDecision {
   double joint_accel_ratio = 0.0;  ///< peak |qddot_i| / qddot_max_i (0 without acceleration limits)
   double position_margin = std::numeric_limits<double>::infinity();  ///< min distance to a limit / range
   int speed_joint = -1, margin_joint = -1;
+  /// The preview's estimate of its own error on these figures (MotionFigures::accuracy), and
+  /// false when it could not refine itself within its tolerance (figures possibly wrong by
+  /// more: sim::preview_inaccurate_plans counts these impacts; docs/timing.md).
+  double preview_accuracy = 0.0;
+  bool preview_accurate = true;
   double paddle_speed = 0.0;         ///< peak paddle speed of the planned segments (m/s)
   double paddle_acceleration = 0.0;  ///< peak paddle acceleration (m/s^2)
   int evaluations = 0;     ///< inner evaluations (impact solve, segments, preview)

@@ -180,6 +180,11 @@ struct SimResult {
   bool completed() const { return usable(status); }
 };
 
+/// Impacts of r.impacts whose plan's feasibility preview could not refine itself within its
+/// accuracy (juggling::IntervalDecision::preview_accurate false; docs/timing.md): its
+/// figures may be wrong by more than the tolerance.
+int preview_inaccurate_plans(const SimResult& r);
+
 /// "RESULT <name> impacts=<k> mean_error_mm=<x> max_error_mm=<y> drops=<d> status=<s>
 ///  tracking_steps=.. limited_steps=.. timing_impacts=.. wrong_paddle=.. target_impacts=..
 ///  degraded_plans=.. max_tracking_mm=.. infeasible_plans=..".
