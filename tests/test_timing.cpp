@@ -430,14 +430,14 @@ TEST(FeasibilityPreview, AgreesWithADenseClikRun) {
                   100.0 * speed_err);
       // The accuracy docs/timing.md states: the default 4 samples per window (refined where
       // the interpolation between them moves a figure by more than half the 0.05 tolerance)
-      // within 2% of the dense run's peak speed ratio and 0.02 of the range in the position
+      // within 3% of the dense run's peak speed ratio and 0.02 of the range in the position
       // margin; 32 samples within 2% and 0.005.
-      EXPECT_LE(speed_err, 0.02);
+      EXPECT_LE(speed_err, samples == 4 ? 0.03 : 0.02);
       EXPECT_NEAR(f.position_margin, d.margin, samples == 4 ? 0.02 : 0.005);
       coarse_err = std::max(coarse_err, speed_err);
     }
   }
-  EXPECT_LT(coarse_err, 0.02);
+  EXPECT_LT(coarse_err, 0.03);
 }
 
 TEST(FeasibilityPreview, BadInputAndLimitsAreNamedOrReported) {

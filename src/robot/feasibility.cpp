@@ -101,6 +101,19 @@ FeasibilityPreview::FeasibilityPreview(std::shared_ptr<const JugglingRobot> robo
   clik_ = robot_->make_clik(co);
   s_ = clik_->weights().cwiseSqrt();
   sc_ = s_;
+  k0_ = co.null_space_gain;
+  buffer_ = co.limit_buffer;
+  mid_ = VecX::Zero(n);
+  inv_range_ = VecX::Zero(n);
+  u0_ = VecX::Zero(n);
+  qfast_ = VecX::Zero(n);
+  for (int i = 0; i < n; ++i) {
+    const double lo = model_->lower_limits()[i], hi = model_->upper_limits()[i];
+    if (std::isfinite(lo) && std::isfinite(hi) && hi > lo && s_[i] > 0.0) {
+      mid_[i] = 0.5 * (lo + hi);
+      inv_range_[i] = 1.0 / (hi - lo);
+    }
+  }
   vmax_ = model_->velocity_limits() * co.velocity_limit_fraction;
   lower_ = model_->lower_limits();
   upper_ = model_->upper_limits();
@@ -151,6 +164,8 @@ double FeasibilityPreview::correct(double h) {
     Quat err = ref_[k].orientation.normalized() * Quat(T.linear()).conjugate();
     if (err.w() < 0.0) err.coeffs() = -err.coeffs();
     e_.segment<3>(6 * static_cast<int>(k) + 3) = 2.0 * err.vec();  // the rotation vector, to first order
+    tw_.segment<3>(6 * static_cast<int>(k)) = ref_[k].linear_velocity;
+    tw_.segment<3>(6 * static_cast<int>(k) + 3) = ref_[k].angular_velocity;
     auto block = J_.middleRows(6 * static_cast<int>(k), 6);
     frame_jacobian(m, kin_, chains_[k], p, block);
   }
@@ -164,6 +179,23 @@ double FeasibilityPreview::correct(double h) {
   y_ = llt_.solve(e_);
   qdot_.noalias() = Jw_.transpose() * y_;  // the correction (weighted coordinates)
   q_.array() += sc_.array() * qdot_.array();
+  // The joint velocity of the reference twist with the CLIK's weights and its mid-range
+  // gradient in the null space (robot/clik.cpp), unbounded: velocity() replaces it by the
+  // CLIK's own where a bound, a limit's slow-down zone or a singularity is near.
+  y_ = llt_.solve(tw_);
+  qfast_.noalias() = Jw_.transpose() * y_;
+  if (k0_ > 0.0) {
+    u0_ = -k0_ * (sc_.array() * (q_ - mid_).array() * inv_range_.array()).matrix();
+    z_.noalias() = Jw_ * u0_;
+    z_ = llt_.solve(z_);
+    u0_.noalias() -= Jw_.transpose() * z_;
+    qfast_ += u0_;
+  }
+  qfast_.array() *= sc_.array();
+  for (int i = 0; i < m.nq(); ++i) {
+    const JointInfo& j = m.joints()[static_cast<std::size_t>(i)];
+    if (j.mimic_of >= 0) qfast_[i] = j.mimic_multiplier * qfast_[j.mimic_of];
+  }
   // The CLIK's bounds (robot/clik.h): a joint never faster than its velocity limit over the
   // step, never past a position limit. A joint the correction takes beyond one is held at
   // it and left out of the step's further corrections (the others take its share).
@@ -179,6 +211,20 @@ double FeasibilityPreview::correct(double h) {
   m.apply_mimic(q_);
   if (!q_.allFinite()) return -1.0;
   return error;
+}
+
+bool FeasibilityPreview::fast_velocity_holds() const {
+  if (!qfast_.allFinite()) return false;
+  const int n = model_->nq();
+  for (int i = 0; i < n; ++i) {
+    if (!(s_[i] > 0.0)) continue;
+    if (std::abs(qfast_[i]) > vmax_[i]) return false;  // the CLIK would saturate or scale
+    const double range = upper_[i] - lower_[i];
+    if (std::isfinite(range) && buffer_ > 0.0 &&
+        std::min(q_[i] - lower_[i], upper_[i] - q_[i]) < buffer_ * range)  // its slow-down zone
+      return false;
+  }
+  return true;
 }
 
 double FeasibilityPreview::velocity(bool& saturated) {
@@ -347,14 +393,18 @@ juggling::MotionCheckStatus FeasibilityPreview::check(const planning::PaddleTraj
         double error = 0.0;
         bool saturated = false;
         for (int it = 0; it < options_.iterations; ++it) {
-          if (correct(h) < 0.0) return juggling::MotionCheckStatus::kFailed;
-          error = velocity(saturated);
+          error = correct(h);  // the pose error before this correction
           if (error < 0.0) return juggling::MotionCheckStatus::kFailed;
           if (error <= options_.converge_tolerance) break;
         }
+        if (fast_velocity_holds()) {
+          qdot_ = qfast_;
+        } else if (velocity(saturated) < 0.0) {
+          return juggling::MotionCheckStatus::kFailed;
+        }
         juggling::MotionFigures trial = out;
         const double change = add_step(h, trial);
-        const bool coarse = error > options_.converge_tolerance || change > 0.5 * options_.accuracy;
+        const bool coarse = error > options_.converge_tolerance || change > options_.accuracy;
         if (coarse && depth < options_.max_refinements) {  // halve the step and try again
           q_ = qa_;
           ++depth;

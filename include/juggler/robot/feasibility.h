@@ -1,13 +1,14 @@
 #pragma once
-// The feasibility preview (docs/timing.md): before a plan is committed, a coarse preview
-// of the joint trajectory that would follow the two paddle references, a few samples per
-// window through the Jacobian (damped least squares on the robot model, one correction
-// per sample from a first-order predictor), held against the robot's limits: joint
-// position and velocity limits from the URDF, acceleration limits given by the user
-// (a URDF has none), any of them overridden (LimitOverrides). A full 1 kHz CLIK run of a
-// candidate would cost ~4 ms; the preview of two windows of 4 samples costs ~33 us of CPU
-// time on the case-study robot and on Baxter (bench_timing, preview_bench). Its accuracy
-// against a dense CLIK run is in docs/timing.md (tests/test_timing.cpp).
+// The feasibility preview (docs/timing.md): before a plan is committed, a preview of the
+// joint trajectory that would follow the two paddle references, a few samples per window:
+// corrections through the Jacobian within the CLIK's per-step bounds, the joint velocity as
+// the robot's CLIK gives it (its saturation and scaling where a bound is near), cubic Hermite
+// extremes between samples, steps halved where they miss the accuracy. Held against the
+// robot's limits: joint position and velocity limits from the URDF, acceleration limits given
+// by the user (a URDF has none), any of them overridden (LimitOverrides). A full 1 kHz CLIK
+// run of a candidate would cost ~4 ms; the preview of two windows of 4 samples ~34-40 us of
+// CPU time on the case-study robot and Baxter (bench_timing, preview_bench). Its accuracy
+// against the CLIK run is in docs/timing.md (tests/test_timing.cpp).
 //
 //   robot::FeasibilityPreview preview(robot, robot::JointLimits::of(*robot->model()));
 //   preview.begin(t_now, right_traj, left_traj);       // the robot's state at t_now
@@ -61,7 +62,7 @@ struct FeasibilityOptions {
   int samples = 4;              ///< samples per window, in [1, 64]
   /// Corrections per sample, in [1, 10]: a sample stops correcting once its pose error is
   /// within converge_tolerance.
-  int iterations = 3;
+  int iterations = 1;
   int anchor_iterations = 30;   ///< corrections of begin() to reach the references, in [1, 1000]
   double anchor_tolerance = 1e-7;  ///< pose error begin() stops at (m + rad), > 0
   /// A sample whose pose error exceeds this is not reached (kNotReached): the robot cannot
@@ -73,7 +74,8 @@ struct FeasibilityOptions {
   /// while the interpolation between its ends moves a figure by more than half of it.
   double accuracy = 0.05;
   int max_refinements = 4;      ///< halvings of one step, in [0, 10]
-  double converge_tolerance = 1e-3;  ///< pose error a corrected sample is accepted at (m + rad), > 0
+  /// A step whose last correction started from a pose error above this is halved (m + rad), > 0.
+  double converge_tolerance = 5e-2;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
@@ -113,6 +115,9 @@ class FeasibilityPreview final : public juggling::MotionCheck {
   // limit slow-down, saturation and scaling: robot/clik.h), into qdot_. Returns the pose
   // error at q_, or a negative value on failure; `saturated`: a joint ran at a bound.
   double velocity(bool& saturated);
+  // The unbounded velocity of correct() is the CLIK's: no joint beyond its velocity bound
+  // or inside a limit's slow-down zone.
+  bool fast_velocity_holds() const;
   // The figures of the step from (qa_, va_) at t - h to (q_, qdot_) at t, the joints
   // interpolated by cubic Hermite; returns the largest change the interpolation made to a
   // figure (the samples' own error, to first order).
@@ -128,6 +133,9 @@ class FeasibilityPreview final : public juggling::MotionCheck {
   std::array<PoseTarget, 2> targets_;
   VecX s_, sc_;  // square roots of the CLIK joint weights; of this step's corrections
   VecX vmax_, lower_, upper_;  // the CLIK's bounds
+  VecX mid_, inv_range_, u0_, qfast_;  // the CLIK's mid-range gradient (null_space_gain k0)
+  double k0_ = 0.0, buffer_ = 0.0;
+  Eigen::Matrix<double, 12, 1> z_, tw_;
   KinematicsData kin_;
   MatX J_, Jw_, A_;
   Eigen::LLT<MatX> llt_;
