@@ -26,6 +26,8 @@ void ClikOptions::validate() const {
   require(damping_mode == Damping::kFixed || damping_mode == Damping::kAdaptive, "damping_mode", "kFixed or kAdaptive",
           static_cast<double>(damping_mode));
   require(std::isfinite(damping) && damping >= 0.0, "damping", "lambda >= 0", damping);
+  require(singular_values || damping_mode == Damping::kFixed, "singular_values",
+          "true with the adaptive damping (it needs the smallest singular value)", singular_values ? 1.0 : 0.0);
   require(std::isfinite(singular_threshold) && singular_threshold > 0.0, "singular_threshold", "eps > 0",
           singular_threshold);
   for (const auto& w : joint_weights)
@@ -125,9 +127,13 @@ bool Clik::solve_weighted(bool gaze_active, double& min_sv, double& lambda) {
   const RobotModel& m = *model_;
   Jw_.noalias() = J_ * s_.asDiagonal();
   A_.noalias() = Jw_ * Jw_.transpose();
-  eig_.compute(A_, Eigen::EigenvaluesOnly);
-  if (eig_.info() != Eigen::Success) return false;
-  min_sv = std::sqrt(std::max(0.0, eig_.eigenvalues()[0]));
+  if (options_.singular_values) {
+    eig_.compute(A_, Eigen::EigenvaluesOnly);
+    if (eig_.info() != Eigen::Success) return false;
+    min_sv = std::sqrt(std::max(0.0, eig_.eigenvalues()[0]));
+  } else {
+    min_sv = std::numeric_limits<double>::infinity();  // not computed
+  }
   double lambda2 = options_.damping * options_.damping;
   if (options_.damping_mode == ClikOptions::Damping::kAdaptive) {
     const double ratio = min_sv / options_.singular_threshold;

@@ -12,6 +12,7 @@ namespace juggler::robot {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
 }
 
 JointLimits JointLimits::of(const RobotModel& model) {
@@ -98,6 +99,11 @@ FeasibilityPreview::FeasibilityPreview(std::shared_ptr<const JugglingRobot> robo
   // preview's corrections put q on the references, the CLIK gives the velocity of their twist.
   ClikOptions co = robot_->clik_options();
   co.gain_position = co.gain_orientation = 1e-9;
+  // Fixed damping, no eigenvalue decomposition per solve: the adaptive damping is 0 away
+  // from a singularity (robot/clik.cpp), where the preview's motions are.
+  co.damping_mode = ClikOptions::Damping::kFixed;
+  co.damping = 1e-6;
+  co.singular_values = false;
   clik_ = robot_->make_clik(co);
   s_ = clik_->weights().cwiseSqrt();
   sc_ = s_;
@@ -220,9 +226,10 @@ bool FeasibilityPreview::fast_velocity_holds() const {
     if (!(s_[i] > 0.0)) continue;
     if (std::abs(qfast_[i]) > vmax_[i]) return false;  // the CLIK would saturate or scale
     const double range = upper_[i] - lower_[i];
-    if (std::isfinite(range) && buffer_ > 0.0 &&
-        std::min(q_[i] - lower_[i], upper_[i] - q_[i]) < buffer_ * range)  // its slow-down zone
-      return false;
+    if (!std::isfinite(range) || !(buffer_ > 0.0)) continue;
+    // moving into its slow-down zone (robot/clik.cpp's pass 2)
+    const double dist = qfast_[i] < 0.0 ? q_[i] - lower_[i] : qfast_[i] > 0.0 ? upper_[i] - q_[i] : kInf;
+    if (dist < buffer_ * range) return false;
   }
   return true;
 }
@@ -396,6 +403,12 @@ juggling::MotionCheckStatus FeasibilityPreview::check(const planning::PaddleTraj
           error = correct(h);  // the pose error before this correction
           if (error < 0.0) return juggling::MotionCheckStatus::kFailed;
           if (error <= options_.converge_tolerance) break;
+        }
+        if (error > options_.converge_tolerance && depth < options_.max_refinements) {  // too coarse: halve
+          q_ = qa_;
+          ++depth;
+          h_step = 0.5 * h;
+          continue;
         }
         if (fast_velocity_holds()) {
           qdot_ = qfast_;

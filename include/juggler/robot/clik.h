@@ -83,6 +83,10 @@ struct ClikOptions {
   Damping damping_mode = Damping::kAdaptive;
   double damping = 0.05;           ///< lambda (fixed) or lambda_max (adaptive), >= 0
   double singular_threshold = 0.05;  ///< eps of the adaptive damping and of kNearSingular, > 0
+  /// Compute the weighted Jacobian's smallest singular value each step (an eigenvalue
+  /// decomposition; ClikResult::min_singular_value, kNearSingular). false: not computed
+  /// (reported as inf), only with Damping::kFixed (the feasibility preview's velocity solve).
+  bool singular_values = true;
   /// Joint weights: 1 for every joint, then 0 for locked_joints, then overrides. >= 0.
   std::vector<std::string> locked_joints;
   std::vector<std::pair<std::string, double>> joint_weights;
