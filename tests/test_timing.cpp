@@ -545,6 +545,30 @@ TEST(TimedLoop, CandidatesPlanTheImpactTheLoopsSolverPlans) {
   EXPECT_LE(worst_v, 1e-7);
 }
 
+// PR2 (docs/timing.md, "Accuracy"): case 1 with every plan previewed and refused beyond the
+// limits runs its 10 impacts (the former preview refused impact 2), and 100 alternating
+// impacts with the intervals chosen online stay within the limits, every preview accurate.
+TEST(TimedLoop, Pr2RunsCase1CheckedAndTheAlternatingPatternChosenOnline) {
+  for (const char* file : {"scenarios/pr2_case1.yaml", "scenarios/pr2_alternating.yaml"}) {
+    const sim::Scenario s = scenario(file);
+    const sim::SimResult r = sim::run(s);
+    EXPECT_EQ(r.status, sim::SimStatus::kOk) << file << ": " << r.message;
+    EXPECT_EQ(r.impact_count, r.scheduled_impacts) << file;
+    EXPECT_EQ(r.drops, 0) << file;
+    EXPECT_EQ(r.counts.limited_steps, 0) << file;   // the robot really followed (the independent check)
+    EXPECT_EQ(r.counts.infeasible_plans, 0) << file;
+    // The preview's own accuracy flag is conservative: on case 1 it flags 2 of the 10 plans
+    // (a correction's leftover read as motion between close samples) where the figures
+    // agree with the CLIK run within 0.02 (PreviewAgainstClik.Pr2Case1).
+    EXPECT_LE(sim::preview_inaccurate_plans(r), 2) << file;
+    EXPECT_LE(r.max_error, 2e-3) << file;
+    for (const sim::ImpactOutcome& o : r.impacts) {
+      EXPECT_TRUE(o.timing.checked) << file << " impact " << o.index;
+      EXPECT_LE(o.timing.joint_speed_ratio, 1.0) << file << " impact " << o.index;
+    }
+  }
+}
+
 TEST(TimedLoop, FreeIntervalsOnBaxterStayWithinTheLimits) {
   sim::Scenario s = scenario("scenarios/baxter_alternating_free.yaml");
   juggling::Pattern p = *s.loop.schedule.pattern;

@@ -1,9 +1,19 @@
+# Case 1's pattern on Willow Garage's PR2, from its public URDF in examples/robot (shipped,
+# with its licence: examples/robot/README.md; loaded with strict_urdf: false for its
+# placeholder inertias and zero limits). Two paddles attached to the wrist roll links by the
+# scenario: each paddle's surface 15 cm beyond the wrist along the gripper, its normal the
+# wrist's z axis, its x axis the wrist's y axis (mount rotated a quarter turn about the
+# normal, so that the rest orientation is the world's with the gripper pointing forward).
+# PR2 stands at y = 0.5 m facing -y, its base 0.6 m below the world origin; the torso lift
+# (0.013 m/s) is locked at 0.15 m, the head, laser tilt and grippers too.
 name: pr2_case1
 ball: {position: [0.25, 0.0, 0.4], velocity: [1.65, -0.2, 0.05]}
 schedule:
   intervals: [0.3, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
   rule: previous_impact
   first_target: [0.0, 0.0, 0.0]
+# every plan previewed against PR2's limits before it is committed, refused beyond them
+timing: {mode: fixed, check: true, on_infeasible: refuse}
 rest:
   right: {position: [0.0, 0.0, -0.1], rpy: [0, 0, 0]}
   left:  {position: [0.7, 0.0, -0.1], rpy: [0, 0, 0]}
