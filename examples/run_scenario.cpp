@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   }
   try {
     sim::Scenario s = sim::load_scenario(args.positional);
+    for (const std::string& w : s.warnings) std::fprintf(stderr, "run_scenario: warning: %s\n", w.c_str());
     args.apply(s, /*use_default_out=*/false);
     const sim::SimResult r = examples::run_and_report(s, stdout, args.report());
     if (const int inaccurate = sim::preview_inaccurate_plans(r))  // docs/timing.md, "The feasibility preview"

@@ -503,3 +503,28 @@ TEST(Scenario, StrictUrdfIsTheScenariosChoice) {
   expect_error(kOk + "robot: {parts: [{urdf: a.urdf}], strict_urdf: false, paddles: {right: {frame: a}, left: {frame: b}}}\n",
                "strict_urdf");
 }
+
+TEST(ScenarioWarnings, RpyThatLooksLikeDegreesIsWarnedAbout) {
+  auto warnings = [](const std::string& rpy) {
+    return sim::parse_scenario(kOk + "rest:\n  right: {position: [0, 0, -0.1], rpy: " + rpy + "}\n", ".", "test.yaml")
+        .warnings;
+  };
+  // Radians: no warning (a half turn, a quarter turn, small whole numbers of radians).
+  EXPECT_TRUE(warnings("[3.141592653589793, 0, 0]").empty());
+  EXPECT_TRUE(warnings("[0, 0, -1.5707963267948966]").empty());
+  EXPECT_TRUE(warnings("[0, 1, 0]").empty());
+  // Beyond 2 pi (the schema refuses |angle| > 7 outright), or whole numbers like degrees.
+  const std::vector<std::string> w = warnings("[0, 0, 6.5]");
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_THAT(w[0], HasSubstr("rest.right.rpy"));
+  EXPECT_THAT(w[0], HasSubstr("looks like degrees"));
+  EXPECT_EQ(warnings("[0, 5, 0]").size(), 1u);
+  EXPECT_EQ(warnings("[2, 0, 3]").size(), 1u);
+  EXPECT_THROW(warnings("[0, 0, 90]"), std::invalid_argument);
+  // Every shipped scenario parses without a warning.
+  for (const auto& e : std::filesystem::directory_iterator(kScenarios)) {
+    if (e.path().extension() == ".yaml") {
+      EXPECT_TRUE(sim::load_scenario(e.path().string()).warnings.empty()) << e.path();
+    }
+  }
+}

@@ -77,7 +77,7 @@ void parse_rebound(const Ctx& c, const YAML::Node& n, const std::string& key, Sc
 Eigen::Isometry3d pose_of(const Ctx& c, const YAML::Node& n, const std::string& where, const std::string& section) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   if (n["position"]) T.translation() = vec3(c, n["position"], where, section, "position");
-  if (n["rpy"]) T.linear() = schema::rpy_rotation(vec3(c, n["rpy"], where, section, "rpy"));
+  if (n["rpy"]) T.linear() = schema::rpy_rotation(c, vec3(c, n["rpy"], where, section, "rpy"), where + ".rpy");
   return T;
 }
 
@@ -449,10 +449,14 @@ Scenario parse(const Ctx& c, const YAML::Node& root) {
 
 namespace detail {
 Scenario parse_scenario_tree(const YAML::Node& root, const std::string& base_dir, const std::string& origin) {
-  const Ctx c{origin, base_dir};
+  std::vector<std::string> warnings;
+  Ctx c{origin, base_dir};
+  c.warnings = &warnings;
   try {
     schema::check_tree(c, root);
-    return parse(c, root);
+    Scenario s = parse(c, root);
+    s.warnings = std::move(warnings);
+    return s;
   } catch (const YAML::Exception& e) {  // a conversion the helpers above did not anticipate
     throw std::runtime_error(origin + ": " + e.what());
   }

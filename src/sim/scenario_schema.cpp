@@ -927,12 +927,35 @@ Mat3 rpy_rotation(const Vec3& rpy) {
       .toRotationMatrix();
 }
 
+void Ctx::warn(const std::string& key, const std::string& what) const {
+  if (warnings) warnings->push_back(origin + ": " + key + ": " + what);
+}
+
+Mat3 rpy_rotation(const Ctx& c, const Vec3& rpy, const std::string& key) {
+  constexpr double kTwoPi = 6.283185307179586;
+  bool beyond = false, whole = true, large = false, any = false;
+  for (int i = 0; i < 3; ++i) {
+    const double a = std::abs(rpy[i]);
+    beyond = beyond || a > kTwoPi;
+    if (a == 0.0) continue;
+    any = true;
+    whole = whole && a == std::round(a);
+    large = large || a >= 2.0;
+  }
+  if (beyond || (any && whole && large)) {
+    std::ostringstream os;
+    os << "[" << rpy.x() << ", " << rpy.y() << ", " << rpy.z() << "] looks like degrees; rpy is in radians (90 degrees is 1.5707963267948966)";
+    c.warn(key, os.str());
+  }
+  return rpy_rotation(rpy);
+}
+
 Eigen::Isometry3d get_pose(const Ctx& c, const YAML::Node& n, const std::string& path, const std::string& section) {
   if (!n.IsMap()) c.fail(path, "expected a mapping with position and rpy");
   check_keys(c, n, path, section);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   if (n["position"]) T.translation() = get_vec3(c, n["position"], path + ".position", row(section, "position"));
-  if (n["rpy"]) T.linear() = rpy_rotation(get_vec3(c, n["rpy"], path + ".rpy", row(section, "rpy")));
+  if (n["rpy"]) T.linear() = rpy_rotation(c, get_vec3(c, n["rpy"], path + ".rpy", row(section, "rpy")), path + ".rpy");
   return T;
 }
 

@@ -18,6 +18,9 @@ namespace juggler::sim::schema {
 struct Ctx {
   std::string origin;
   std::string base_dir;
+  /// Where the parse's warnings go (Scenario::warnings), or nowhere.
+  std::vector<std::string>* warnings = nullptr;
+  void warn(const std::string& key, const std::string& what) const;
   [[noreturn]] void fail(const std::string& key, const std::string& what) const;  ///< std::runtime_error (the form)
   /// The same message as std::invalid_argument: a value outside its row's range (as the
   /// values' validation, Scenario::validate, throws; Python raises ValueError).
@@ -80,6 +83,9 @@ Mat3 get_mat3(const Ctx& c, const YAML::Node& n, const std::string& path, const 
 int get_choice(const Ctx& c, const YAML::Node& n, const std::string& path, const Key& row);
 Eigen::Isometry3d get_pose(const Ctx& c, const YAML::Node& n, const std::string& path, const std::string& section);
 Mat3 rpy_rotation(const Vec3& rpy);
+/// The rotation of an rpy given at `key`, with a warning (Ctx::warn) when its angles look
+/// like degrees: one beyond 2 pi, or every non-zero one a whole number with one of them >= 2.
+Mat3 rpy_rotation(const Ctx& c, const Vec3& rpy, const std::string& key);
 
 // ---- the document ---------------------------------------------------------------------
 /// The limits of a scenario text (docs/bad_input.md): its size and its YAML nodes.

@@ -26,6 +26,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <juggler/ball/params.h>
 #include <juggler/ball/rebound.h>
@@ -103,6 +104,8 @@ struct Scenario {
   SimOptions options;
   TimingSpec timing;              ///< interval choice, feasibility check, limits
   std::string output_dir;         ///< "" = no files
+  /// What the parse accepted but doubts (an rpy that looks like degrees), for the user.
+  std::vector<std::string> warnings;
   /// Throws std::invalid_argument naming the bad field (values, and the initial ball
   /// above the floor, the rest poses within kMaxRestDistance of the initial ball, an
   /// apex above the floor; robot files are checked when the simulator is made).
