@@ -34,8 +34,12 @@ int main(int argc, char** argv) {
   }
   try {
     sim::Scenario s = sim::load_scenario(args.positional);
+    for (const std::string& w : s.warnings) std::fprintf(stderr, "run_scenario: warning: %s\n", w.c_str());
     args.apply(s, /*use_default_out=*/false);
     const sim::SimResult r = examples::run_and_report(s, stdout, args.report());
+    if (const int inaccurate = sim::preview_inaccurate_plans(r))  // docs/timing.md, "The feasibility preview"
+      std::printf("  warning: the feasibility preview of %d plan(s) could not refine itself within its accuracy "
+                  "(timing.preview.accuracy): their joint figures may be wrong by more than it\n", inaccurate);
     std::printf("%s\n", sim::result_line(s.name, r).c_str());
     return sim::is_ok(r.status) ? 0 : 1;
   } catch (const std::exception& e) {

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -406,10 +407,10 @@ TEST(FeasibilityPreview, AgreesWithADenseClikRun) {
   const Case cases[] = {{Vec3(0.05, 0.0, 0.1), Vec3(0.3, 0.0, 0.8), 0.3, 0.5},
                         {Vec3(0.1, 0.05, 0.15), Vec3(0.5, 0.0, 1.5), 0.3, 0.4},
                         {Vec3(0.15, -0.05, 0.2), Vec3(0.6, 0.2, 2.0), 0.25, 0.3}};
+  double coarse_err = 0.0;
   for (const Case& c : cases) {
     const Motion m = hit_motion(s, c.offset, c.v, c.t_hit, c.back);
     const juggling::MotionWindow windows[2] = {{0.0, m.t_hit}, {m.t_hit, m.t_end}};
-    double coarse_err = 0.0;
     for (int samples : {4, 32}) {
       robot::FeasibilityOptions fo;
       fo.samples = samples;
@@ -419,28 +420,24 @@ TEST(FeasibilityPreview, AgreesWithADenseClikRun) {
       const juggling::MotionCheckStatus st = preview.check(m.traj[0], m.traj[1], windows, 2, f);
       // kNotReached (> 0) is the coarse predictor's step error before its correction.
       ASSERT_TRUE(juggling::usable(st)) << juggling::to_string(st);
-      EXPECT_EQ(f.samples, 2 * samples);
+      EXPECT_GE(f.samples, 2 * samples);  // the samples, and the steps it refined
+      EXPECT_TRUE(f.accurate);
       const Dense d = dense_clik(*robot, lim, m, preview.configuration());
       const double speed_err = std::abs(f.joint_speed_ratio - d.speed) / d.speed;
       std::printf("hit |v| %.1f m/s, %2d samples per window: preview speed %.4f margin %.4f pose error %.2e; dense CLIK "
                   "speed %.4f margin %.4f (speed error %.1f%%)\n",
                   c.v.norm(), samples, f.joint_speed_ratio, f.position_margin, f.pose_error, d.speed, d.margin,
                   100.0 * speed_err);
-      // The accuracy docs/timing.md states: the default 4 samples per window within 10% of
-      // the dense run's peak speed ratio and 0.03 of the range in the position margin (the
-      // samples miss the extreme between them: the margin comes out optimistic); 32
-      // samples within 2% and 0.005, closer than 4.
-      if (samples == 4) {
-        EXPECT_LE(speed_err, 0.10);
-        EXPECT_NEAR(f.position_margin, d.margin, 0.03);
-        coarse_err = speed_err;
-      } else {
-        EXPECT_LE(speed_err, 0.02);
-        EXPECT_LE(speed_err, coarse_err + 1e-3);
-        EXPECT_NEAR(f.position_margin, d.margin, 0.005);
-      }
+      // The accuracy docs/timing.md states: the default 4 samples per window (refined where
+      // the interpolation between them moves a figure by more than half the 0.05 tolerance)
+      // within 3% of the dense run's peak speed ratio and 0.02 of the range in the position
+      // margin; 32 samples within 2% and 0.005.
+      EXPECT_LE(speed_err, samples == 4 ? 0.03 : 0.02);
+      EXPECT_NEAR(f.position_margin, d.margin, samples == 4 ? 0.02 : 0.005);
+      coarse_err = std::max(coarse_err, speed_err);
     }
   }
+  EXPECT_LT(coarse_err, 0.03);
 }
 
 TEST(FeasibilityPreview, BadInputAndLimitsAreNamedOrReported) {
@@ -546,6 +543,30 @@ TEST(TimedLoop, CandidatesPlanTheImpactTheLoopsSolverPlans) {
   EXPECT_GT(chosen, 0);
   EXPECT_LE(worst_p, 1e-9);
   EXPECT_LE(worst_v, 1e-7);
+}
+
+// PR2 (docs/timing.md, "Accuracy"): case 1 with every plan previewed and refused beyond the
+// limits runs its 10 impacts (the former preview refused impact 2), and 100 alternating
+// impacts with the intervals chosen online stay within the limits, every preview accurate.
+TEST(TimedLoop, Pr2RunsCase1CheckedAndTheAlternatingPatternChosenOnline) {
+  for (const char* file : {"scenarios/pr2_case1.yaml", "scenarios/pr2_alternating.yaml"}) {
+    const sim::Scenario s = scenario(file);
+    const sim::SimResult r = sim::run(s);
+    EXPECT_EQ(r.status, sim::SimStatus::kOk) << file << ": " << r.message;
+    EXPECT_EQ(r.impact_count, r.scheduled_impacts) << file;
+    EXPECT_EQ(r.drops, 0) << file;
+    EXPECT_EQ(r.counts.limited_steps, 0) << file;   // the robot really followed (the independent check)
+    EXPECT_EQ(r.counts.infeasible_plans, 0) << file;
+    // The preview's own accuracy flag is conservative: on case 1 it flags 2 of the 10 plans
+    // (a correction's leftover read as motion between close samples) where the figures
+    // agree with the CLIK run within 0.02 (PreviewAgainstClik.Pr2Case1).
+    EXPECT_LE(sim::preview_inaccurate_plans(r), 2) << file;
+    EXPECT_LE(r.max_error, 2e-3) << file;
+    for (const sim::ImpactOutcome& o : r.impacts) {
+      EXPECT_TRUE(o.timing.checked) << file << " impact " << o.index;
+      EXPECT_LE(o.timing.joint_speed_ratio, 1.0) << file << " impact " << o.index;
+    }
+  }
 }
 
 TEST(TimedLoop, FreeIntervalsOnBaxterStayWithinTheLimits) {
@@ -697,3 +718,143 @@ TEST(TimingRealTime, ChoiceAllocatesOnlyInsideNlopt) {
   }
 #endif
 }
+
+// ---- the preview against the motion that really runs ----------------------------------------
+
+namespace {
+/// One segment of a run between two plans (a plan instant to the coming impact): the
+/// preview's figures over it (started as the loop starts it: from its own committed state)
+/// and the robot's CLIK at 1 kHz along the same references.
+struct SegmentFigures {
+  double t0 = 0.0, t1 = 0.0;
+  juggling::MotionFigures preview;
+  double clik_speed = 0.0, clik_margin = kInf;
+  int clik_speed_joint = -1, clik_margin_joint = -1;
+  bool saturated = false;  ///< a CLIK step of the segment ran a joint at a bound or was limited
+};
+
+const planning::PaddleTrajectory& loop_trajectory(const juggling::Loop& loop, int k) {
+  if (const auto* t = dynamic_cast<const juggling::TimedJuggler*>(&loop)) return t->trajectory(k);
+  return dynamic_cast<const juggling::Juggler&>(loop).trajectory(k);
+}
+
+/// Drives the scenario's loop in a world where every impact happens as planned (the ball
+/// leaves each impact with the planned state), the robot's CLIK stepping at its own 1 kHz
+/// along the loop's references, and a preview (options `fo`) checking each segment.
+std::vector<SegmentFigures> preview_against_clik(const sim::Scenario& s, const robot::FeasibilityOptions& fo,
+                                                 int impacts) {
+  const auto robot = sim::make_robot(s);
+  const robot::JointLimits lim = s.timing.limits.apply(*robot->model());
+  auto loop = sim::make_loop(s, robot);
+  robot::FeasibilityPreview preview(robot, lim, fo);
+  auto clik = robot->make_clik();
+  const double dt = clik->options().dt;
+  VecX q = robot->rest_configuration(), q_next = q;
+  std::vector<SegmentFigures> out;
+  if (!juggling::usable(loop->start(0.0, s.initial))) return out;
+  const int n = std::min(impacts, loop->total_impacts());
+  auto begin_segment = [&](double t0, int j) {
+    const juggling::ImpactRecord* r = loop->record(j);
+    SegmentFigures seg;
+    seg.t0 = t0;
+    seg.t1 = r->planned_time;
+    const juggling::MotionWindow w[1] = {{seg.t0, seg.t1}};
+    const auto& R = loop_trajectory(*loop, 0);
+    const auto& L = loop_trajectory(*loop, 1);
+    if (juggling::usable(preview.begin(t0, R, L)) && juggling::usable(preview.check(R, L, w, 1, seg.preview)))
+      preview.commit();
+    out.push_back(seg);
+  };
+  begin_segment(0.0, 1);
+  int j = 1;
+  std::array<robot::PoseTarget, 2> targets;
+  planning::MotionSample x;
+  for (long tick = 0;; ++tick) {
+    const double t = tick * dt;
+    if (t >= out.back().t1 - 1e-12) {  // impact j happens as planned
+      if (j >= n) break;
+      const juggling::ImpactRecord* r = loop->record(j);
+      const ball::BallState after(r->plan.p_imp, r->plan.v_plus, r->plan.w_plus);
+      const double ti = r->planned_time;
+      if (!juggling::usable(loop->on_impact_state(j, ti, ti, after, ti).status)) break;
+      ++j;
+      begin_segment(ti, j);
+    }
+    for (int k = 0; k < 2; ++k) {
+      loop->reference(k, t, x);
+      robot::PoseTarget& p = targets[static_cast<std::size_t>(k)];
+      p.world_p = x.position;
+      p.world_q = x.orientation;
+      p.world_v = x.linear_velocity;
+      p.world_w = x.angular_velocity;
+    }
+    const robot::ClikResult r = clik->step(q, targets, robot::GazeTarget(), q_next);
+    SegmentFigures& seg = out.back();
+    if (r.saturated_joints > 0 || r.velocity_scale < 1.0 || r.status != robot::ClikStatus::kOk) seg.saturated = true;
+    for (int i = 0; i < q.size(); ++i) {
+      if (!(clik->weights()[i] > 0.0)) continue;
+      const double speed = std::abs(clik->qdot()[i]) / lim.velocity[i];
+      if (speed > seg.clik_speed) {
+        seg.clik_speed = speed;
+        seg.clik_speed_joint = i;
+      }
+      const double range = lim.upper[i] - lim.lower[i];
+      const double margin = std::min(q_next[i] - lim.lower[i], lim.upper[i] - q_next[i]) / range;
+      if (std::isfinite(range) && range > 0.0 && margin < seg.clik_margin) {
+        seg.clik_margin = margin;
+        seg.clik_margin_joint = i;
+      }
+    }
+    q = q_next;
+  }
+  return out;
+}
+
+struct Agreement {
+  int segments = 0, unsaturated = 0;
+  double speed_error = 0.0, margin_error = 0.0;  ///< largest absolute differences, unsaturated segments
+};
+
+Agreement agreement(const std::vector<SegmentFigures>& segs, bool print) {
+  Agreement a;
+  for (const SegmentFigures& g : segs) {
+    ++a.segments;
+    if (print)
+      std::printf("  [%.3f, %.3f] preview speed %.4f (%d) margin %.4f (%d) err %.1e | clik speed %.4f (%d) margin %.4f (%d)%s\n",
+                  g.t0, g.t1, g.preview.joint_speed_ratio, g.preview.speed_joint, g.preview.position_margin,
+                  g.preview.margin_joint, g.preview.pose_error, g.clik_speed, g.clik_speed_joint, g.clik_margin,
+                  g.clik_margin_joint, g.saturated ? " saturated" : "");
+    if (g.saturated) continue;
+    ++a.unsaturated;
+    a.speed_error = std::max(a.speed_error, std::abs(g.preview.joint_speed_ratio - g.clik_speed));
+    if (std::isfinite(g.clik_margin)) a.margin_error = std::max(a.margin_error, std::abs(g.preview.position_margin - g.clik_margin));
+  }
+  return a;
+}
+}  // namespace
+
+/// The preview (the scenario's options) against the CLIK run along the loop's references,
+/// over `impacts` impacts: on the segments where the CLIK never saturates, the peak joint
+/// speed ratio and the position margin within 0.05 (docs/timing.md, "Accuracy").
+void expect_preview_agrees(const char* name, const char* file, int impacts) {
+  const sim::Scenario s = scenario(file);
+  const std::vector<SegmentFigures> segs = preview_against_clik(s, s.timing.preview, impacts);
+  const Agreement a = agreement(segs, std::getenv("JUGGLER_PRINT") != nullptr);
+  int inaccurate = 0;
+  for (const SegmentFigures& g : segs) inaccurate += g.preview.accurate ? 0 : 1;
+  std::printf("RESULT preview_accuracy robot=%s segments=%d unsaturated=%d speed_error=%.4f margin_error=%.4f "
+              "inaccurate=%d\n", name, a.segments, a.unsaturated, a.speed_error, a.margin_error, inaccurate);
+  EXPECT_GE(a.segments, std::min(impacts, 10));
+  EXPECT_GE(a.unsaturated, a.segments / 2);
+  EXPECT_LE(a.speed_error, 0.05);
+  EXPECT_LE(a.margin_error, 0.05);
+  EXPECT_EQ(inaccurate, 0);
+}
+
+TEST(PreviewAgainstClik, CaseStudyRobot) { expect_preview_agrees("case_study", "scenarios/patterns/alternating.yaml", 100); }
+TEST(PreviewAgainstClik, Baxter) { expect_preview_agrees("baxter", "scenarios/baxter_alternating_free.yaml", 100); }
+TEST(PreviewAgainstClik, TwoUr5) { expect_preview_agrees("dual_ur5", "scenarios/dual_ur5_case1.yaml", 10); }
+// The PR2 of docs/timing.md's accuracy table: case 1, and 100 alternating impacts with the
+// intervals chosen online (the old preview reported its torso 37 times over its limit).
+TEST(PreviewAgainstClik, Pr2Case1) { expect_preview_agrees("pr2", "scenarios/pr2_case1.yaml", 10); }
+TEST(PreviewAgainstClik, Pr2Alternating) { expect_preview_agrees("pr2_alternating", "scenarios/pr2_alternating.yaml", 100); }

@@ -393,10 +393,13 @@ std::vector<Key> build() {
   b.at("timing.preview")
       .bind(std::vector<Field<FO>>{
                 integer("samples", &FO::samples, closed(1, 64), "", "samples per window"),
-                integer("iterations", &FO::iterations, closed(1, 10), "", "CLIK iterations per sample"),
+                integer("iterations", &FO::iterations, closed(1, 10), "", "corrections per sample (at most)"),
                 integer("anchor_iterations", &FO::anchor_iterations, closed(1, 1000), "", "iterations at the anchor"),
                 num("reach_tolerance", &FO::reach_tolerance, open_closed(0, 10), "m + rad", "a reached pose's tolerance"),
                 num("damping", &FO::damping, closed(0, 100), "", "the damped least squares' damping"),
+                num("accuracy", &FO::accuracy, open_closed(0, 1), "", "the figures' tolerance (speed ratio, fraction of range)"),
+                integer("max_refinements", &FO::max_refinements, closed(0, 10), "", "halvings of a step"),
+                num("converge_tolerance", &FO::converge_tolerance, open_closed(0, 10), "m + rad", "a corrected sample's pose error"),
             },
             &preview);
 
@@ -936,12 +939,35 @@ Mat3 rpy_rotation(const Vec3& rpy) {
       .toRotationMatrix();
 }
 
+void Ctx::warn(const std::string& key, const std::string& what) const {
+  if (warnings) warnings->push_back(origin + ": " + key + ": " + what);
+}
+
+Mat3 rpy_rotation(const Ctx& c, const Vec3& rpy, const std::string& key) {
+  constexpr double kTwoPi = 6.283185307179586;
+  bool beyond = false, whole = true, large = false, any = false;
+  for (int i = 0; i < 3; ++i) {
+    const double a = std::abs(rpy[i]);
+    beyond = beyond || a > kTwoPi;
+    if (a == 0.0) continue;
+    any = true;
+    whole = whole && a == std::round(a);
+    large = large || a >= 2.0;
+  }
+  if (beyond || (any && whole && large)) {
+    std::ostringstream os;
+    os << "[" << rpy.x() << ", " << rpy.y() << ", " << rpy.z() << "] looks like degrees; rpy is in radians (90 degrees is 1.5707963267948966)";
+    c.warn(key, os.str());
+  }
+  return rpy_rotation(rpy);
+}
+
 Eigen::Isometry3d get_pose(const Ctx& c, const YAML::Node& n, const std::string& path, const std::string& section) {
   if (!n.IsMap()) c.fail(path, "expected a mapping with position and rpy");
   check_keys(c, n, path, section);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   if (n["position"]) T.translation() = get_vec3(c, n["position"], path + ".position", row(section, "position"));
-  if (n["rpy"]) T.linear() = rpy_rotation(get_vec3(c, n["rpy"], path + ".rpy", row(section, "rpy")));
+  if (n["rpy"]) T.linear() = rpy_rotation(c, get_vec3(c, n["rpy"], path + ".rpy", row(section, "rpy")), path + ".rpy");
   return T;
 }
 

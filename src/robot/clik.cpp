@@ -48,6 +48,8 @@ void ClikOptions::validate() const {
   require(damping_mode == Damping::kFixed || damping_mode == Damping::kAdaptive, "damping_mode", "kFixed or kAdaptive",
           static_cast<double>(damping_mode));
   require(std::isfinite(damping) && damping >= 0.0, "damping", "lambda >= 0", damping);
+  require(singular_values || damping_mode == Damping::kFixed, "singular_values",
+          "true with the adaptive damping (it needs the smallest singular value)", singular_values ? 1.0 : 0.0);
   require(std::isfinite(singular_threshold) && singular_threshold > 0.0, "singular_threshold", "eps > 0",
           singular_threshold);
   for (const auto& w : joint_weights)
@@ -191,6 +193,12 @@ bool Clik::factorise_damped(double& min_sv, double& lambda) {
     llt_.compute(Ad_);
     return llt_.info() == Eigen::Success;
   };
+  if (!options_.singular_values) {  // not computed (the feasibility preview's steps): the floor's damping
+    min_sv = std::numeric_limits<double>::infinity();
+    const double lambda2 = damping_of(min_sv);
+    lambda = std::sqrt(lambda2);
+    return factorise(lambda2);
+  }
   // The estimate works on the factorisation the solve needs: with fixed damping the final
   // one; adaptive, the one of the floor (the final one unless near singular, s < eps).
   const double delta = adaptive ? 1e-12 : damping_of(0.0);
