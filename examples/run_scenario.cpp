@@ -3,11 +3,14 @@
 //   run_scenario FILE.yaml [--kinematic] [--linear] [--noise] [--out DIR] [--urdf FILE] [--no-figures]
 // The scenario's own output folder is used unless --out is given.
 // Ends with: RESULT <name> impacts=<k> mean_error_mm=<x> max_error_mm=<y> drops=<d> status=<s> ...
+// and RESULT <name>_detail p95_error_mm=... (identified model, timing decisions, binding
+// joints: sim::result_detail_line, include/juggler/sim/result.h).
 // Exit status: 0 completed within the envelope, 1 completed outside it or failed
 // (dropped, planning failed ...), 2 bad arguments or setup error.
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include <juggler/sim/scenario.h>
 
@@ -19,7 +22,8 @@ int main(int argc, char** argv) {
     return examples::print_help(
         (std::string("usage: run_scenario FILE.yaml [options]\n"
                      "Runs a juggling scenario from YAML (every key: docs/scenario_keys.md) and prints one\n"
-                     "line per impact and its RESULT line.\n\noptions:\n") +
+                     "line per impact, its RESULT line and a RESULT <name>_detail line (p95 error, identified\n"
+                     "model with sd, timing decisions, the joint that binds in each infeasible plan).\n\noptions:\n") +
          examples::kSharedOptionsHelp +
          "\noutputs: in the scenario's output: folder (relative to the working folder; none when \"\"),\n"
          "or DIR/<name>/ with --out: <name>_impacts.csv, _ball.csv, _paddles.csv, _joints.csv,\n"
@@ -35,8 +39,10 @@ int main(int argc, char** argv) {
   try {
     sim::Scenario s = sim::load_scenario(args.positional);
     args.apply(s, /*use_default_out=*/false);
-    const sim::SimResult r = examples::run_and_report(s, stdout, args.report());
+    std::vector<std::string> joints;
+    const sim::SimResult r = examples::run_and_report(s, stdout, args.report(), &joints);
     std::printf("%s\n", sim::result_line(s.name, r).c_str());
+    std::printf("%s\n", sim::result_detail_line(s.name, r, joints).c_str());
     return sim::is_ok(r.status) ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "run_scenario: %s\n", e.what());

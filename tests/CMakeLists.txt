@@ -17,6 +17,7 @@ set(JUGGLER_TEST_TARGETS
   test_soak=juggler::sim    # long runs, streamed error windows (docs/soak.md)
   test_sweep=juggler::sim   # Monte-Carlo sweeps (docs/sweep.md)
   test_identification=juggler::estimation  # online identification (docs/identification.md)
+  test_results=juggler::sim  # the figures a run reports without code (sim/result.h)
   test_outputs=juggler::sim   # the output layer (viz) and the recorder through it (docs/bad_input.md, "Outputs")
   test_examples=juggler_example_support)
 foreach(src ${JUGGLER_TEST_SOURCES})

@@ -9,6 +9,7 @@
 //   const sim::SimResult r = examples::run_and_report(s, stdout, args.report());
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <juggler/sim/recorder.h>
 #include <juggler/sim/result.h>
@@ -73,12 +74,12 @@ struct ReportOptions {
   bool allow_outside_output = false;  ///< s.output_dir may resolve outside the working folder
 };
 
-/// Runs the scenario, prints the table, streams the CSV files to s.output_dir (if set),
-/// draws the figures and writes the replay beside them. The folder is a viz::OutputDir:
-/// locked for the run, written fresh and swapped in whole at the end (a killed run leaves
-/// the previous outputs; docs/bad_input.md, "Outputs"). Setup errors throw (a busy or
-/// outside output folder: viz::OutputError).
-sim::SimResult run_and_report(const sim::Scenario& s, std::FILE* out, const ReportOptions& options);
+/// Runs the scenario through sim::run_with_outputs (include/juggler/sim/outputs.h: the CSV
+/// files, figures and replay in s.output_dir, if set, written whole or not at all), prints
+/// the table and then what was written where. Setup errors throw (a busy or outside output
+/// folder: viz::OutputError). `joint_names`: the robot's joints (for result_detail_line).
+sim::SimResult run_and_report(const sim::Scenario& s, std::FILE* out, const ReportOptions& options,
+                              std::vector<std::string>* joint_names = nullptr);
 inline sim::SimResult run_and_report(const sim::Scenario& s, std::FILE* out = stdout, bool figures = true) {
   ReportOptions o;
   o.figures = figures;

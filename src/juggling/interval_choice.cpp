@@ -195,6 +195,13 @@ struct IntervalChooser::Impl {
     double hv = -kInf;
     for (double h : hard) hv = std::max(hv, h);
     d.status = feasible || hv <= 0.0 ? IntervalStatus::kOk : IntervalStatus::kInfeasible;
+    // The limit nearest to binding: the largest hard constraint (the first on ties).
+    int bind = 0;
+    for (int i = 1; i < static_cast<int>(kConstraints); ++i)
+      if (hard[i] > hard[bind]) bind = i;
+    d.binding = static_cast<BindingLimit>(bind + 1);
+    d.binding_joint = bind == 0 ? c.motion.speed_joint : bind == 1 ? c.motion.accel_joint
+                                                       : bind == 2 ? c.motion.margin_joint : -1;
     d.chosen = chosen;
     d.interval = x;
     d.cost = feasible ? best_cost : least_cost;
@@ -207,6 +214,7 @@ struct IntervalChooser::Impl {
     d.position_margin = c.motion.position_margin;
     d.speed_joint = c.motion.speed_joint;
     d.margin_joint = c.motion.margin_joint;
+    d.accel_joint = c.motion.accel_joint;
     d.paddle_speed = c.paddle_speed;
     d.paddle_acceleration = c.paddle_acceleration;
   }

@@ -21,6 +21,28 @@ JUGGLER_STATUS_NAMES(IntervalStatus,
     JUGGLER_STATUS_ROW(kNoPlan, "no plan: no interval of the range gives a usable impact plan"),
     JUGGLER_STATUS_ROW(kInvalidRange, "invalid range: empty or not finite"));
 
+/// The limit nearest to binding (the largest of the hard constraints of docs/timing.md,
+/// "NLopt's role"): the one that makes an infeasible plan infeasible.
+enum class BindingLimit : int {
+  kNone = 0,               ///< no usable plan (nothing was measured)
+  kJointSpeed = 1,         ///< peak |qdot_i| / qdot_max_i (IntervalDecision::speed_joint)
+  kJointAcceleration = 2,  ///< peak |qddot_i| / qddot_max_i (accel_joint)
+  kPositionMargin = 3,     ///< distance to a position limit (margin_joint)
+  kPaddleSpeed = 4,        ///< the planned paddle speed against timing.max_paddle_speed
+  kPaddleAcceleration = 5, ///< the planned paddle acceleration against its bound
+};
+inline const char* to_string(BindingLimit b) {
+  switch (b) {
+    case BindingLimit::kJointSpeed: return "speed";
+    case BindingLimit::kJointAcceleration: return "acceleration";
+    case BindingLimit::kPositionMargin: return "position";
+    case BindingLimit::kPaddleSpeed: return "paddle_speed";
+    case BindingLimit::kPaddleAcceleration: return "paddle_acceleration";
+    case BindingLimit::kNone: break;
+  }
+  return "none";
+}
+
 struct IntervalDecision {
   IntervalStatus status = IntervalStatus::kOk;
   bool chosen = false;     ///< the interval was chosen (false: fixed by the schedule)
@@ -36,6 +58,9 @@ struct IntervalDecision {
   double joint_accel_ratio = 0.0;  ///< peak |qddot_i| / qddot_max_i (0 without acceleration limits)
   double position_margin = std::numeric_limits<double>::infinity();  ///< min distance to a limit / range
   int speed_joint = -1, margin_joint = -1;
+  int accel_joint = -1;    ///< the joint of joint_accel_ratio
+  BindingLimit binding = BindingLimit::kNone;  ///< the limit nearest to binding (the one broken when kInfeasible)
+  int binding_joint = -1;  ///< its joint (speed_joint, accel_joint or margin_joint; -1 for a paddle limit)
   double paddle_speed = 0.0;         ///< peak paddle speed of the planned segments (m/s)
   double paddle_acceleration = 0.0;  ///< peak paddle acceleration (m/s^2)
   int evaluations = 0;     ///< inner evaluations (impact solve, segments, preview)

@@ -180,6 +180,50 @@ struct SimResult {
   bool completed() const { return usable(status); }
 };
 
+/// The figures a user reads from a run without code (run_scenario's second RESULT line,
+/// Python's SimResult.detail()): the 95th percentile error, the identified model, the
+/// timing decisions summarised and the joint that binds in each infeasible plan.
+struct TimingSummary {
+  int decisions = 0;    ///< kept impacts with a timing decision
+  int chosen = 0;       ///< intervals chosen in a range (docs/timing.md)
+  int fixed = 0;        ///< intervals fixed by the schedule
+  int checked = 0;      ///< plans previewed against the robot's limits
+  int unconverged = 0;  ///< chosen without meeting NLopt's tolerance (the best seen)
+  int infeasible = 0;   ///< plans beyond the robot's limits (IntervalStatus::kInfeasible), kept
+  double interval_min = 0.0, interval_max = 0.0;  ///< s, the planned outgoing intervals (0 without decisions)
+  double tempo_deviation_max = 0.0;  ///< s, max |interval - desired| where a tempo was asked for
+  double joint_speed_ratio_max = 0.0;  ///< peak joint speed / its limit, over the checked plans
+  double time_us_mean = 0.0;         ///< mean wall time of a decision
+};
+/// One infeasible plan: its impact and the limit and joint that bind.
+struct BindingJoint {
+  int impact = 0;  ///< 1-based impact index
+  juggling::BindingLimit limit = juggling::BindingLimit::kNone;
+  int joint = -1;  ///< index in the robot's joints (-1: a paddle limit)
+  double ratio = 0.0;  ///< the preview's figure of that limit: speed or acceleration ratio, or position margin
+};
+struct ResultDetail {
+  /// m, 95th percentile of the impact errors: exact (type 7, numpy's default) when
+  /// SimResult::errors holds every impact, else the whole-run histogram's (docs/soak.md).
+  double p95_error = 0.0;
+  bool p95_exact = true;
+  bool identifying = false;  ///< the run identified its model (docs/identification.md)
+  estimation::ModelEstimate identification;  ///< = SimResult::identification
+  TimingSummary timing;      ///< over SimResult::impacts (the kept impacts)
+  std::vector<BindingJoint> binding;  ///< every kept infeasible plan, in impact order
+};
+ResultDetail result_detail(const SimResult& r);
+
+/// "RESULT <name>_detail p95_error_mm=.. identification=on kd=.. kd_sd=.. kl=.. kl_sd=..
+///  e=.. e_sd=.. kp=.. kp_sd=.. identified=kd,e model_updates=.. intervals=.. chosen=..
+///  fixed=.. checked=.. unconverged=.. interval_min_s=.. interval_max_s=.. tempo_dev_max_ms=..
+///  joint_speed_ratio_max=.. timing_infeasible=.. binding_joints=<impact>:<joint>:<limit>,..".
+/// Without identification: identification=off and no coefficients; binding_joints=none
+/// without infeasible plans. `joint_names` (the robot's, Simulator::paddles().joint_names())
+/// names the joints; without them, or for an index beyond them, the index is printed.
+std::string result_detail_line(const std::string& name, const SimResult& r,
+                               const std::vector<std::string>& joint_names = {});
+
 /// "RESULT <name> impacts=<k> mean_error_mm=<x> max_error_mm=<y> drops=<d> status=<s>
 ///  tracking_steps=.. limited_steps=.. timing_impacts=.. wrong_paddle=.. target_impacts=..
 ///  degraded_plans=.. max_tracking_mm=.. infeasible_plans=..".
