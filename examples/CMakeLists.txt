@@ -21,5 +21,7 @@ install(FILES robot/semi_humanoid.urdf robot/baxter.urdf robot/ur5_robot.urdf ro
               robot/pr2.urdf robot/romeo.urdf robot/README.md robot/SHA256SUMS
         DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/robot)
 install(DIRECTORY robot/licenses DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/robot)
-file(GLOB JUGGLER_SHIPPED_SCENARIOS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.yaml)
+file(GLOB JUGGLER_SHIPPED_SCENARIOS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.yaml)
 install(FILES ${JUGGLER_SHIPPED_SCENARIOS} DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/scenarios)
+# The patterns the README and docs/timing.md run (scenarios/patterns/*.yaml).
+install(DIRECTORY scenarios/patterns DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/scenarios FILES_MATCHING PATTERN "*.yaml")

@@ -68,6 +68,7 @@ add_test(NAME packaging
   COMMAND ${CMAKE_COMMAND}
     -DJUGGLER_BINARY_DIR=${CMAKE_BINARY_DIR}
     -DJUGGLER_CONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/packaging
+    -DJUGGLER_SOURCE_DIR=${CMAKE_SOURCE_DIR}
     -DJUGGLER_WORK_DIR=${CMAKE_BINARY_DIR}/packaging-test
     -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging/run_packaging_test.cmake)
 set_tests_properties(packaging PROPERTIES TIMEOUT 900)

@@ -52,7 +52,8 @@ def paddle_mount(link, position=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0), frame=None
 
 
 def run(scenario, progress=None):
-    """Run a scenario (juggler._juggler.run) and return its SimResult.
+    """Run a scenario (juggler._juggler.run) and return its SimResult; no files are written
+    (juggler.run_with_outputs writes the scenario's output: folder, the replay included).
 
     progress: True shows a tqdm progress bar of impacts on stderr, False none, None (the
     default) only when stderr is a terminal (interactive). The run releases the GIL either

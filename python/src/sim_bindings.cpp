@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <juggler/sim/outputs.h>
 #include <juggler/sim/scenario.h>
 
 namespace juggler::python {
@@ -61,6 +62,71 @@ class ProgressRecorder final : public sim::Recorder {
   RunProgress& p_;
 };
 
+/// One identified coefficient as a dict.
+py::dict parameter_dict(const estimation::IdentifiedParameter& p) {
+  py::dict d;
+  d["value"] = p.value;
+  d["sd"] = p.sd;
+  d["identified"] = p.identified;
+  d["evidence"] = p.evidence;
+  return d;
+}
+
+/// sim::result_detail as plain Python data (docs/python.md, "The result report").
+py::dict detail_dict(const SimResult& r, const std::vector<std::string>& joint_names) {
+  const sim::ResultDetail d = sim::result_detail(r);
+  py::dict out;
+  out["p95_error"] = d.p95_error;
+  out["p95_exact"] = d.p95_exact;
+  out["identifying"] = d.identifying;
+  if (d.identifying) {
+    const estimation::ModelEstimate& m = d.identification;
+    py::dict id;
+    id["kd"] = parameter_dict(m.drag);
+    id["kl"] = parameter_dict(m.lift);
+    id["e"] = parameter_dict(m.restitution);
+    id["kp"] = parameter_dict(m.tangential);
+    id["model_kd"] = m.model_kd;
+    id["model_kl"] = m.model_kl;
+    id["model_e"] = m.model_e;
+    id["model_kp"] = m.model_kp;
+    id["flights_fitted"] = m.flights_fitted;
+    id["impacts_fitted"] = m.impacts_fitted;
+    id["updates"] = m.updates;
+    out["identification"] = id;
+  } else {
+    out["identification"] = py::none();
+  }
+  const sim::TimingSummary& t = d.timing;
+  py::dict timing;
+  timing["decisions"] = t.decisions;
+  timing["chosen"] = t.chosen;
+  timing["fixed"] = t.fixed;
+  timing["checked"] = t.checked;
+  timing["unconverged"] = t.unconverged;
+  timing["infeasible"] = t.infeasible;
+  timing["interval_min"] = t.interval_min;
+  timing["interval_max"] = t.interval_max;
+  timing["tempo_deviation_max"] = t.tempo_deviation_max;
+  timing["joint_speed_ratio_max"] = t.joint_speed_ratio_max;
+  timing["time_us_mean"] = t.time_us_mean;
+  out["timing"] = timing;
+  py::list binding;
+  for (const sim::BindingJoint& b : d.binding) {
+    py::dict x;
+    x["impact"] = b.impact;
+    x["limit"] = juggling::to_string(b.limit);
+    x["joint"] = b.joint;
+    x["joint_name"] = b.joint >= 0 && static_cast<std::size_t>(b.joint) < joint_names.size()
+                          ? py::object(py::str(joint_names[static_cast<std::size_t>(b.joint)]))
+                          : py::object(py::none());
+    x["ratio"] = b.ratio;
+    binding.append(x);
+  }
+  out["binding"] = binding;
+  return out;
+}
+
 }  // namespace
 
 void bind_sim(py::module_& m) {
@@ -84,7 +150,7 @@ void bind_sim(py::module_& m) {
       .def_readwrite("name", &Scenario::name, "RESULT line and output file names")
       .def_readwrite("initial", &Scenario::initial, "initial ball state at t = 0 (world frame)")
       .def_readwrite("mode", &Scenario::mode, "PaddleMode")
-      .def_readwrite("output_dir", &Scenario::output_dir, "run_scenario's output folder (juggler.run writes no files)")
+      .def_readwrite("output_dir", &Scenario::output_dir, "the output folder run_with_outputs and run_scenario write ('' = none; juggler.run writes no files)")
       .def_property(
           "interpolation", [](const Scenario& s) { return s.robot_paddles.interpolation; },
           [](Scenario& s, sim::JointInterpolation i) { s.robot_paddles.interpolation = i; },
@@ -176,7 +242,29 @@ void bind_sim(py::module_& m) {
       .def_property_readonly("impact_v_plus", [](const SimResult& r) {
         return per_impact3(r, [](const ImpactOutcome& i) { return i.v_plus; }); }, "(n, 3) m/s")
       .def("result_line", [](const SimResult& r, const std::string& name) { return sim::result_line(name, r); },
-           py::arg("name"), "The RESULT line run_scenario prints.");
+           py::arg("name"), "The RESULT line run_scenario prints.")
+      .def_property_readonly("p95_error", [](const SimResult& r) { return sim::result_detail(r).p95_error; },
+                             "m, 95th percentile of the impact errors (numpy's default quantile when every "
+                             "impact is kept; else the whole-run histogram's, docs/soak.md)")
+      .def_readonly("identifying", &SimResult::identifying, "the run identified its model (docs/identification.md)")
+      .def_readonly("model_updates", &SimResult::model_updates, "changes of the planner's model")
+      .def_property_readonly(
+          "impact_interval", [](const SimResult& r) {
+            return per_impact(r, [](const ImpactOutcome& i) { return i.timing.interval; }); },
+          "s, the outgoing interval the timing planned at each impact (0: no decision, docs/timing.md)")
+      .def("detail", [](const SimResult& r, const std::vector<std::string>& joint_names) {
+             return detail_dict(r, joint_names); },
+           py::arg("joint_names") = std::vector<std::string>(),
+           "The figures of the RESULT <name>_detail line as a dict: p95_error (m) and p95_exact; "
+           "identifying and identification (None, or kd / kl / e / kp as {value, sd, identified, evidence} "
+           "and the planner's model_kd ...); timing (decisions, chosen, fixed, checked, unconverged, "
+           "infeasible, interval_min / interval_max (s), tempo_deviation_max (s), joint_speed_ratio_max, "
+           "time_us_mean); binding: per infeasible plan {impact, limit, joint, joint_name, ratio}.")
+      .def("result_detail_line", [](const SimResult& r, const std::string& name,
+                                    const std::vector<std::string>& joint_names) {
+             return sim::result_detail_line(name, r, joint_names); },
+           py::arg("name"), py::arg("joint_names") = std::vector<std::string>(),
+           "The RESULT <name>_detail line run_scenario prints after its RESULT line.");
 
   m.def(
       "run",
@@ -210,6 +298,46 @@ void bind_sim(py::module_& m) {
       "As run, counting impacts into progress.impacts as they happen (read it from another thread). "
       "Releases the GIL.");
   m.def("result_line", &sim::result_line, py::arg("name"), py::arg("result"), "The RESULT line run_scenario prints.");
+  m.def("result_detail_line", &sim::result_detail_line, py::arg("name"), py::arg("result"),
+        py::arg("joint_names") = std::vector<std::string>(),
+        "The RESULT <name>_detail line run_scenario prints: p95 error, identified model with sd, timing "
+        "decisions, the joint that binds in each infeasible plan (joint_names: RunOutputs.joint_names).");
+
+  py::class_<sim::RunOutputs>(m, "RunOutputs",
+                              "What run_with_outputs ran and wrote (include/juggler/sim/outputs.h).")
+      .def_readonly("result", &sim::RunOutputs::result, "the SimResult")
+      .def_readonly("joint_names", &sim::RunOutputs::joint_names, "the robot's joints (robot mode)")
+      .def_readonly("dir", &sim::RunOutputs::dir, "the folder written ('' = none)")
+      .def_readonly("notes", &sim::RunOutputs::notes, "what was written where, one line each")
+      .def_readonly("replay_html", &sim::RunOutputs::replay_html, "the replay page ('' = not written)")
+      .def("detail", [](const sim::RunOutputs& o) { return detail_dict(o.result, o.joint_names); },
+           "result.detail(joint_names) with the robot's joint names.")
+      .def("result_detail_line", [](const sim::RunOutputs& o, const std::string& name) {
+             return sim::result_detail_line(name, o.result, o.joint_names); },
+           py::arg("name"), "The RESULT <name>_detail line, joints named.");
+  m.def(
+      "run_with_outputs",
+      [](const Scenario& s, const std::string& output_dir, bool figures, bool replay, const std::string& viewer_dir,
+         bool require_replay, bool allow_outside_output) {
+        sim::RunOutputOptions o;
+        o.output_dir = output_dir;
+        o.figures = figures;
+        o.replay = replay;
+        o.viewer_dir = viewer_dir;
+        o.require_replay = require_replay;
+        o.allow_outside_output = allow_outside_output;
+        py::gil_scoped_release nogil;
+        return sim::run_with_outputs(s, o);
+      },
+      py::arg("scenario"), py::arg("output_dir") = std::string(), py::arg("figures") = true,
+      py::arg("replay") = true, py::arg("viewer_dir") = std::string(), py::arg("require_replay") = false,
+      py::arg("allow_outside_output") = false,
+      "Run the scenario and write the outputs it asks for, as run_scenario does: in output_dir, or the "
+      "scenario's output_dir when '' (nothing when both are ''), the CSV traces and summary, the gnuplot "
+      "figures (figures=True; a missing gnuplot is a note) and the browser replay (replay=True, from "
+      "viewer_dir or the default viewer folder; require_replay=True raises RuntimeError when it cannot be "
+      "written). The folder is written whole or not at all; one outside the working folder is refused unless "
+      "allow_outside_output (docs/bad_input.md, \"Outputs\"). Returns RunOutputs. Releases the GIL.");
   m.def("data_file", &sim::data_file, py::arg("relative"),
         "A shipped data file (e.g. 'scenarios/case1.yaml'): RuntimeError listing the places searched.");
 }

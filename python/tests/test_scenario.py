@@ -11,10 +11,55 @@ import pytest
 import juggler as j
 
 
-def result_line_of(text):
-    lines = [l for l in text.splitlines() if l.startswith("RESULT ")]
+def result_line_of(text, detail=False):
+    """The RESULT line (detail=False) or the RESULT <name>_detail line of a program's output."""
+    lines = [l for l in text.splitlines() if l.startswith("RESULT ") and (l.split()[1].endswith("_detail") == detail)]
     assert len(lines) == 1, text
     return lines[0]
+
+
+def test_pr2_writes_its_replay_and_reports_the_identified_model(source_dir, run_scenario_exe, tmp_path):
+    # PR2 (examples/scenarios/pr2_identify.yaml): the world's drag is 1.2 x the planner's and
+    # its restitution 0.72. juggler.run_with_outputs writes what run_scenario writes, the
+    # replay included, and reports the same two RESULT lines.
+    path = str(source_dir / "examples/scenarios/pr2_identify.yaml")
+    cpp = subprocess.run([run_scenario_exe, path, "--no-figures", "--out", str(tmp_path / "cpp")],
+                         capture_output=True, text=True, timeout=300)
+    assert cpp.returncode in (0, 1), cpp.stderr
+    s = j.load_scenario(path)
+    out = j.run_with_outputs(s, output_dir=str(tmp_path / "py" / s.name), figures=False, allow_outside_output=True)
+    r = out.result
+    assert j.result_line(s.name, r) == result_line_of(cpp.stdout)
+    assert out.result_detail_line(s.name) == result_line_of(cpp.stdout, detail=True)
+    for f in ["replay.html", "replay_data.js", "juggler-viewer.js", "pr2_identify_impacts.csv",
+              "pr2_identify_summary.txt", "pr2_identify_joints.csv"]:
+        assert (tmp_path / "py" / s.name / f).is_file(), (f, out.notes)
+    assert out.replay_html.endswith("replay.html")
+    # the figures: numpy's p95 of every error, the identified model within 3 sd of the truth
+    assert r.p95_error == pytest.approx(float(np.percentile(r.errors, 95)), rel=1e-12)
+    d = out.detail()
+    assert d["identifying"]
+    kd, e = d["identification"]["kd"], d["identification"]["e"]
+    assert kd["identified"] and e["identified"]
+    kd_true = 1.2 * j.BallParams().kd()
+    assert abs(kd["value"] - kd_true) < 3 * kd["sd"], (kd, kd_true)
+    assert abs(e["value"] - 0.72) < 3 * e["sd"], e
+    # every infeasible plan names its joint, and a ratio beyond the limit
+    assert len(d["binding"]) == d["timing"]["infeasible"] > 0
+    for b in d["binding"]:
+        assert b["joint_name"] in out.joint_names
+        assert (b["ratio"] > 1.0) if b["limit"] in ("speed", "acceleration") else (b["ratio"] < 0.0), b
+
+
+def test_module_entry_point_writes_the_outputs(source_dir, run_scenario_exe, tmp_path):
+    case1 = str(source_dir / "examples/scenarios/case1.yaml")
+    py = subprocess.run([sys.executable, "-m", "juggler.run", case1, "--no-figures", "--out", str(tmp_path / "o")],
+                        capture_output=True, text=True, timeout=60, env=os.environ, cwd=tmp_path)
+    assert py.returncode == 0, py.stderr
+    assert (tmp_path / "o" / "case1" / "case1_impacts.csv").is_file()
+    cpp = subprocess.run([run_scenario_exe, case1, "--no-figures", "--out", str(tmp_path / "c")],
+                         capture_output=True, text=True, timeout=60)
+    assert result_line_of(py.stdout, detail=True) == result_line_of(cpp.stdout, detail=True)
 
 
 def test_case1_kinematic_result_line_equals_cpp(source_dir, run_scenario_exe, tmp_path):
