@@ -24,8 +24,8 @@ robot:
   position: [0.35, 0.6, -0.9]
   rpy: [0, 0, -1.5707963267948966]
   paddles:
-    right: {frame: right_paddle, link: r_wrist_roll_link, position: [0.1, 0, 0], rpy: [0, 0, 0]}
-    left:  {frame: left_paddle, link: l_wrist_roll_link, position: [0.1, 0, 0], rpy: [0, 0, 0]}
+    right: {frame: right_paddle, link: r_wrist_roll_link, position: [0.12, 0, 0.06], rpy: [0, 0, 0]}
+    left:  {frame: left_paddle, link: l_wrist_roll_link, position: [0.12, 0, 0.06], rpy: [0, 0, 0]}
   locked_joints: [torso_lift_joint, head_pan_joint, head_tilt_joint, laser_tilt_mount_joint,
                   r_gripper_l_finger_joint, r_gripper_l_finger_tip_joint, r_gripper_l_parallel_root_joint,
                   r_gripper_r_finger_joint, r_gripper_r_finger_tip_joint, r_gripper_r_parallel_root_joint,

@@ -1,5 +1,5 @@
 # The replay page (docs/replay.md): the writer's unit test, and the browser test that
-# opens case-1, case-3 (paper timing), a 20-minute synthetic and a Baxter replay in headless
+# opens case-1, case-3 (paper timing), a 20-minute synthetic, a Baxter and a PR2 replay in headless
 # Debian chromium driven by playwright-core (viewer/node_modules). Without node, the
 # bundle or chromium the browser test reports itself skipped.
 add_executable(test_replay test_replay.cpp)
@@ -32,8 +32,8 @@ elseif(NOT _node_version VERSION_GREATER_EQUAL 20)
   set(_why "node ${_node_version} is older than 20 (playwright-core 1.66 needs node >= 20)")
 elseif(NOT JUGGLER_CHROMIUM)
   set(_why "chromium not found (Debian: apt-get install chromium, or bash scripts/install-deps.sh)")
-elseif(NOT TARGET replay_case)
-  set(_why "the example replay_case is not built (JUGGLER_BUILD_EXAMPLES is OFF)")
+elseif(NOT TARGET replay_case OR NOT TARGET run_scenario)
+  set(_why "the examples replay_case and run_scenario are not built (JUGGLER_BUILD_EXAMPLES is OFF)")
 endif()
 
 if(_why)
@@ -57,11 +57,18 @@ else()
   add_test(NAME browser_replay_mesh_arm
            COMMAND replay_synthetic --urdf ${_mesh_arm} --minutes 0.1 --out ${_out}/mesh_arm --viewer ${_viewer})
   list(APPEND _setup browser_replay_mesh_arm)
+  # PR2 (placeholder inertias: 0.1 kg, I = 0.01): its skipped inertia boxes must not hide
+  # the paddles or the ball.
+  set(_pr2 ${CMAKE_SOURCE_DIR}/examples/robot/pr2.urdf)
+  add_test(NAME browser_replay_pr2
+           COMMAND run_scenario ${CMAKE_SOURCE_DIR}/examples/scenarios/pr2_case1.yaml --no-figures --out ${_out})
+  set_tests_properties(browser_replay_pr2 PROPERTIES ENVIRONMENT "JUGGLER_VIEWER_DIR=${_viewer}")
+  list(APPEND _setup browser_replay_pr2)
   set_tests_properties(${_setup} PROPERTIES FIXTURES_SETUP juggler_replays TIMEOUT 300)
   add_test(NAME browser_replay
            COMMAND ${JUGGLER_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.cjs
                    --replays ${_out} --shots ${CMAKE_CURRENT_BINARY_DIR}/screenshots
                    --viewer-src ${CMAKE_SOURCE_DIR}/viewer --chromium ${JUGGLER_CHROMIUM}
-                   --urdf ${CMAKE_SOURCE_DIR}/examples/robot/semi_humanoid.urdf --baxter-urdf ${_baxter} --mesh-urdf ${_mesh_arm})
+                   --urdf ${CMAKE_SOURCE_DIR}/examples/robot/semi_humanoid.urdf --baxter-urdf ${_baxter} --mesh-urdf ${_mesh_arm} --pr2-urdf ${_pr2})
   set_tests_properties(browser_replay PROPERTIES FIXTURES_REQUIRED juggler_replays TIMEOUT 180)
 endif()

@@ -18,6 +18,11 @@
 //   - case 3 (paper timing): loads without errors; screenshot.
 //   - Baxter (a public URDF naming package:// meshes that are not shipped): the URDF's
 //     links, fallback shapes from collision primitives, nothing logged as an error.
+//   - PR2 (placeholder inertias, 0.1 kg with I = 0.01: 0.77 m inertia boxes): the boxes
+//     above the page's cap are skipped and counted on the panel; with the ball in flight,
+//     both paddles and the ball keep at least MIN_UNOCCLUDED of their pixels with the robot
+//     drawn in front of them (depth-tested, each alone against the robot); the "robot" box
+//     hides the robot; screenshot.
 //   - a small arm with STL meshes shipped beside its URDF: both embedded and drawn as its
 //     visuals, its one missing mesh replaced by its collision cylinder.
 //   - the 20-minute synthetic run: loads (navigation to first frame drawn) within LOAD_S;
@@ -31,6 +36,7 @@ const vm = require('vm');
 const PIXEL_TOL = 1.5;   // px: sub-pixel rasterisation and antialiasing of a ~20 px sphere
 const LOAD_S = 3.0;      // s: the load-time target of docs/replay.md
 const FPS_SECONDS = 3.0; // s of playback measured
+const MIN_UNOCCLUDED = 0.9;  // of a paddle's or the ball's pixels: the robot may cross a rim, not hide it
 
 function parseArgs(argv) {
   const a = { chromium: '/usr/bin/chromium' };
@@ -203,6 +209,33 @@ async function main() {
       await rb.page.evaluate(() => window.jugglerViewer.seek(2.0));
       await rb.page.screenshot({ path: path.join(args.shots, 'replay_baxter.png') });
       await rb.page.close();
+    }
+
+    // ---- PR2: placeholder inertias must not hide the paddles ------------------------------
+    const dirP = path.join(args.replays, 'pr2_case1');
+    if (args.pr2_urdf && fs.existsSync(dirP)) {
+      const before = errors.length;
+      const dataP = readReplay(dirP);
+      const rp = await openReplay(browser, dirP, errors, '?antialias=1');
+      const ip = await rp.page.evaluate(() => window.jugglerViewer.info());
+      const np = urdfLinkCount(args.pr2_urdf);
+      check(ip.links === np && ip.skippedBoxes > 0 && ip.notes.some((n) => /skipped/.test(n)) && errors.length === before,
+        'PR2: the URDF\'s links, oversized inertia boxes skipped and counted on the panel',
+        `${ip.links} drawn, ${np} in ${path.basename(args.pr2_urdf)}; ${ip.skippedBoxes} boxes skipped; links drawn: ${JSON.stringify(ip.shapes)}; panel: ${ip.notes.join('; ')}`);
+      // mid-flight between impacts 2 and 3: the ball in the air, both paddles in view
+      const mid = 0.5 * (dataP.impacts[1].t + dataP.impacts[2].t);
+      await rp.page.evaluate((t) => window.jugglerViewer.seek(t), mid);
+      const u = await rp.page.evaluate(() => window.jugglerViewer.unoccluded());
+      const ok = ['right_paddle', 'left_paddle', 'ball'].every((k) => u[k].alone > 30 && u[k].visible >= MIN_UNOCCLUDED);
+      check(ok, `PR2: both paddles and the ball drawn and not hidden by the robot (>= ${MIN_UNOCCLUDED} of their pixels)`,
+        Object.entries(u).map(([k, v]) => `${k} ${v.withRobot}/${v.alone} px`).join(', ') + ` at t = ${mid.toFixed(3)} s`);
+      await rp.page.screenshot({ path: path.join(args.shots, 'replay_pr2.png') });
+      await rp.page.click('#show-robot');
+      const hidden = await rp.page.evaluate(() => window.jugglerViewer.info().robotVisible);
+      await rp.page.evaluate(() => window.jugglerViewer.setRobotVisible(true));
+      const shown = await rp.page.evaluate(() => window.jugglerViewer.info().robotVisible);
+      check(hidden === false && shown === true, 'PR2: the "robot" box hides the robot', `after a click ${hidden}, then ${shown}`);
+      await rp.page.close();
     }
 
     // ---- embedded meshes: a small arm with its STL files beside its URDF ------------------

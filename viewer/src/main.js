@@ -4,7 +4,8 @@
 // the planned impact points and the targets. Controls: play/pause (button or space),
 // scrub (slider), speed, camera orbit (drag), zoom (wheel). The panel shows, at the
 // current time, the last impact's number, its paddle and its error. replay.html?antialias=1
-// (or 0) forces multisampling on (off); by default it is off on a software renderer.
+// (or 0) forces multisampling on (off); by default it is off on a software renderer. The
+// "robot" box (or replay.html?robot=0) hides the robot, leaving paddles, ball and marks.
 //
 // window.jugglerViewer is the page's interface for scripts and the browser test:
 //   ready, error           true once drawn / the reason it could not be
@@ -14,6 +15,9 @@
 //   linkWorld(name)        a link's drawn world position
 //   camera()               {projection, view, width, height} (column-major 4x4)
 //   measureBallPixels()    renders the ball alone, reads the pixels back: centroid, count
+//   setRobotVisible(b)     shows or hides the robot (the "robot" box)
+//   unoccluded()           per paddle and the ball: pixels drawn alone, and drawn with the
+//                          robot in front (depth-tested): the fraction the robot leaves visible
 //   stats()                frames rendered and the time they took
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
@@ -268,6 +272,61 @@ function boot() {
     }
   }
   const stats = { frames: 0, renderMs: 0 };
+  // Robot shown or hidden: the "robot" box of the bar, replay.html?robot=0.
+  const robotBox = el('show-robot');
+  const setRobotVisible = (v) => {
+    if (robot) robot.visible = !!v;
+    if (robotBox) robotBox.checked = !!v;
+  };
+  if (robotBox) {
+    robotBox.disabled = !robot;
+    robotBox.onchange = () => setRobotVisible(robotBox.checked);
+  }
+  if (new URLSearchParams(window.location.search).get('robot') === '0') setRobotVisible(false);
+  /** White pixels of the current frame (the object measured drawn white on black). */
+  function whitePixels() {
+    resize();
+    renderer.render(scene, camera);
+    const gl = renderer.getContext();
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const px = new Uint8Array(4 * w * h);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    let n = 0;
+    for (let i = 0; i < px.length; i += 4) if (px[i] > 127) n++;
+    return n;
+  }
+  /** For each paddle and the ball: its pixels alone and with the robot (black) in front. */
+  function unoccluded() {
+    const saved = [];
+    scene.traverse((o) => { if (o.isMesh || o.isLine || o.isPoints) saved.push([o, o.visible, o.material]); });
+    const bg = scene.background, robotShown = robot ? robot.visible : false;
+    const white = new THREE.MeshBasicMaterial({ color: 0xffffff, side: THREE.DoubleSide });
+    const black = new THREE.MeshBasicMaterial({ color: 0x000000 });
+    const blackLine = new THREE.LineBasicMaterial({ color: 0x000000 });
+    scene.background = new THREE.Color(0x000000);
+    const inRobot = new Set();
+    if (robot) robot.traverse((o) => inRobot.add(o));
+    const out = {};
+    for (const [name, target] of [['right_paddle', paddles[0]], ['left_paddle', paddles[1]], ['ball', ball]]) {
+      for (const [o] of saved) o.visible = false;
+      target.visible = true;
+      target.material = white;
+      const alone = whitePixels();
+      if (robot) {
+        robot.visible = true;
+        for (const [o, v] of saved)
+          if (inRobot.has(o) && v) { o.visible = true; o.material = o.isMesh ? black : blackLine; }
+      }
+      const withRobot = whitePixels();
+      for (const [o, , m] of saved) o.material = m;
+      if (robot) robot.visible = robotShown;
+      out[name] = { alone, withRobot, visible: alone ? withRobot / alone : 0 };
+    }
+    for (const [o, v, m] of saved) { o.visible = v; o.material = m; }
+    scene.background = bg;
+    render();
+    return out;
+  }
   function render() {
     resize();
     const a = performance.now();
@@ -307,6 +366,7 @@ function boot() {
         name: data.name, links: robot ? Object.keys(robot.links).length : 0,
         joints: jointObjects.length, paddles: paddleCount, balls: ballCount, frames: track.n,
         impacts: track.impacts.length, shapes: robotInfo ? robotInfo.shapes : null,
+        skippedBoxes: robotInfo ? robotInfo.skipped : 0, robotVisible: robot ? robot.visible : false,
         notes: robotInfo ? robotInfo.notes : [], missing: robotInfo ? robotInfo.missing : [],
         drawnAs: robot ? Object.fromEntries(Object.entries(robot.links).map(([n, l]) => [n, l.userData.drawnAs])) : {},
         triangles: robot ? (() => { let n = 0; robot.traverse((o) => { if (o.isMesh && o.visible !== false && o.geometry) {
@@ -351,6 +411,8 @@ function boot() {
       return { pixels: n, x: n ? sx / n : NaN, y: n ? sy / n : NaN, width: w, height: h };
     },
     stats: () => ({ ...stats }),
+    setRobotVisible(v) { setRobotVisible(v); render(); },
+    unoccluded,
   });
   api.timing.built = performance.now();
   seekFrame(track.t0);

@@ -5,9 +5,13 @@
 //      geometry, primitives or embedded meshes;
 //   3. when neither gives anything: its inertia box (the uniform box with the link's mass
 //      and principal moments, placed at the inertial frame), the bounding shape the URDF
-//      itself implies;
-//   4. nothing (a massless frame such as a camera optical frame or a tool point).
-// Missing meshes are counted for the panel, never logged as errors.
+//      itself implies, when no side exceeds MAX_INERTIA_BOX;
+//   4. a larger inertia box is skipped and counted (placeholder inertias such as PR2's
+//      0.1 kg with I = 0.01 kg m^2 give 0.77 m boxes that would hide the paddles): the
+//      link is drawn as a stick figure instead, thin lines from its origin to its child
+//      joints and a dot of STICK_DOT m, small whatever the URDF says;
+//   5. nothing (a massless frame such as a camera optical frame or a tool point).
+// Missing meshes and skipped boxes are counted for the panel, never logged as errors.
 import * as THREE from 'three';
 import URDFLoader from 'urdf-loader';
 import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
@@ -59,7 +63,31 @@ export function inertiaBox(mass, I) {
   return { size: [side(0), side(1), side(2)], axes: V };
 }
 
+/** m: an inertia box with a longer side is skipped (docs/replay.md, "Robot"). */
+export const MAX_INERTIA_BOX = 0.25;
+/** m: radius of the dot at the origin of a link drawn as a stick figure. */
+export const STICK_DOT = 0.012;
+
 const fallbackMaterial = new THREE.MeshLambertMaterial({ color: 0x8fa3b8 });
+const stickMaterial = new THREE.LineBasicMaterial({ color: 0x5a6878 });
+const stickDotMaterial = new THREE.MeshLambertMaterial({ color: 0x5a6878 });
+const stickDot = new THREE.SphereGeometry(STICK_DOT, 10, 6);
+
+/** A stick figure for a link without usable geometry: lines to its child joints, a dot. */
+function addStick(link) {
+  const frame = new THREE.Object3D();
+  frame.userData.jugglerFallback = true;
+  const pts = [];
+  for (const c of link.children)
+    if (c.isURDFJoint && c.position.lengthSq() > 0) pts.push(0, 0, 0, c.position.x, c.position.y, c.position.z);
+  if (pts.length) {
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.Float32BufferAttribute(pts, 3));
+    frame.add(new THREE.LineSegments(g, stickMaterial));
+  }
+  frame.add(new THREE.Mesh(stickDot, stickDotMaterial));
+  link.add(frame);
+}
 const collisionMaterial = new THREE.MeshLambertMaterial({ color: 0xb8a38f });
 
 function hasGeometry(obj) {
@@ -69,8 +97,9 @@ function hasGeometry(obj) {
 }
 
 /**
- * Builds the robot. Returns {robot, notes, linkCount, shapes} where shapes counts how
- * each link is drawn: visual, collision, inertia, none.
+ * Builds the robot. Returns {robot, notes, linkCount, shapes, skipped} where shapes counts
+ * how each link is drawn: visual, collision, inertia, stick, none; skipped counts the
+ * inertia boxes above MAX_INERTIA_BOX.
  */
 export function buildRobot(robotData) {
   const meshes = robotData.meshes || {};
@@ -107,7 +136,8 @@ export function buildRobot(robotData) {
     }
   };
   const robot = loader.parse(robotData.urdf);
-  const shapes = { visual: 0, collision: 0, inertia: 0, none: 0 };
+  const shapes = { visual: 0, collision: 0, inertia: 0, stick: 0, none: 0 };
+  let skipped = 0, largest = 0;   // inertia boxes above MAX_INERTIA_BOX, and the largest side of those
   const links = Object.values(robot.links);
   for (const link of links) {
     const visuals = link.children.filter((c) => c.isURDFVisual);
@@ -127,6 +157,13 @@ export function buildRobot(robotData) {
     const inert = link.inertial;
     if (inert && inert.mass > 0) {
       const box = inertiaBox(inert.mass, inert.inertia);
+      const side = Math.max(...box.size);
+      if (side > MAX_INERTIA_BOX) {
+        skipped++; largest = Math.max(largest, side);
+        addStick(link);
+        shapes.stick++; link.userData.drawnAs = 'stick';
+        continue;
+      }
       if (box.size.every((s) => s > 1e-4)) {
         const mesh = new THREE.Mesh(new THREE.BoxGeometry(box.size[0], box.size[1], box.size[2]), fallbackMaterial);
         const frame = new THREE.Object3D();
@@ -150,8 +187,9 @@ export function buildRobot(robotData) {
   }
   const notes = [];
   if (shapes.inertia) notes.push(`${shapes.inertia} link${shapes.inertia > 1 ? 's' : ''} without geometry drawn as inertia boxes`);
+  if (skipped) notes.push(`${skipped} inertia box${skipped > 1 ? 'es' : ''} above ${MAX_INERTIA_BOX} m skipped (up to ${largest.toFixed(2)} m: placeholder inertias), drawn as sticks`);
   if (shapes.collision) notes.push(`${shapes.collision} drawn from collision geometry`);
   if (missing.size) notes.push(`${missing.size} mesh file${missing.size > 1 ? 's' : ''} not shipped: fallback shapes`);
   if (failed.length) notes.push(`${failed.length} mesh file${failed.length > 1 ? 's' : ''} unreadable: fallback shapes`);
-  return { robot, notes, linkCount: links.length, shapes, missing: [...missing], failed };
+  return { robot, notes, linkCount: links.length, shapes, skipped, missing: [...missing], failed };
 }
