@@ -326,6 +326,269 @@ std::string check_replay(const ReplayData& d) {
   return "";
 }
 
+namespace {
+
+// ---- the steps of write_replay ---------------------------------------------------------
+
+/// The options, the data and the viewer folder: "" when fine, else what is wrong.
+std::string check_inputs(const ReplayData& d, const std::string& viewer_dir, const ReplayOptions& options) {
+  options.validate();
+  if (const std::string e = check_replay(d); !e.empty()) return "replay data: " + e;
+  if (viewer_dir.empty())
+    return "no viewer folder: build the viewer (cmake target juggler_viewer, needs node and npm) or set JUGGLER_VIEWER_DIR";
+  for (const char* f : {kReplayHtml, kViewerScript})
+    if (!fs::is_regular_file(fs::path(viewer_dir) / f))
+      return "viewer folder " + viewer_dir + " lacks " + f +
+             " (build the cmake target juggler_viewer, or point JUGGLER_VIEWER_DIR at an installed share/juggler/viewer)";
+  return "";
+}
+
+/// The robot model of the link export and the q index of each recorded joint: "" when
+/// fine (or without a robot), else what is wrong.
+std::string load_robot(const ReplayData& d, std::unique_ptr<robot::RobotModel>& model, std::vector<int>& q_of) {
+  if (d.urdf_xml.empty()) return "";
+  try {
+    // The replay only draws the robot: the quirks strict loading refuses (placeholder
+    // inertias, zero limits) change no link pose, so they are accepted here.
+    robot::UrdfLoadOptions lenient;
+    lenient.strict = false;
+    model = std::make_unique<robot::RobotModel>(robot::load_urdf_string(d.urdf_xml, lenient));
+  } catch (const std::exception& e) {
+    return std::string("replay data: urdf_xml does not load: ") + e.what();
+  }
+  for (const auto& n : d.joint_names) {
+    const int k = model->joint_index(n);
+    if (k < 0) return "replay data: joint_names has '" + n + "', which is not a movable joint of the URDF";
+    q_of.push_back(k);
+  }
+  return "";
+}
+
+/// replay.html and the viewer bundle, copied into `out`.
+bool copy_viewer(const fs::path& vdir, const fs::path& out, ReplayFiles& rf, std::string* error) {
+  for (const char* f : {kReplayHtml, kViewerScript}) {
+    std::string content;
+    if (!read_file(vdir / f, content, kMaxViewerFileBytes)) {
+      if (error) *error = "cannot read " + (vdir / f).string();
+      return false;
+    }
+    if (!write_file(out / f, content, error)) return false;
+  }
+  rf.html = (out / kReplayHtml).string();
+  rf.viewer_script = (out / kViewerScript).string();
+  return true;
+}
+
+/// The document's head: format, name, radii, the thinning.
+void write_head(Out& o, const ReplayData& d, const ReplayOptions& options, const ReplayFiles& rf) {
+  o.raw("{\"format\":\"juggler-replay\",\"version\":1,\"name\":");
+  o.str(d.name);
+  o.raw(",\"ball_radius\":");
+  o.exact(d.ball_radius);
+  o.raw(",\"paddle_radius\":");
+  o.exact(d.paddle_radius);
+  o.raw(",\"paddle_names\":[\"right\",\"left\"]");
+  o.raw(",\n\"thinning\":{\"max_frame_rate\":");
+  o.exact(options.max_frame_rate);
+  o.raw(",\"max_frames\":");
+  o.integer(static_cast<long long>(options.max_frames));
+  o.raw(",\"source_frames\":");
+  o.integer(static_cast<long long>(rf.source_frames));
+  o.raw(",\"frames\":");
+  o.integer(static_cast<long long>(rf.frames));
+  o.raw("}");
+}
+
+/// The meshes the URDF names, embedded (base64) up to options.max_mesh_bytes in all; the
+/// others are listed in rf.missing_meshes.
+void write_meshes(Out& o, const ReplayData& d, const ReplayOptions& options, ReplayFiles& rf) {
+  o.raw("\"meshes\":{");
+  std::size_t bytes = 0;
+  bool first = true;
+  for (const std::string& name : mesh_filenames(d.urdf_xml)) {
+    const std::string format = mesh_format(name);
+    std::string content;
+    bool found = false;
+    if (!format.empty())
+      for (const fs::path& p : mesh_candidates(name, d.urdf_dir)) {
+        std::error_code ec;
+        if (fs::is_regular_file(p, ec) && read_file(p, content, options.max_mesh_bytes)) {
+          found = true;
+          break;
+        }
+      }
+    if (!found || bytes + content.size() > options.max_mesh_bytes) {
+      rf.missing_meshes.push_back(name);
+      continue;
+    }
+    bytes += content.size();
+    if (!first) o.ch(',');
+    first = false;
+    o.raw("\n");
+    o.str(name);
+    o.raw(":{\"format\":\"");
+    o.raw(format);
+    o.raw("\",\"base64\":\"");
+    o.raw(base64(content));
+    o.raw("\"}");
+    ++rf.embedded_meshes;
+  }
+  o.raw("},\"missing_meshes\":[");
+  for (std::size_t i = 0; i < rf.missing_meshes.size(); ++i) {
+    if (i) o.ch(',');
+    o.str(rf.missing_meshes[i]);
+  }
+  o.raw("]");
+}
+
+/// The robot: its URDF text, folder, placement, joint names and meshes (null without one).
+void write_robot(Out& o, const ReplayData& d, const ReplayOptions& options, ReplayFiles& rf) {
+  o.raw(",\n\"robot\":");
+  if (d.urdf_xml.empty()) {
+    o.raw("null");
+    return;
+  }
+  o.raw("{\"urdf\":");
+  o.str(d.urdf_xml);
+  o.raw(",\"urdf_dir\":");
+  o.str(d.urdf_dir);
+  o.raw(",\"world_T_root\":");
+  write_pose(o, d.world_T_root);
+  o.raw(",\"joint_names\":[");
+  for (std::size_t j = 0; j < d.joint_names.size(); ++j) {
+    if (j) o.ch(',');
+    o.str(d.joint_names[j]);
+  }
+  o.raw("],");
+  write_meshes(o, d, options, rf);
+  o.raw("}");
+}
+
+/// The kept frames: one little-endian binary channel each, base64 in the JSON (a 20-minute
+/// run loads in a fraction of the time its numbers as JSON text take to parse).
+void write_frames(Out& o, const ReplayData& d, const std::vector<std::size_t>& keep) {
+  auto channel = [&](const char* name, bool f64, int per_frame, auto&& value) {
+    std::string bytes;
+    bytes.reserve(keep.size() * static_cast<std::size_t>(per_frame) * (f64 ? 8 : 4));
+    for (std::size_t i : keep)
+      for (int c = 0; c < per_frame; ++c) {
+        if (f64) put_le(bytes, value(i, c));
+        else put_le(bytes, static_cast<float>(value(i, c)));
+      }
+    o.raw(",\n\"");
+    o.raw(name);
+    o.raw(f64 ? "\":{\"dtype\":\"float64\"" : "\":{\"dtype\":\"float32\"");
+    o.raw(",\"per_frame\":");
+    o.integer(per_frame);
+    o.raw(",\"base64\":\"");
+    o.raw(base64(bytes));
+    o.raw("\"}");
+  };
+  using std::size_t;
+  o.raw(",\n\"frames\":{\"count\":");
+  o.integer(static_cast<long long>(keep.size()));
+  channel("t", true, 1, [&](size_t i, int) { return d.t[i]; });
+  channel("ball", false, 3, [&](size_t i, int c) { return d.ball[i][c]; });
+  channel("paddle_p", false, 6, [&](size_t i, int c) { return d.paddle_p[i][static_cast<size_t>(c / 3)][c % 3]; });
+  channel("paddle_n", false, 6, [&](size_t i, int c) { return d.paddle_n[i][static_cast<size_t>(c / 3)][c % 3]; });
+  const int nqi = d.urdf_xml.empty() ? 0 : static_cast<int>(d.joint_names.size());
+  channel("q", false, nqi, [&](size_t i, int c) { return d.q[i][c]; });
+  o.raw("}");
+}
+
+/// The impacts, exact (shortest round-trip decimals), and the document's end.
+void write_impacts(Out& o, const ReplayData& d) {
+  o.raw(",\n\"impacts\":[");
+  for (std::size_t i = 0; i < d.impacts.size(); ++i) {
+    const auto& m = d.impacts[i];
+    if (i) o.raw(",\n");
+    o.raw("{\"index\":");
+    o.integer(m.index);
+    o.raw(",\"t\":");
+    o.exact(m.t);
+    o.raw(",\"paddle\":");
+    o.integer(m.paddle);
+    o.raw(",\"point\":");
+    o.vec_exact(m.point);
+    o.raw(",\"planned_point\":");
+    o.vec_exact(m.planned_point);
+    o.raw(",\"target\":");
+    o.vec_exact(m.target);
+    o.raw(",\"error\":");
+    o.exact(m.error);
+    o.raw("}");
+  }
+  o.raw("]}");
+}
+
+/// One frame of replay_links.json: time, ball, paddles and every link's world pose.
+void write_link_frame(Out& l, const ReplayData& d, const robot::RobotModel& model, const robot::KinematicsData& kin,
+                      std::size_t i) {
+  l.raw("{\"t\":");
+  l.fixed(d.t[i], 6);
+  l.raw(",\"ball\":[");
+  for (int c = 0; c < 3; ++c) {
+    if (c) l.ch(',');
+    l.fixed(d.ball[i][c], 6);
+  }
+  l.raw("],\"paddles\":[");
+  for (int k = 0; k < 2; ++k) {
+    if (k) l.ch(',');
+    l.raw("{\"p\":[");
+    for (int c = 0; c < 3; ++c) {
+      if (c) l.ch(',');
+      l.fixed(d.paddle_p[i][static_cast<std::size_t>(k)][c], 6);
+    }
+    l.raw("],\"n\":[");
+    for (int c = 0; c < 3; ++c) {
+      if (c) l.ch(',');
+      l.fixed(d.paddle_n[i][static_cast<std::size_t>(k)][c], 6);
+    }
+    l.raw("]}");
+  }
+  l.raw("],\"poses\":[");
+  for (int f = 0; f < model.num_frames(); ++f) {
+    if (f) l.ch(',');
+    write_pose(l, d.world_T_root * kin.world_T_frame[static_cast<std::size_t>(f)]);
+  }
+  l.raw("]}");
+}
+
+/// replay_links.json: the forward kinematics of the URDF at each kept frame.
+std::string links_document(const ReplayData& d, const robot::RobotModel& model, const std::vector<int>& q_of,
+                           const std::vector<std::size_t>& keep) {
+  robot::KinematicsData kin(model);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq());
+  Out l;
+  l.s.reserve(keep.size() * (static_cast<std::size_t>(model.num_frames()) * 80 + 200) + 1024);
+  l.raw("{\"format\":\"juggler-replay-links\",\"version\":1,\"name\":");
+  l.str(d.name);
+  l.raw(",\"frame\":\"world\",\"units\":{\"length\":\"m\",\"time\":\"s\"},\"pose\":\"[x, y, z, qx, qy, qz, qw]\",");
+  l.raw("\"paddle_names\":[\"right\",\"left\"],\"ball_radius\":");
+  l.exact(d.ball_radius);
+  l.raw(",\"paddle_radius\":");
+  l.exact(d.paddle_radius);
+  l.raw(",\n\"links\":[");
+  for (int f = 0; f < model.num_frames(); ++f) {
+    if (f) l.ch(',');
+    l.str(model.frame(f).name);
+  }
+  l.raw("],\n\"frames\":[");
+  bool first = true;
+  for (std::size_t i : keep) {
+    q.setZero();
+    for (std::size_t j = 0; j < d.joint_names.size(); ++j) q[q_of[j]] = d.q[i][static_cast<Eigen::Index>(j)];
+    robot::forward_kinematics(model, kin, q);
+    if (!first) l.raw(",\n");
+    first = false;
+    write_link_frame(l, d, model, kin, i);
+  }
+  l.raw("]}\n");
+  return std::move(l.s);
+}
+
+}  // namespace
+
 bool write_replay(const ReplayData& d, const std::string& out_dir, const std::string& viewer_dir, std::string* error,
                   const ReplayOptions& options, ReplayFiles* files) {
   auto fail = [&](const std::string& why) {
@@ -333,36 +596,10 @@ bool write_replay(const ReplayData& d, const std::string& out_dir, const std::st
     return false;
   };
   try {
-    options.validate();
-    if (const std::string e = check_replay(d); !e.empty()) return fail("replay data: " + e);
-    if (viewer_dir.empty())
-      return fail("no viewer folder: build the viewer (cmake target juggler_viewer, needs node and npm) or set JUGGLER_VIEWER_DIR");
-    const fs::path vdir(viewer_dir);
-    for (const char* f : {kReplayHtml, kViewerScript})
-      if (!fs::is_regular_file(vdir / f))
-        return fail("viewer folder " + viewer_dir + " lacks " + f +
-                    " (build the cmake target juggler_viewer, or point JUGGLER_VIEWER_DIR at an installed share/juggler/viewer)");
-
-    // Robot: model for the link export, joint names mapped to q.
-    const bool robot = !d.urdf_xml.empty();
+    if (std::string e = check_inputs(d, viewer_dir, options); !e.empty()) return fail(e);
     std::unique_ptr<robot::RobotModel> model;
     std::vector<int> q_of;  // joint_names[j] -> model q index
-    if (robot) {
-      try {
-        // The replay only draws the robot: the quirks strict loading refuses (placeholder
-        // inertias, zero limits) change no link pose, so they are accepted here.
-        robot::UrdfLoadOptions lenient;
-        lenient.strict = false;
-        model = std::make_unique<robot::RobotModel>(robot::load_urdf_string(d.urdf_xml, lenient));
-      } catch (const std::exception& e) {
-        return fail(std::string("replay data: urdf_xml does not load: ") + e.what());
-      }
-      for (const auto& n : d.joint_names) {
-        const int k = model->joint_index(n);
-        if (k < 0) return fail("replay data: joint_names has '" + n + "', which is not a movable joint of the URDF");
-        q_of.push_back(k);
-      }
-    }
+    if (std::string e = load_robot(d, model, q_of); !e.empty()) return fail(e);
 
     const std::vector<std::size_t> keep = thin_frames(d.t, options);
     fs::create_directories(out_dir);
@@ -370,202 +607,20 @@ bool write_replay(const ReplayData& d, const std::string& out_dir, const std::st
     ReplayFiles rf;
     rf.source_frames = d.t.size();
     rf.frames = keep.size();
-
-    for (const char* f : {kReplayHtml, kViewerScript}) {
-      std::string content;
-      if (!read_file(vdir / f, content, kMaxViewerFileBytes)) return fail("cannot read " + (vdir / f).string());
-      if (!write_file(out / f, content, error)) return false;
-    }
-    rf.html = (out / kReplayHtml).string();
-    rf.viewer_script = (out / kViewerScript).string();
+    if (!copy_viewer(fs::path(viewer_dir), out, rf, error)) return false;
 
     Out o;
-    const std::size_t nq = d.joint_names.size();
-    o.s.reserve(keep.size() * (nq * 6 + 80) + d.urdf_xml.size() + 4096);
-    o.raw("{\"format\":\"juggler-replay\",\"version\":1,\"name\":");
-    o.str(d.name);
-    o.raw(",\"ball_radius\":");
-    o.exact(d.ball_radius);
-    o.raw(",\"paddle_radius\":");
-    o.exact(d.paddle_radius);
-    o.raw(",\"paddle_names\":[\"right\",\"left\"]");
-    o.raw(",\n\"thinning\":{\"max_frame_rate\":");
-    o.exact(options.max_frame_rate);
-    o.raw(",\"max_frames\":");
-    o.integer(static_cast<long long>(options.max_frames));
-    o.raw(",\"source_frames\":");
-    o.integer(static_cast<long long>(rf.source_frames));
-    o.raw(",\"frames\":");
-    o.integer(static_cast<long long>(rf.frames));
-    o.raw("}");
-
-    // Robot and meshes.
-    o.raw(",\n\"robot\":");
-    if (!robot) {
-      o.raw("null");
-    } else {
-      o.raw("{\"urdf\":");
-      o.str(d.urdf_xml);
-      o.raw(",\"urdf_dir\":");
-      o.str(d.urdf_dir);
-      o.raw(",\"world_T_root\":");
-      write_pose(o, d.world_T_root);
-      o.raw(",\"joint_names\":[");
-      for (std::size_t j = 0; j < nq; ++j) {
-        if (j) o.ch(',');
-        o.str(d.joint_names[j]);
-      }
-      o.raw("],\"meshes\":{");
-      std::size_t bytes = 0;
-      bool first = true;
-      for (const std::string& name : mesh_filenames(d.urdf_xml)) {
-        const std::string format = mesh_format(name);
-        std::string content;
-        bool found = false;
-        if (!format.empty())
-          for (const fs::path& p : mesh_candidates(name, d.urdf_dir)) {
-            std::error_code ec;
-            if (fs::is_regular_file(p, ec) && read_file(p, content, options.max_mesh_bytes)) {
-              found = true;
-              break;
-            }
-          }
-        if (!found || bytes + content.size() > options.max_mesh_bytes) {
-          rf.missing_meshes.push_back(name);
-          continue;
-        }
-        bytes += content.size();
-        if (!first) o.ch(',');
-        first = false;
-        o.raw("\n");
-        o.str(name);
-        o.raw(":{\"format\":\"");
-        o.raw(format);
-        o.raw("\",\"base64\":\"");
-        o.raw(base64(content));
-        o.raw("\"}");
-        ++rf.embedded_meshes;
-      }
-      o.raw("},\"missing_meshes\":[");
-      for (std::size_t i = 0; i < rf.missing_meshes.size(); ++i) {
-        if (i) o.ch(',');
-        o.str(rf.missing_meshes[i]);
-      }
-      o.raw("]}");
-    }
-
-    // Frames: one little-endian binary channel each, base64 in the JSON (a 20-minute run
-    // loads in a fraction of the time its numbers as JSON text take to parse).
-    auto channel = [&](const char* name, bool f64, int per_frame, auto&& value) {
-      std::string bytes;
-      bytes.reserve(keep.size() * static_cast<std::size_t>(per_frame) * (f64 ? 8 : 4));
-      for (std::size_t i : keep)
-        for (int c = 0; c < per_frame; ++c) {
-          if (f64) put_le(bytes, value(i, c));
-          else put_le(bytes, static_cast<float>(value(i, c)));
-        }
-      o.raw(",\n\"");
-      o.raw(name);
-      o.raw(f64 ? "\":{\"dtype\":\"float64\"" : "\":{\"dtype\":\"float32\"");
-      o.raw(",\"per_frame\":");
-      o.integer(per_frame);
-      o.raw(",\"base64\":\"");
-      o.raw(base64(bytes));
-      o.raw("\"}");
-    };
-    using std::size_t;
-    o.raw(",\n\"frames\":{\"count\":");
-    o.integer(static_cast<long long>(keep.size()));
-    channel("t", true, 1, [&](size_t i, int) { return d.t[i]; });
-    channel("ball", false, 3, [&](size_t i, int c) { return d.ball[i][c]; });
-    channel("paddle_p", false, 6, [&](size_t i, int c) { return d.paddle_p[i][static_cast<size_t>(c / 3)][c % 3]; });
-    channel("paddle_n", false, 6, [&](size_t i, int c) { return d.paddle_n[i][static_cast<size_t>(c / 3)][c % 3]; });
-    const int nqi = robot ? static_cast<int>(nq) : 0;
-    channel("q", false, nqi, [&](size_t i, int c) { return d.q[i][c]; });
-    o.raw("}");
-
-    o.raw(",\n\"impacts\":[");
-    for (std::size_t i = 0; i < d.impacts.size(); ++i) {
-      const auto& m = d.impacts[i];
-      if (i) o.raw(",\n");
-      o.raw("{\"index\":");
-      o.integer(m.index);
-      o.raw(",\"t\":");
-      o.exact(m.t);
-      o.raw(",\"paddle\":");
-      o.integer(m.paddle);
-      o.raw(",\"point\":");
-      o.vec_exact(m.point);
-      o.raw(",\"planned_point\":");
-      o.vec_exact(m.planned_point);
-      o.raw(",\"target\":");
-      o.vec_exact(m.target);
-      o.raw(",\"error\":");
-      o.exact(m.error);
-      o.raw("}");
-    }
-    o.raw("]}");
+    o.s.reserve(keep.size() * (d.joint_names.size() * 6 + 80) + d.urdf_xml.size() + 4096);
+    write_head(o, d, options, rf);
+    write_robot(o, d, options, rf);
+    write_frames(o, d, keep);
+    write_impacts(o, d);
     rf.data_script = (out / "replay_data.js").string();
     if (!write_file(rf.data_script, data_script(o.s), error)) return false;
 
-    // Per-frame link poses (forward kinematics of the URDF at each kept frame).
-    if (robot && options.links_json) {
-      robot::KinematicsData kin(*model);
-      Eigen::VectorXd q = Eigen::VectorXd::Zero(model->nq());
-      Out l;
-      l.s.reserve(keep.size() * (static_cast<std::size_t>(model->num_frames()) * 80 + 200) + 1024);
-      l.raw("{\"format\":\"juggler-replay-links\",\"version\":1,\"name\":");
-      l.str(d.name);
-      l.raw(",\"frame\":\"world\",\"units\":{\"length\":\"m\",\"time\":\"s\"},\"pose\":\"[x, y, z, qx, qy, qz, qw]\",");
-      l.raw("\"paddle_names\":[\"right\",\"left\"],\"ball_radius\":");
-      l.exact(d.ball_radius);
-      l.raw(",\"paddle_radius\":");
-      l.exact(d.paddle_radius);
-      l.raw(",\n\"links\":[");
-      for (int f = 0; f < model->num_frames(); ++f) {
-        if (f) l.ch(',');
-        l.str(model->frame(f).name);
-      }
-      l.raw("],\n\"frames\":[");
-      bool first = true;
-      for (std::size_t i : keep) {
-        q.setZero();
-        for (std::size_t j = 0; j < nq; ++j) q[q_of[j]] = d.q[i][static_cast<Eigen::Index>(j)];
-        robot::forward_kinematics(*model, kin, q);
-        if (!first) l.raw(",\n");
-        first = false;
-        l.raw("{\"t\":");
-        l.fixed(d.t[i], 6);
-        l.raw(",\"ball\":[");
-        for (int c = 0; c < 3; ++c) {
-          if (c) l.ch(',');
-          l.fixed(d.ball[i][c], 6);
-        }
-        l.raw("],\"paddles\":[");
-        for (int k = 0; k < 2; ++k) {
-          if (k) l.ch(',');
-          l.raw("{\"p\":[");
-          for (int c = 0; c < 3; ++c) {
-            if (c) l.ch(',');
-            l.fixed(d.paddle_p[i][static_cast<std::size_t>(k)][c], 6);
-          }
-          l.raw("],\"n\":[");
-          for (int c = 0; c < 3; ++c) {
-            if (c) l.ch(',');
-            l.fixed(d.paddle_n[i][static_cast<std::size_t>(k)][c], 6);
-          }
-          l.raw("]}");
-        }
-        l.raw("],\"poses\":[");
-        for (int f = 0; f < model->num_frames(); ++f) {
-          if (f) l.ch(',');
-          write_pose(l, d.world_T_root * kin.world_T_frame[static_cast<std::size_t>(f)]);
-        }
-        l.raw("]}");
-      }
-      l.raw("]}\n");
+    if (model && options.links_json) {
       rf.links_json = (out / "replay_links.json").string();
-      if (!write_file(rf.links_json, l.s, error)) return false;
+      if (!write_file(rf.links_json, links_document(d, *model, q_of, keep), error)) return false;
     }
     if (files) *files = std::move(rf);
     return true;
