@@ -44,8 +44,20 @@ def test_pr2_writes_its_replay_and_reports_the_identified_model(source_dir, run_
     kd_true = 1.2 * j.BallParams().kd()
     assert abs(kd["value"] - kd_true) < 3 * kd["sd"], (kd, kd_true)
     assert abs(e["value"] - 0.72) < 3 * e["sd"], e
-    # every infeasible plan names its joint, and a ratio beyond the limit
-    assert len(d["binding"]) == d["timing"]["infeasible"] > 0
+    assert d["timing"]["decisions"] == 40 and d["timing"]["fixed"] == 40
+
+
+def test_infeasible_plans_name_the_joint_that_binds(source_dir):
+    # Fixed case 3 on Baxter (docs/timing.md): impacts 5-8 beyond the limits, impact 5 at a
+    # preview peak joint speed 1.148 of its limit. Every infeasible plan names its joint,
+    # with a ratio beyond the limit.
+    s = j.load_scenario(str(source_dir / "examples/scenarios/baxter_case3_fixed.yaml"))
+    s.output_dir = ""  # no output folder: nothing written
+    out = j.run_with_outputs(s)
+    d = out.detail()
+    assert out.dir == "" and out.notes == []
+    assert len(d["binding"]) == d["timing"]["infeasible"] == 4
+    assert d["binding"][0]["impact"] == 5 and d["binding"][0]["ratio"] == pytest.approx(1.148, abs=5e-4)
     for b in d["binding"]:
         assert b["joint_name"] in out.joint_names
         assert (b["ratio"] > 1.0) if b["limit"] in ("speed", "acceleration") else (b["ratio"] < 0.0), b

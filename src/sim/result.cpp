@@ -130,7 +130,8 @@ std::string result_detail_line(const std::string& name, const SimResult& r, cons
   append(line, " joint_speed_ratio_max=%.3f", t.joint_speed_ratio_max);
   line += " timing_infeasible=" + std::to_string(t.infeasible) + " binding_joints=";
   if (d.binding.empty()) line += "none";
-  for (std::size_t i = 0; i < d.binding.size(); ++i) {
+  const std::size_t shown = std::min<std::size_t>(d.binding.size(), kDetailBindingShown);
+  for (std::size_t i = 0; i < shown; ++i) {
     const BindingJoint& b = d.binding[i];
     if (i) line += ",";
     line += std::to_string(b.impact) + ":";
@@ -141,6 +142,7 @@ std::string result_detail_line(const std::string& name, const SimResult& r, cons
     line += std::string(":") + juggling::to_string(b.limit);
     append(line, ":%.3f", b.ratio);
   }
+  if (shown < d.binding.size()) line += ",+" + std::to_string(d.binding.size() - shown) + "_more";
   return line;
 }
 

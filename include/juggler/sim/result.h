@@ -14,6 +14,7 @@
 //   - infeasible plans: plans the feasibility preview found beyond the robot's limits
 //     (docs/timing.md), kept and reported (a refused one ends the run: kInfeasible).
 #include <array>
+#include <cstddef>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -214,12 +215,16 @@ struct ResultDetail {
 };
 ResultDetail result_detail(const SimResult& r);
 
+/// Infeasible plans listed by result_detail_line (the rest are counted).
+inline constexpr std::size_t kDetailBindingShown = 8;
+
 /// "RESULT <name>_detail p95_error_mm=.. identification=on kd=.. kd_sd=.. kl=.. kl_sd=..
 ///  e=.. e_sd=.. kp=.. kp_sd=.. identified=kd,e model_updates=.. intervals=.. chosen=..
 ///  fixed=.. checked=.. unconverged=.. interval_min_s=.. interval_max_s=.. tempo_dev_max_ms=..
 ///  joint_speed_ratio_max=.. timing_infeasible=.. binding_joints=<impact>:<joint>:<limit>,..".
 /// Without identification: identification=off and no coefficients; binding_joints=none
-/// without infeasible plans. `joint_names` (the robot's, Simulator::paddles().joint_names())
+/// without infeasible plans; after kDetailBindingShown of them, ",+<n>_more" (all of them
+/// are in result_detail(r).binding). `joint_names` (the robot's, Simulator::paddles().joint_names())
 /// names the joints; without them, or for an index beyond them, the index is printed.
 std::string result_detail_line(const std::string& name, const SimResult& r,
                                const std::vector<std::string>& joint_names = {});
