@@ -201,3 +201,13 @@ if(JUGGLER_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
 # --- end python -------------------------------------------------------------------------------
+
+# The docs' snippets (README.md, docs/): each block is its examples/snippets/ file, and each
+# program runs and prints the figure its doc says (scripts/check_snippets.py).
+if(JUGGLER_BUILD_TESTS AND JUGGLER_BUILD_EXAMPLES AND JUGGLER_BUILD_PYTHON)
+  add_test(NAME doc_snippets COMMAND ${JUGGLER_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/check_snippets.py --run ${CMAKE_BINARY_DIR})
+  set_tests_properties(doc_snippets PROPERTIES PASS_REGULAR_EXPRESSION "RESULT snippets checked=[1-9][0-9]* ran=[1-9][0-9]* failures=0" TIMEOUT 600)
+elseif(JUGGLER_BUILD_TESTS)
+  add_test(NAME doc_snippets COMMAND ${JUGGLER_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/check_snippets.py)
+  set_tests_properties(doc_snippets PROPERTIES PASS_REGULAR_EXPRESSION "RESULT snippets checked=[1-9][0-9]* ran=0 failures=0")
+endif()

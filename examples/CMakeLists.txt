@@ -25,3 +25,14 @@ file(GLOB JUGGLER_SHIPPED_SCENARIOS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 install(FILES ${JUGGLER_SHIPPED_SCENARIOS} DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/scenarios)
 # The patterns the README and docs/timing.md run (scenarios/patterns/*.yaml).
 install(DIRECTORY scenarios/patterns DESTINATION ${CMAKE_INSTALL_DATADIR}/juggler/scenarios FILES_MATCHING PATTERN "*.yaml")
+
+# The docs' code snippets as complete programs (README.md, docs/: each snippet block is the
+# text of one of these files, scripts/check_snippets.py checks both): snippet_<name>.
+file(GLOB JUGGLER_SNIPPET_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/snippets/*.cpp)
+foreach(src ${JUGGLER_SNIPPET_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(snippet_${name} ${src})
+  target_link_libraries(snippet_${name} PRIVATE juggler::juggler)
+  target_compile_options(snippet_${name} PRIVATE ${JUGGLER_WARNING_FLAGS})
+  set_target_properties(snippet_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/snippets)
+endforeach()
