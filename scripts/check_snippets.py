@@ -6,7 +6,8 @@ A snippet in a Markdown file is marked by a comment on the line before its code 
     <!-- snippet: examples/snippets/impact_plan.cpp; prints: v_plus = (-1.550312, -->
 
 with the path of the program, relative to the repository, and (optional) the text its
-output must contain (everything after "prints: ", to the end of the comment). Checks:
+output must contain (everything after "prints: ", to the end of the comment; " ... "
+stands for anything, the parts in order). Checks:
 
   1. each marked block is the file's text, verbatim;
   2. in the files of ENFORCED, no C++ or Python block is unmarked;
@@ -24,7 +25,7 @@ import sys
 import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-ENFORCED = ["README.md"]  # every C++ / Python block of these files is a snippet
+ENFORCED = ["README.md", "docs/python.md", "docs/replay.md"]  # every C++ / Python block of these files is a snippet
 MARK = re.compile(r"<!-- snippet: (?P<path>[^;>]+?)(?:; prints: (?P<prints>.*?))? -->\s*\n```(?P<lang>\w*)\n(?P<body>.*?)```",
                   re.S)
 BLOCK = re.compile(r"^```(cpp|c\+\+|python|py)\s*$", re.M)
@@ -52,8 +53,12 @@ def run(path, prints, build):
             return f"{path}: did not run: {e}"
         if p.returncode != 0:
             return f"{path}: exit status {p.returncode}: {p.stderr.strip()[-400:]}"
-        if prints and prints not in p.stdout:
-            return f"{path}: the output lacks {prints!r}: {p.stdout.strip()[-400:]!r}"
+        at = 0
+        for part in prints.split(" ... ") if prints else []:  # " ... ": anything between, in order
+            at = p.stdout.find(part, at)
+            if at < 0:
+                return f"{path}: the output lacks {part!r} (of {prints!r}): {p.stdout.strip()[-400:]!r}"
+            at += len(part)
     return None
 
 
