@@ -6,7 +6,10 @@
 #include <pybind11/stl.h>
 
 #include <cstddef>
+#include <stdexcept>
 #include <string>
+
+#include <juggler/core/types.h>
 
 #include <juggler/core/status.h>
 
@@ -48,6 +51,28 @@ py::enum_<E> status_enum(py::module_& m, const char* name, const char* doc, cons
   e.def_property_readonly("is_degraded", [](E s) { return juggler::is_degraded(s); }, "value > 0: usable, degraded.");
   e.def_property_readonly("is_failure", [](E s) { return juggler::is_failure(s); }, "value < 0: not to be used.");
   return e;
+}
+
+/// A 3-vector argument given as anything NumPy reads (the fallback overload of a binding
+/// whose typed overload refused it): TypeError "<what>: expected 3 numbers (<unit>), got
+/// <type>" for a value that is not numbers, ValueError "<what>: expected 3 numbers (<unit>),
+/// got shape (2,)" for the wrong shape. Short messages, not pybind11's overload listing.
+inline Vec3 vec3_argument(const py::handle& h, const std::string& what, const char* unit) {
+  py::array_t<double, py::array::c_style | py::array::forcecast> a;
+  try {
+    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(h);
+  } catch (const py::error_already_set&) {
+  }
+  PyErr_Clear();
+  if (!a || py::isinstance<py::str>(h))
+    throw py::type_error(what + ": expected 3 numbers (" + unit + "), got " +
+                         std::string(py::str(py::type::handle_of(h).attr("__name__"))));
+  if (a.ndim() != 1 || a.shape(0) != 3) {
+    std::string shape = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += std::to_string(a.shape(i)) + (a.ndim() == 1 ? ",": i + 1 < a.ndim() ? ", " : "");
+    throw py::value_error(what + ": expected 3 numbers (" + unit + "), got shape " + shape + ")");
+  }
+  return Vec3(a.data()[0], a.data()[1], a.data()[2]);
 }
 
 void bind_sim(py::module_& m);

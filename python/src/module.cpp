@@ -5,6 +5,8 @@
 // shape (3,), rotations (3, 3).
 #include "bindings.h"
 
+#include <optional>
+
 #include <chrono>
 #include <cmath>
 #include <vector>
@@ -59,7 +61,9 @@ void bind_ball(py::module_& m) {
            py::arg("air_density") = BallParams().air_density,
            py::arg("drag_coefficient") = BallParams().drag_coefficient,
            py::arg("magnus_coefficient") = BallParams().magnus_coefficient,
-           py::arg("inertia_ratio") = BallParams().inertia_ratio)
+           py::arg("inertia_ratio") = BallParams().inertia_ratio,
+           "From mass (kg), radius (m), air density (kg/m^3), C_D, C_M and I / (m r^2); the defaults "
+           "are a table-tennis ball in sea-level air (not validated here: validate()).")
       .def_readwrite("mass", &BallParams::mass, "kg, > 0")
       .def_readwrite("radius", &BallParams::radius, "m, > 0")
       .def_readwrite("air_density", &BallParams::air_density, "kg/m^3, >= 0 (0: vacuum)")
@@ -78,12 +82,21 @@ void bind_ball(py::module_& m) {
                         "Ball state, world frame: position p (m), velocity v (m/s), spin w (rad/s, "
                         "constant in flight).")
       .def(py::init<const Vec3&, const Vec3&, const Vec3&>(), py::arg("position"), py::arg("velocity"),
-           py::arg("spin") = Vec3::Zero())
+           py::arg("spin") = Vec3::Zero(),
+           "From position (m), velocity (m/s) and spin (rad/s, default 0), 3 numbers each (not checked "
+           "for finiteness: is_finite(); the functions that use a state report a non-finite one).")
+      .def(py::init([](const py::object& p, const py::object& v, const py::object& w) {
+             return BallState(vec3_argument(p, "BallState position", "m"), vec3_argument(v, "BallState velocity", "m/s"),
+                              w.is_none() ? Vec3::Zero() : vec3_argument(w, "BallState spin", "rad/s"));
+           }),
+           py::arg("position"), py::arg("velocity"), py::arg("spin") = py::none(),
+           "The same from any sequences; a wrong shape raises ValueError, a value that is not numbers "
+           "TypeError (a short message naming the argument).")
       .def_readwrite("p", &BallState::p, "world_p_ball, m")
       .def_readwrite("v", &BallState::v, "world_v_ball, m/s")
       .def_readwrite("w", &BallState::w, "world_w_ball, rad/s")
       .def("vector", &BallState::vector, "The 9-vector [p; v; w].")
-      .def("is_finite", &BallState::is_finite)
+      .def("is_finite", &BallState::is_finite, "True when p, v and w are all finite.")
       .def("__repr__", [](const BallState& x) {
         char buf[256];
         std::snprintf(buf, sizeof buf, "BallState(p=[%.9g, %.9g, %.9g], v=[%.9g, %.9g, %.9g], w=[%.9g, %.9g, %.9g])",
@@ -97,64 +110,65 @@ void bind_ball(py::module_& m) {
       .def(py::init([](double kd, double kl, double gravity) {
              return FlightModel<>(ball::ConstantCoefficients(kd, kl), gravity);
            }),
-           py::arg("kd"), py::arg("kl"), py::arg("gravity") = kGravity)
+           py::arg("kd"), py::arg("kl"), py::arg("gravity") = kGravity,
+           "From the drag k_d (1/m), the Magnus coefficient k_l (m) and gravity (m/s^2).")
       .def_property_readonly("kd", [](const FlightModel<>& f) { return f.coefficients.drag; }, "1/m")
       .def_property_readonly("kl", [](const FlightModel<>& f) { return f.coefficients.lift; }, "m")
       .def_readonly("gravity", &FlightModel<>::gravity, "m/s^2, along -z")
       .def("acceleration", [](const FlightModel<>& f, const Vec3& v, const Vec3& w) {
              return Vec3(f.acceleration<double>(v, w));
            }, py::arg("velocity"), py::arg("spin"), "v' (m/s^2, world frame) for velocity v (m/s) and spin w (rad/s).")
-      .def("valid", &FlightModel<>::valid);
-  m.def("make_flight_model", [](const BallParams& b, double g) { return ball::make_flight_model(b, g); }, py::arg("ball") = BallParams(), py::arg("gravity") = kGravity,
+      .def("valid", &FlightModel<>::valid, "True when the coefficients and gravity are finite (a usable model).");
+  m.def("make_flight_model", [](const BallParams& b, double g) { return ball::make_flight_model(b, g); }, py::arg_v("ball", BallParams(), "BallParams()"), py::arg("gravity") = kGravity,
         "The flight model of a ball (validated: ValueError on bad parameters). gravity in m/s^2.");
   m.def("drag_free_model", &ball::drag_free_model, py::arg("gravity") = kGravity, "The vacuum model: a parabola.");
 
   py::class_<Dopri5Options>(m, "Dopri5Options", "Options of the adaptive Dormand-Prince 5(4) integration.")
-      .def(py::init<>())
+      .def(py::init<>(), "The defaults (the C++ struct's own).")
       .def_readwrite("rtol", &Dopri5Options::rtol, "relative tolerance, in [0, 1)")
       .def_readwrite("atol", &Dopri5Options::atol, "absolute tolerance (m, m/s), >= 0")
-      .def_readwrite("norm", &Dopri5Options::norm)
+      .def_readwrite("norm", &Dopri5Options::norm, "ErrorNorm of the step-size control (RMS or max)")
       .def_readwrite("initial_step", &Dopri5Options::initial_step, "s, >= 0; 0 = automatic")
       .def_readwrite("max_step", &Dopri5Options::max_step, "s, >= 0; 0 = |duration|")
       .def_readwrite("min_step", &Dopri5Options::min_step, "s, >= 0")
       .def_readwrite("max_steps", &Dopri5Options::max_steps, "attempted steps, >= 1")
-      .def_readwrite("safety", &Dopri5Options::safety)
-      .def_readwrite("min_factor", &Dopri5Options::min_factor)
-      .def_readwrite("max_factor", &Dopri5Options::max_factor)
-      .def_readwrite("beta", &Dopri5Options::beta)
+      .def_readwrite("safety", &Dopri5Options::safety, "step-size safety factor, in (0, 1]")
+      .def_readwrite("min_factor", &Dopri5Options::min_factor, "smallest step-size ratio, in (0, 1]")
+      .def_readwrite("max_factor", &Dopri5Options::max_factor, "largest step-size ratio, >= 1")
+      .def_readwrite("beta", &Dopri5Options::beta, "PI stabilisation, in [0, 0.2]; 0 = I controller, 0.04 = Hairer PI")
       .def_readwrite("event_tolerance", &Dopri5Options::event_tolerance, "s, > 0")
-      .def_readwrite("event_max_iterations", &Dopri5Options::event_max_iterations)
-      .def_readwrite("allow_backward", &Dopri5Options::allow_backward)
+      .def_readwrite("event_max_iterations", &Dopri5Options::event_max_iterations, "Brent iterations per event, >= 1")
+      .def_readwrite("allow_backward", &Dopri5Options::allow_backward, "false: negative durations are invalid_duration")
       .def_readwrite("sensitivities", &Dopri5Options::sensitivities,
                      "also integrate d state(t) / d state(t0) (FlightResult.sensitivity)")
       .def("validate", &Dopri5Options::validate, "Raises ValueError naming the bad field.");
 
   py::class_<FlightResult>(m, "FlightResult", "Outcome of one adaptive integration.")
-      .def_readonly("status", &FlightResult::status)
+      .def_readonly("status", &FlightResult::status, "FlightStatus of the integration")
       .def_readonly("state", &FlightResult::state, "at time t (the end, the event, or the last accepted point)")
       .def_readonly("t", &FlightResult::t, "time reached (absolute, s)")
       .def_readonly("event_index", &FlightResult::event_index, "which event component fired (-1: none)")
       .def_property_readonly("event_hit", &FlightResult::event_hit,
                              "the flight stopped early at an event (status ok; state and t are the event's)")
       .def_readonly("event_value", &FlightResult::event_value, "g at the returned state (m)")
-      .def_readonly("steps", &FlightResult::steps)
-      .def_readonly("rejected", &FlightResult::rejected)
-      .def_readonly("evaluations", &FlightResult::evaluations)
-      .def_readonly("error", &FlightResult::error)
+      .def_readonly("steps", &FlightResult::steps, "accepted steps (the iterations)")
+      .def_readonly("rejected", &FlightResult::rejected, "rejected steps")
+      .def_readonly("evaluations", &FlightResult::evaluations, "right-hand-side evaluations")
+      .def_readonly("error", &FlightResult::error, "scaled error estimate of the last accepted step (<= 1)")
       .def_readonly("seconds", &FlightResult::seconds, "wall time of the call, s")
-      .def_readonly("has_sensitivity", &FlightResult::has_sensitivity)
+      .def_readonly("has_sensitivity", &FlightResult::has_sensitivity, "sensitivity holds d state(t) / d state(t0) (options.sensitivities)")
       .def_readonly("sensitivity", &FlightResult::sensitivity,
                     "9x9 d state(t) / d state(t0), rows and columns [p; v; w]");
 
   m.def(
       "integrate",
       [](const FlightModel<>& model, const BallState& x0, double duration, double t0, const Dopri5Options& options,
-         py::object plane) {
-        if (plane.is_none()) {
+         const std::optional<std::tuple<Vec3, Vec3, double>>& plane) {
+        if (!plane) {
           py::gil_scoped_release nogil;
           return ball::integrate_dopri5(model, x0, t0, duration, options);
         }
-        const auto t = plane.cast<std::tuple<Vec3, Vec3, double>>();
+        const auto& t = *plane;
         // A plane that cannot be one is refused (a NaN or zero normal used to report ok).
         const Vec3& point = std::get<0>(t);
         const Vec3& normal = std::get<1>(t);
@@ -170,7 +184,7 @@ void bind_ball(py::module_& m) {
         return ball::integrate_dopri5(model, x0, t0, duration, options, ev);
       },
       py::arg("model"), py::arg("state"), py::arg("duration"), py::arg("t0") = 0.0,
-      py::arg("options") = Dopri5Options(), py::arg("plane") = py::none(),
+      py::arg_v("options", Dopri5Options(), "Dopri5Options()"), py::arg("plane") = py::none(),
       "Adaptive Dormand-Prince 5(4) flight of `state` from time t0 (s) over `duration` (s, negative = "
       "backward). plane = (point (m), unit normal, ball radius (m)), world frame: stop when the ball "
       "touches the plane from the normal's side (status ok, event_hit). Bad input gives a FlightStatus; a "
@@ -206,7 +220,7 @@ void bind_ball(py::module_& m) {
         return py::make_tuple(r, t, x, rec.dropped);
       },
       py::arg("model"), py::arg("state"), py::arg("duration"), py::arg("sample_dt") = 0.0, py::arg("t0") = 0.0,
-      py::arg("options") = Dopri5Options(), py::arg("max_samples") = 100000,
+      py::arg_v("options", Dopri5Options(), "Dopri5Options()"), py::arg("max_samples") = 100000,
       "As integrate, sampled every sample_dt seconds (0: every step end) through the dense output. "
       "Returns (FlightResult, times (n,) s, states (n, 9) [p; v; w], dropped samples). Releases the GIL.");
 
@@ -217,12 +231,12 @@ void bind_ball(py::module_& m) {
                            "  w+ =       R Awv R^T (v- - v_c) + R Aww R^T w-")
       .def_static("from_matrices", &ReboundModel::from_matrices, py::arg("Avv"), py::arg("Avw"), py::arg("Awv"),
                   py::arg("Aww"), "A model from any constant 3x3 matrices (ValueError on a non-finite entry).")
-      .def_readonly("Avv", &ReboundModel::Avv)
+      .def_readonly("Avv", &ReboundModel::Avv, "3x3 block of the reset map: v+ from v- (relative to the paddle)")
       .def_readonly("Avw", &ReboundModel::Avw, "m")
       .def_readonly("Awv", &ReboundModel::Awv, "1/m")
-      .def_readonly("Aww", &ReboundModel::Aww)
+      .def_readonly("Aww", &ReboundModel::Aww, "3x3 block of the reset map: w+ from w-")
       .def_readonly("Bvv", &ReboundModel::Bvv, "(I - Avv)^-1, or its pseudo-inverse")
-      .def_readonly("invertible", &ReboundModel::invertible)
+      .def_readonly("invertible", &ReboundModel::invertible, "the paddle velocity can be solved for (eq. 4a): Bvv invertible")
       .def(
           "apply",
           [](const ReboundModel& r, const Mat3& R, const Vec3& vc, const Vec3& vm, const Vec3& wm) {
@@ -250,7 +264,7 @@ void bind_ball(py::module_& m) {
           py::arg("world_R_paddle"), py::arg("v_minus"), py::arg("v_plus"), py::arg("w_minus"),
           "As paddle_velocity, with a status: returns (ReboundStatus, v_c, |apply(v_c).v - v+| (m/s)).");
   m.def("elastic_racket", &ball::elastic_racket, py::arg("k_p") = 1.9e-3, py::arg("e") = 0.8,
-        py::arg("ball") = BallParams(),
+        py::arg_v("ball", BallParams(), "BallParams()"),
         "Nakashima et al. (2010) racket: tangential impulse gain k_p (kg), normal restitution e. ValueError on "
         "bad numbers.");
   m.def("mirror_rebound", &ball::mirror_rebound, py::arg("e") = 1.0,
@@ -277,17 +291,17 @@ void bind_batting(py::module_& m) {
       .value("ball_centre", batting::PaddlePlacement::kBallCentre);
 
   py::class_<ImpactOptions>(m, "ImpactOptions", "Options of the per-impact computation (batting/impact_plan.h).")
-      .def(py::init<>())
-      .def_readwrite("prediction", &ImpactOptions::prediction)
-      .def_readwrite("initial_guess", &ImpactOptions::initial_guess)
-      .def_readwrite("orientation", &ImpactOptions::orientation)
-      .def_readwrite("placement", &ImpactOptions::placement)
+      .def(py::init<>(), "The defaults (the C++ struct's own).")
+      .def_readwrite("prediction", &ImpactOptions::prediction, "PredictionMethod of stage 1: the paper's backward LM, or forward integration")
+      .def_readwrite("initial_guess", &ImpactOptions::initial_guess, "InitialGuess of stage 2: linear drag or drag-free")
+      .def_readwrite("orientation", &ImpactOptions::orientation, "OrientationRule of the paddle at the impact")
+      .def_readwrite("placement", &ImpactOptions::placement, "PaddlePlacement: surface centre at p_imp - r n, or at p_imp (the paper's)")
       .def_readwrite("spin_target_x", &ImpactOptions::spin_target_x, "rad/s, paddle frame")
       .def_readwrite("spin_target_y", &ImpactOptions::spin_target_y, "rad/s, paddle frame")
       .def_readwrite("flight_tolerance", &ImpactOptions::flight_tolerance, "m")
       .def_readwrite("flight_max_step", &ImpactOptions::flight_max_step, "s")
-      .def_readwrite("max_flight_steps", &ImpactOptions::max_flight_steps)
-      .def_readwrite("max_solve_work", &ImpactOptions::max_solve_work)
+      .def_readwrite("max_flight_steps", &ImpactOptions::max_flight_steps, "The bound on the work of one solve, counted in Dormand-Prince steps (no wall clock): a flight whose mesh has more than max_flight_steps steps is never started, and one solve does at most max_solve_work units of work, a plain step counting 1, a step with velocity sensitivities 3 (it costs ~2.6x), an orientation least-squares iteration 3 and counting a mesh's steps 1/6 per step (batting/impact_solver.h, detail::WorkBudget). Past either the solve stops with kWorkLimit, or with kNotConverged when the spin loop's last accurate pass is a usable plan. One unit is ~0.14 us on the reference machine. 400 steps cover the tested envelope with room (0.8 s backward at 7 m/s and 70 rad/s: 220); a 5 s flight needs ~6,000. The 1,000 random cases per rule of tests/test_batting.cpp take at most ~2,800 units (default rule), ~4,000 (kNormalVelocity), ~4,500 (kMinimumSpeed). Worst case with the defaults: docs/bad_input.md (bench_impact's `RESULT impact_worst`).")
+      .def_readwrite("max_solve_work", &ImpactOptions::max_solve_work, "bound on the work of one solve, in Dormand-Prince steps")
       .def_readwrite("min_interval", &ImpactOptions::min_interval, "s")
       .def_readwrite("max_interval", &ImpactOptions::max_interval, "s")
       .def_readwrite("max_throw_speed", &ImpactOptions::max_throw_speed, "m/s")
@@ -298,14 +312,14 @@ void bind_batting(py::module_& m) {
       .def_readwrite("phi_min", &ImpactOptions::phi_min, "rad")
       .def_readwrite("phi_max", &ImpactOptions::phi_max, "rad")
       .def_readwrite("max_tilt", &ImpactOptions::max_tilt, "rad, between the paddle normal and world z")
-      .def_readwrite("max_spin_iterations", &ImpactOptions::max_spin_iterations)
+      .def_readwrite("max_spin_iterations", &ImpactOptions::max_spin_iterations, "The post-impact spin enters stage 2's flight; stage 2 and the orientation rule are iterated until the spin changes by less than spin_tolerance (rad/s). The loop contracts linearly (by ~0.3 per pass with 50 rad/s of spin) and Broyden's steps speed it up (<= 8 passes over the 1,000 random cases of tests/test_batting.cpp with spin up to 70 rad/s); without incoming spin and with the default rule the spin is zero and one pass suffices.")
       .def_readwrite("spin_tolerance", &ImpactOptions::spin_tolerance, "rad/s")
       .def_readwrite("stage_tolerance", &ImpactOptions::stage_tolerance, "m, m/s")
       .def_readwrite("stage_failure", &ImpactOptions::stage_failure, "m, m/s")
       .def("validate", &ImpactOptions::validate, "Raises ValueError naming the bad field.");
 
   py::class_<ImpactPlan>(m, "ImpactPlan", "Everything the per-impact computation decides; world frame, SI units.")
-      .def_readonly("status", &ImpactPlan::status)
+      .def_readonly("status", &ImpactPlan::status, "ImpactStatus of the plan")
       .def_readonly("p_imp", &ImpactPlan::p_imp, "ball centre at the impact instant (m)")
       .def_readonly("v_minus", &ImpactPlan::v_minus, "incoming velocity (m/s)")
       .def_readonly("w_minus", &ImpactPlan::w_minus, "incoming spin (rad/s)")
@@ -320,11 +334,11 @@ void bind_batting(py::module_& m) {
       .def_readonly("world_w_paddle", &ImpactPlan::world_w_paddle, "paddle angular velocity (rad/s)")
       .def_readonly("stage1_residual", &ImpactPlan::stage1_residual, "m, m/s")
       .def_readonly("stage2_residual", &ImpactPlan::stage2_residual, "m")
-      .def_readonly("orientation_residual", &ImpactPlan::orientation_residual)
-      .def_readonly("stage1_iterations", &ImpactPlan::stage1_iterations)
-      .def_readonly("stage2_iterations", &ImpactPlan::stage2_iterations)
-      .def_readonly("orientation_iterations", &ImpactPlan::orientation_iterations)
-      .def_readonly("spin_iterations", &ImpactPlan::spin_iterations)
+      .def_readonly("orientation_residual", &ImpactPlan::orientation_residual, "residual of the orientation rule's conditions")
+      .def_readonly("stage1_iterations", &ImpactPlan::stage1_iterations, "LM iterations of stage 1")
+      .def_readonly("stage2_iterations", &ImpactPlan::stage2_iterations, "LM iterations of stage 2")
+      .def_readonly("orientation_iterations", &ImpactPlan::orientation_iterations, "iterations of the orientation rule's solve")
+      .def_readonly("spin_iterations", &ImpactPlan::spin_iterations, "stage-2 / orientation passes for the spin")
       .def_readonly("flight_work", &ImpactPlan::flight_work, "step units")
       .def_readonly("solve_time_us", &ImpactPlan::solve_time_us, "microseconds");
 
@@ -345,6 +359,38 @@ void bind_batting(py::module_& m) {
           "Plan the impact of a ball measured now (world frame) that flies dt_in (s) to the impact, then "
           "dt_out (s) to the target (m). Never raises: bad input gives plan.status. Releases the GIL.")
       .def(
+          "solve",
+          // Reached for arguments the typed overload takes only with conversion (pybind11 tries
+          // every overload without conversion first): the same solve, or a short error.
+          [](Solver& s, const py::object& measured, const py::object& dt_in, const py::object& dt_out,
+             const py::object& target) -> ImpactPlan {
+            if (!py::isinstance<BallState>(measured))
+              throw py::type_error("ImpactSolver.solve measured: expected a BallState, got " +
+                                   std::string(py::str(py::type::handle_of(measured).attr("__name__"))));
+            double t[2];
+            const py::object* dt[2] = {&dt_in, &dt_out};
+            for (int k = 0; k < 2; ++k) {
+              try {
+                t[k] = dt[k]->cast<double>();
+              } catch (const py::cast_error&) {
+                throw py::type_error(std::string("ImpactSolver.solve ") + (k ? "dt_out" : "dt_in") +
+                                     ": expected a number (s), got " +
+                                     std::string(py::str(py::type::handle_of(*dt[k]).attr("__name__"))));
+              }
+            }
+            const BallState x = measured.cast<BallState>();
+            const Vec3 p_des = vec3_argument(target, "ImpactSolver.solve target", "m");
+            ImpactPlan plan;
+            {
+              py::gil_scoped_release nogil;
+              s.solve(x, t[0], t[1], p_des, plan);
+            }
+            return plan;
+          },
+          py::arg("measured"), py::arg("dt_in"), py::arg("dt_out"), py::arg("target"),
+          "The same for arguments given as sequences; a wrong shape raises ValueError, a wrong type "
+          "TypeError (a short message naming the argument).")
+      .def(
           "time_solves",
           [](Solver& s, const BallState& measured, double dt_in, double dt_out, const Vec3& target, int n) {
             if (n < 1 || n > 100000000)
@@ -364,7 +410,7 @@ void bind_batting(py::module_& m) {
   m.def(
       "make_default_impact_solver",
       [](const ImpactOptions& o, const BallParams& b) { return batting::make_default_impact_solver(o, b); },
-      py::arg("options") = ImpactOptions(), py::arg("ball") = BallParams(),
+      py::arg_v("options", ImpactOptions(), "ImpactOptions()"), py::arg_v("ball", BallParams(), "BallParams()"),
       "The defaults of docs/model.md sections 1-2: constant-coefficient flight and the elastic racket "
       "(k_p = 1.9e-3 kg, e = 0.8). ValueError on bad options or ball parameters.");
 }

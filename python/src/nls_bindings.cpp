@@ -247,7 +247,7 @@ void bind_nls(py::module_& m) {
       .value("none", nls::LmScaling::kNone);
 
   py::class_<LmOptions>(m, "LmOptions", "Options of the Levenberg-Marquardt solver (nls/lm_options.h, docs/nls.md).")
-      .def(py::init<>())
+      .def(py::init<>(), "The defaults (the C++ struct's own).")
       .def_readwrite("max_iterations", &LmOptions::max_iterations, "in [1, 100000] in least_squares (default 500)")
       .def_readwrite("function_tolerance", &LmOptions::function_tolerance,
                      "predicted relative cost reduction, in [0, 1) (1e-12)")
@@ -255,51 +255,60 @@ void bind_nls(py::module_& m) {
                      "cosine of the residual and each Jacobian column, in [0, 1) (1e-14)")
       .def_readwrite("step_tolerance", &LmOptions::step_tolerance, "relative Gauss-Newton step, in [0, 1) (1e-10)")
       .def_readwrite("initial_damping", &LmOptions::initial_damping, "lambda relative to D^2, in (0, 1e16]")
-      .def_readwrite("scaling", &LmOptions::scaling)
-      .def_readwrite("geodesic_acceleration", &LmOptions::geodesic_acceleration)
+      .def_readwrite("scaling", &LmOptions::scaling, "LmScaling: Marquardt's scale-invariant damping (default) or none")
+      .def_readwrite("geodesic_acceleration", &LmOptions::geodesic_acceleration, "Geodesic acceleration (Transtrum & Sethna 2012): one extra residual evaluation for a second-order correction a of the step d, in the iterations where the linear model has just done poorly (start, after a rejected step or a gain ratio below 0.25); the corrected step d + a/2 is tried when 2|D a| / |D d| <= geodesic_max_ratio.")
       .def_readwrite("central_difference_step", &LmOptions::central_difference_step,
                      "relative step h_j = step * max(|x_j|, 1), in (0, 0.1]")
       .def("validate", &LmOptions::validate, "Raises ValueError naming the bad field.");
   py::class_<CovarianceOptions>(m, "CovarianceOptions", "How least_squares computes the covariance.")
-      .def(py::init<>())
+      .def(py::init<>(), "The defaults (the C++ struct's own).")
       .def_readwrite("scale_by_residual_variance", &CovarianceOptions::scale_by_residual_variance,
                      "s2 (J^T J)^-1 with s2 = 2 cost / (m - n); False: (J^T J)^-1")
-      .def_readwrite("allow_pseudo_inverse", &CovarianceOptions::allow_pseudo_inverse)
+      .def_readwrite("allow_pseudo_inverse", &CovarianceOptions::allow_pseudo_inverse, "On rank deficiency, return the pseudo-inverse (status kPseudoInverse) instead of kRankDeficient and a NaN matrix.")
       .def_readwrite("rank_tolerance", &CovarianceOptions::rank_tolerance,
                      "relative singular value counted as zero, in (0, 1) (1e-10; ~1e-6 with finite differences)");
 
   py::class_<LmResult>(m, "LmResult", "Outcome of least_squares; x in the units of x0.")
       .def_readonly("x", &LmResult::x, "the returned parameters (the best point when usable)")
-      .def_property_readonly("status", [](const LmResult& r) { return r.summary.status; })
+      .def_property_readonly("status", [](const LmResult& r) { return r.summary.status; }, "LmStatus of the solve (0 ok, > 0 usable but degraded, < 0 failure)")
       .def_property_readonly("success", [](const LmResult& r) { return nls::is_ok(r.summary.status); },
                              "a convergence criterion was met (status ok; converged_by says which)")
       .def_property_readonly("converged_by", [](const LmResult& r) { return r.summary.converged_by; },
                              "the convergence criterion met (LmCriterion; none unless status is ok)")
       .def_property_readonly("cost", [](const LmResult& r) { return r.summary.final_cost; },
                              "1/2 sum rho(|r_b(x)|^2) (1/2 |r(x)|^2 without a loss)")
-      .def_property_readonly("initial_cost", [](const LmResult& r) { return r.summary.initial_cost; })
+      .def_property_readonly("initial_cost", [](const LmResult& r) { return r.summary.initial_cost; }, "1/2 sum rho(|r_b(x0)|^2): the cost at x0")
       .def_readonly("fun", &LmResult::residuals, "r(x) at the returned x (before any loss)")
-      .def_property_readonly("iterations", [](const LmResult& r) { return r.summary.iterations; })
-      .def_property_readonly("accepted_steps", [](const LmResult& r) { return r.summary.accepted_steps; })
+      .def_property_readonly("iterations", [](const LmResult& r) { return r.summary.iterations; }, "steps computed and tried")
+      .def_property_readonly("accepted_steps", [](const LmResult& r) { return r.summary.accepted_steps; }, "steps that reduced the cost")
       .def_property_readonly("residual_evaluations", [](const LmResult& r) { return r.summary.residual_evaluations; },
                              "every call of fun, fun(x0) and the finite-difference ones included (SciPy "
                              "method='lm''s nfev)")
       .def_property_readonly("jacobian_evaluations", [](const LmResult& r) { return r.summary.jacobian_evaluations; },
                              "every call of jac; with jac=None, the Jacobians approximated (2n calls of fun each)")
-      .def_property_readonly("gradient_max_norm", [](const LmResult& r) { return r.summary.gradient_max_norm; })
-      .def_property_readonly("solve_time_s", [](const LmResult& r) { return r.summary.solve_time_s; })
+      .def_property_readonly("gradient_max_norm", [](const LmResult& r) { return r.summary.gradient_max_norm; }, "|grad cost|_inf at x (free variables)")
+      .def_property_readonly("solve_time_s", [](const LmResult& r) { return r.summary.solve_time_s; }, "wall time of the solve (s)")
       .def_readonly("covariance", &LmResult::covariance,
                     "n x n s2 (J^T J)^-1 at x (NaN unless covariance_status is usable)")
-      .def_property_readonly("covariance_status", [](const LmResult& r) { return r.covariance_result.status; })
-      .def_property_readonly("rank", [](const LmResult& r) { return r.covariance_result.rank; })
+      .def_property_readonly("covariance_status", [](const LmResult& r) { return r.covariance_result.status; }, "CovarianceStatus of covariance")
+      .def_property_readonly("rank", [](const LmResult& r) { return r.covariance_result.rank; }, "numerical rank of the Jacobian at x")
       .def_property_readonly("residual_variance",
                              [](const LmResult& r) { return r.covariance_result.residual_variance; },
                              "s2 = 2 cost / (m - n)");
 
+  // The arguments that take several forms (x0 any 1-D sequence of numbers, jac a callable
+  // or None ...) are py::objects: the signature is written by hand, with their types.
+  py::options hand_signature;
+  hand_signature.disable_function_signatures();
   m.def("least_squares", &least_squares, py::arg("fun"), py::arg("x0"), py::arg("jac") = py::none(),
         py::arg("bounds") = py::none(), py::arg("loss") = py::none(), py::arg("f_scale") = 1.0,
         py::arg("loss_block_size") = 1, py::arg("options") = py::none(),
-        py::arg("covariance") = CovarianceOptions(),
+        py::arg_v("covariance", CovarianceOptions(), "CovarianceOptions()"),
+        "least_squares(fun: Callable[[numpy.ndarray], numpy.ndarray], x0: array_like (n,), "
+        "jac: Optional[Callable[[numpy.ndarray], numpy.ndarray]] = None, "
+        "bounds: Optional[Tuple[array_like, array_like]] = None, loss: Optional[str] = None, "
+        "f_scale: float = 1.0, loss_block_size: int = 1, options: Optional[LmOptions] = None, "
+        "covariance: CovarianceOptions = CovarianceOptions()) -> LmResult\n\n"
         "Minimise 1/2 sum_b rho(|r_b(x)|^2) with the library's Levenberg-Marquardt (docs/nls.md).\n"
         "fun(x) -> residuals (m,) for x (n,) (any units: the damping is scale invariant); jac(x) -> (m, n) "
         "d r_i / d x_j, or None for central differences (2n evaluations per Jacobian). bounds = (lower, upper), "

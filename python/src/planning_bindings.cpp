@@ -110,7 +110,7 @@ void bind_planning(py::module_& m) {
       .def_readonly("body_angular_acceleration", &MotionSample::body_angular_acceleration, "rad/s^2");
 
   py::class_<SegmentOptions>(m, "SegmentOptions", "Options of MinAccelSegment.plan.")
-      .def(py::init<>())
+      .def(py::init<>(), "The defaults (the C++ struct's own).")
       .def_readwrite("orthonormal_tolerance", &SegmentOptions::orthonormal_tolerance,
                      "largest |R^T R - I| entry accepted, [0, 1e-3]")
       .def_readwrite("collinear_tolerance", &SegmentOptions::collinear_tolerance, "closed-form test, [0, 1e-6]")
@@ -119,10 +119,10 @@ void bind_planning(py::module_& m) {
       .def("validate", &SegmentOptions::validate, "Raises ValueError naming the bad field.");
 
   py::class_<SegmentResult>(m, "SegmentResult", "Outcome of MinAccelSegment.plan.")
-      .def_readonly("status", &SegmentResult::status)
-      .def_readonly("kind", &SegmentResult::kind)
-      .def_readonly("iterations", &SegmentResult::iterations)
-      .def_readonly("steps", &SegmentResult::steps)
+      .def_readonly("status", &SegmentResult::status, "PlanStatus of the plan")
+      .def_readonly("kind", &SegmentResult::kind, "SegmentKind: closed form or the general (rotating) solve")
+      .def_readonly("iterations", &SegmentResult::iterations, "accurate-integrator residual evaluations (0: closed form)")
+      .def_readonly("steps", &SegmentResult::steps, "integrator steps (0: closed form)")
       .def_readonly("residual", &SegmentResult::residual, "rad, boundary residual of the rotation")
       .def_readonly("cost", &SegmentResult::cost,
                     "integral |p''|^2 + |w'|^2 dt (m^2/s^3 + rad^2/s^3)")
@@ -132,7 +132,7 @@ void bind_planning(py::module_& m) {
                               "Minimum-acceleration motion in SE(3) on [0, T] between two MotionStates (docs/"
                               "model.md section 5): a cubic Hermite translation and a Riemannian-cubic rotation. "
                               "Segment time t in [0, T] (s).")
-      .def(py::init<>())
+      .def(py::init<>(), "The defaults (the C++ struct's own).")
       .def(
           "plan",
           [](MinAccelSegment& s, const MotionState& a, const MotionState& b, double T, const SegmentOptions& o) {
@@ -140,7 +140,7 @@ void bind_planning(py::module_& m) {
             py::gil_scoped_release nogil;
             return s.plan(a, b, T, o);
           },
-          py::arg("start"), py::arg("goal"), py::arg("duration"), py::arg("options") = SegmentOptions(),
+          py::arg("start"), py::arg("goal"), py::arg("duration"), py::arg_v("options", SegmentOptions(), "SegmentOptions()"),
           "Plan from start (t = 0) to goal (t = duration, s). Bad data gives a status; ValueError on bad "
           "options. Releases the GIL.")
       .def("sample", &sample_one<MinAccelSegment>, py::arg("t"),
@@ -149,19 +149,19 @@ void bind_planning(py::module_& m) {
            "Sample at every time of t (s): dict of arrays status (n,) (PlanStatus values), position (n, 3), "
            "rotation (n, 3, 3), linear_velocity, angular_velocity, linear_acceleration, angular_acceleration "
            "(n, 3). Releases the GIL.")
-      .def_property_readonly("valid", &MinAccelSegment::valid)
-      .def_property_readonly("kind", &MinAccelSegment::kind)
+      .def_property_readonly("valid", &MinAccelSegment::valid, "a plan succeeded (the segment can be sampled)")
+      .def_property_readonly("kind", &MinAccelSegment::kind, "SegmentKind of the plan")
       .def_property_readonly("duration", &MinAccelSegment::duration, "s")
-      .def_property_readonly("cost", &MinAccelSegment::cost)
+      .def_property_readonly("cost", &MinAccelSegment::cost, "integral of the squared acceleration (translation + rotation)")
       .def_property_readonly("translation_cost", &MinAccelSegment::translation_cost, "m^2/s^3")
       .def_property_readonly("rotation_cost", &MinAccelSegment::rotation_cost, "rad^2/s^3")
-      .def_property_readonly("start", &MinAccelSegment::start)
-      .def_property_readonly("end", &MinAccelSegment::end);
+      .def_property_readonly("start", &MinAccelSegment::start, "MotionState at the segment's start")
+      .def_property_readonly("end", &MinAccelSegment::end, "MotionState at the segment's end");
 
   py::class_<PaddleTrajectory>(m, "PaddleTrajectory",
                                "Piecewise minimum-acceleration trajectory of one paddle in absolute time (s): "
                                "segments appended end to end, pose and twist continuous.")
-      .def(py::init<>())
+      .def(py::init<>(), "The defaults (the C++ struct's own).")
       .def(
           "reset",
           [](PaddleTrajectory& tr, double t0, const MotionState& s, double tol) { return tr.reset(t0, s, tol); },
@@ -174,7 +174,7 @@ void bind_planning(py::module_& m) {
             py::gil_scoped_release nogil;
             return tr.append(goal, T, o);
           },
-          py::arg("goal"), py::arg("duration"), py::arg("options") = SegmentOptions(),
+          py::arg("goal"), py::arg("duration"), py::arg_v("options", SegmentOptions(), "SegmentOptions()"),
           "Plan a segment from the end state to goal over duration (s). On failure nothing is appended.")
       .def("sample", &sample_one<PaddleTrajectory>, py::arg("t"),
            "(PlanStatus, MotionSample) at absolute time t (s); outside [start_time, end_time] clamped.")
@@ -182,9 +182,9 @@ void bind_planning(py::module_& m) {
            "As MinAccelSegment.sample_many, absolute times. Releases the GIL.")
       .def_property_readonly("start_time", &PaddleTrajectory::start_time, "s")
       .def_property_readonly("end_time", &PaddleTrajectory::end_time, "s")
-      .def_property_readonly("end_state", &PaddleTrajectory::end_state)
+      .def_property_readonly("end_state", &PaddleTrajectory::end_state, "MotionState at the end of the last segment")
       .def("__len__", &PaddleTrajectory::size)
-      .def("cost", &PaddleTrajectory::cost);
+      .def("cost", &PaddleTrajectory::cost, "The sum of the segments' costs (integral of the squared acceleration).");
 }
 
 }  // namespace juggler::python

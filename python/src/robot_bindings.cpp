@@ -6,6 +6,8 @@
 // frame. The juggling robot is built by the scenarios (sim_bindings.cpp).
 #include "bindings.h"
 
+#include <optional>
+
 #include <cmath>
 #include <memory>
 #include <string>
@@ -88,12 +90,12 @@ class Robot {
     return data_.world_T_frame[static_cast<std::size_t>(f)].matrix();
   }
 
-  MatX jacobian(const VecX& q, const std::string& frame, const py::object& point, bool fold_mimic) {
+  MatX jacobian(const VecX& q, const std::string& frame, const std::optional<Vec3>& point, bool fold_mimic) {
     const int f = model_->require_frame(frame);
     run_fk(q);
     const robot::Iso3& T = data_.world_T_frame[static_cast<std::size_t>(f)];
     const Vec3 p =
-        point.is_none() ? Vec3(T.translation()) : Vec3(T * finite_vec3(point.cast<Vec3>(), "Robot.jacobian point", "m"));
+        !point ? Vec3(T.translation()) : Vec3(T * finite_vec3(*point, "Robot.jacobian point", "m"));
     MatX J = MatX::Zero(6, model_->nq());
     robot::frame_jacobian(*model_, data_, model_->chain_to(f), p, J);
     if (fold_mimic) robot::fold_mimic_columns(*model_, J);
@@ -215,7 +217,7 @@ void bind_robot(py::module_& m) {
       .def_property_readonly("nq", [](const Robot& r) { return r.model().nq(); }, "number of movable joints")
       .def_property_readonly("joint_names", &Robot::joint_names, "movable joints, q order")
       .def_property_readonly("frame_names", &Robot::frame_names, "the frames (URDF links), root first")
-      .def_property_readonly("root_name", [](const Robot& r) { return r.model().root_name(); })
+      .def_property_readonly("root_name", [](const Robot& r) { return r.model().root_name(); }, "the URDF's root link")
       .def_property_readonly("lower_limits", [](const Robot& r) { return VecX(r.model().lower_limits()); },
                              "rad or m (-inf where none)")
       .def_property_readonly("upper_limits", [](const Robot& r) { return VecX(r.model().upper_limits()); },
@@ -238,7 +240,7 @@ void bind_robot(py::module_& m) {
 
   status_enum(m, "ClikStatus", "Outcome of a CLIK step (juggler::robot::ClikStatus).", robot::kClikStatusNames);
   py::class_<robot::ClikOptions>(m, "ClikOptions", "Options of CLIK (robot/clik.h, docs/model.md section 6).")
-      .def(py::init<>())
+      .def(py::init<>(), "The defaults (the C++ struct's own).")
       .def_readwrite("dt", &robot::ClikOptions::dt, "integration step, s, (0, 0.1]")
       .def_readwrite("gain_position", &robot::ClikOptions::gain_position, "K of the position rows, 1/s, (0, 2/dt)")
       .def_readwrite("gain_orientation", &robot::ClikOptions::gain_orientation, "1/s, (0, 4/dt)")
@@ -248,8 +250,8 @@ void bind_robot(py::module_& m) {
       .def_readwrite("joint_weights", &robot::ClikOptions::joint_weights, "[(joint, weight >= 0)]")
       .def_readwrite("null_space_gain", &robot::ClikOptions::null_space_gain, "mid-range gradient gain, 1/s")
       .def_readwrite("limit_buffer", &robot::ClikOptions::limit_buffer, "fraction of each range, [0, 0.5)")
-      .def_readwrite("respect_velocity_limits", &robot::ClikOptions::respect_velocity_limits)
-      .def_readwrite("respect_position_limits", &robot::ClikOptions::respect_position_limits)
+      .def_readwrite("respect_velocity_limits", &robot::ClikOptions::respect_velocity_limits, "scale a step so that no joint exceeds its URDF velocity limit")
+      .def_readwrite("respect_position_limits", &robot::ClikOptions::respect_position_limits, "Hard position limits: a step never takes a joint past its URDF limit (see the header).")
       .def_readwrite("max_saturations", &robot::ClikOptions::max_saturations, "[0, 32]")
       .def_readwrite("velocity_limit_fraction", &robot::ClikOptions::velocity_limit_fraction, "(0, 1]")
       .def_readwrite("gaze_gain", &robot::ClikOptions::gaze_gain, "1/s")
@@ -259,20 +261,20 @@ void bind_robot(py::module_& m) {
                                 "root_R_frame (3x3), velocity (m/s), angular_velocity (rad/s).")
       .def(py::init(&pose_target), py::arg("position"), py::arg("rotation") = Mat3::Identity(),
            py::arg("velocity") = Vec3::Zero(), py::arg("angular_velocity") = Vec3::Zero())
-      .def_readwrite("position", &robot::PoseTarget::world_p)
-      .def_property_readonly("rotation", [](const robot::PoseTarget& t) { return Mat3(t.world_q.toRotationMatrix()); })
-      .def_readwrite("velocity", &robot::PoseTarget::world_v)
-      .def_readwrite("angular_velocity", &robot::PoseTarget::world_w);
+      .def_readwrite("position", &robot::PoseTarget::world_p, "target position (m, root frame)")
+      .def_property_readonly("rotation", [](const robot::PoseTarget& t) { return Mat3(t.world_q.toRotationMatrix()); }, "target rotation (3x3, root frame)")
+      .def_readwrite("velocity", &robot::PoseTarget::world_v, "target linear velocity (m/s, feed-forward)")
+      .def_readwrite("angular_velocity", &robot::PoseTarget::world_w, "target angular velocity (rad/s, feed-forward)");
   py::class_<robot::ClikResult>(m, "ClikResult", "Outcome of a CLIK step or solve; errors at the input q.")
-      .def_readonly("status", &robot::ClikResult::status)
+      .def_readonly("status", &robot::ClikResult::status, "ClikStatus of the step")
       .def_readonly("iterations", &robot::ClikResult::iterations, "steps taken")
       .def_readonly("max_position_error", &robot::ClikResult::max_position_error, "m")
       .def_readonly("max_orientation_error", &robot::ClikResult::max_orientation_error, "rad")
       .def_readonly("gaze_error", &robot::ClikResult::gaze_error, "rad")
-      .def_readonly("min_singular_value", &robot::ClikResult::min_singular_value)
-      .def_readonly("damping", &robot::ClikResult::damping)
-      .def_readonly("velocity_scale", &robot::ClikResult::velocity_scale)
-      .def_readonly("saturated_joints", &robot::ClikResult::saturated_joints)
+      .def_readonly("min_singular_value", &robot::ClikResult::min_singular_value, "of the weighted primary Jacobian")
+      .def_readonly("damping", &robot::ClikResult::damping, "lambda used")
+      .def_readonly("velocity_scale", &robot::ClikResult::velocity_scale, "< 1 when the limits kept the primary task from being met: the uniform scale applied (kVelocityLimited).")
+      .def_readonly("saturated_joints", &robot::ClikResult::saturated_joints, "joints run at their bound with the task met by the others (> 0: saturated; not a degradation)")
       .def_readonly("time_us", &robot::ClikResult::time_us, "microseconds");
   py::class_<PyClik>(m, "Clik",
                      "Closed-loop inverse kinematics (robot/clik.h): qdot = W^1/2 Jw# (v_d + K e) + gaze + null "
@@ -281,14 +283,14 @@ void bind_robot(py::module_& m) {
       .def(py::init<const Robot&, const std::vector<std::string>&, const std::string&, const Vec3&,
                     const robot::ClikOptions&>(),
            py::arg("robot"), py::arg("end_effectors"), py::arg("gaze_frame") = "",
-           py::arg("gaze_axis") = Vec3::UnitZ(), py::arg("options") = robot::ClikOptions(),
+           py::arg("gaze_axis") = Vec3::UnitZ(), py::arg_v("options", robot::ClikOptions(), "ClikOptions()"),
            "end_effectors: 1..4 frame names; gaze_frame '' for none (gaze_axis: optical axis in that frame). "
            "ValueError on an unknown frame or joint, or bad options.")
       .def(
           "step",
-          [](PyClik& c, const VecX& q, const std::vector<robot::PoseTarget>& targets, const py::object& gaze) {
+          [](PyClik& c, const VecX& q, const std::vector<robot::PoseTarget>& targets, const std::optional<Vec3>& gaze) {
             VecX q_next;
-            const robot::ClikResult r = c.step(q, targets, gaze, q_next);
+            const robot::ClikResult r = c.step(q, targets, gaze ? py::cast(*gaze) : py::none(), q_next);
             return py::make_tuple(q_next, r);
           },
           py::arg("q"), py::arg("targets"), py::arg("gaze") = py::none(),
@@ -298,9 +300,9 @@ void bind_robot(py::module_& m) {
           "Releases the GIL.")
       .def(
           "solve",
-          [](PyClik& c, VecX q, const std::vector<robot::PoseTarget>& targets, const py::object& gaze,
+          [](PyClik& c, VecX q, const std::vector<robot::PoseTarget>& targets, const std::optional<Vec3>& gaze,
              int max_steps, double ptol, double otol) {
-            const robot::ClikResult r = c.solve(q, targets, gaze, max_steps, ptol, otol);
+            const robot::ClikResult r = c.solve(q, targets, gaze ? py::cast(*gaze) : py::none(), max_steps, ptol, otol);
             return py::make_tuple(q, r);
           },
           py::arg("q"), py::arg("targets"), py::arg("gaze") = py::none(), py::arg("max_steps") = 20000,

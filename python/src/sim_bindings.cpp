@@ -170,7 +170,7 @@ void bind_sim(py::module_& m) {
             s.robot.parts[0].urdf_path = p;
           },
           "robot mode: the first part's URDF file")
-      .def_property_readonly("max_impacts", [](const Scenario& s) { return s.options.max_impacts; })
+      .def_property_readonly("max_impacts", [](const Scenario& s) { return s.options.max_impacts; }, "simulator.max_impacts (0: the schedule's count)")
       .def_property_readonly(
           "scheduled_impacts",
           [](const Scenario& s) {
@@ -189,20 +189,20 @@ void bind_sim(py::module_& m) {
   py::class_<SimResult>(m, "SimResult",
                         "Outcome of a run. Per-impact arrays cover SimResult.impacts (every impact unless the "
                         "scenario's simulator.keep_impacts limits them), oldest first; world frame, SI units.")
-      .def_readonly("status", &SimResult::status)
-      .def_readonly("mode", &SimResult::mode)
-      .def_readonly("drop", &SimResult::drop)
+      .def_readonly("status", &SimResult::status, "SimStatus of the run (0 ok, > 0 degraded, < 0 failure)")
+      .def_readonly("mode", &SimResult::mode, "how the paddles moved")
+      .def_readonly("drop", &SimResult::drop, "DropReason: none, floor or missed")
       .def_readonly("message", &SimResult::message, "what ended the run, in words")
-      .def_readonly("scheduled_impacts", &SimResult::scheduled_impacts)
+      .def_readonly("scheduled_impacts", &SimResult::scheduled_impacts, "impacts the schedule asked for")
       .def_readonly("impact_count", &SimResult::impact_count, "impacts that happened")
-      .def_readonly("drops", &SimResult::drops)
+      .def_readonly("drops", &SimResult::drops, "0 or 1 (a drop ends the run)")
       .def_readonly("mean_error", &SimResult::mean_error, "m, over every impact")
       .def_readonly("max_error", &SimResult::max_error, "m, over every impact")
       .def_readonly("sim_time", &SimResult::sim_time, "s simulated")
       .def_readonly("wall_time", &SimResult::wall_time, "s of wall clock")
-      .def_readonly("ticks", &SimResult::ticks)
+      .def_readonly("ticks", &SimResult::ticks, "simulator ticks (of SimOptions.dt)")
       .def_readonly("max_tracking_error", &SimResult::max_tracking_error, "m (robot mode)")
-      .def_readonly("replans", &SimResult::replans)
+      .def_readonly("replans", &SimResult::replans, "re-plans during flights, in all")
       .def_property_readonly(
           "errors",
           [](const SimResult& r) {
@@ -216,7 +216,7 @@ void bind_sim(py::module_& m) {
       .def_property_readonly("impact_paddle", [](const SimResult& r) {
         return per_impact_int(r, [](const ImpactOutcome& i) { return i.paddle; }); }, "0 right, 1 left")
       .def_property_readonly("impact_planned_paddle", [](const SimResult& r) {
-        return per_impact_int(r, [](const ImpactOutcome& i) { return i.planned_paddle; }); })
+        return per_impact_int(r, [](const ImpactOutcome& i) { return i.planned_paddle; }); }, "0 right, 1 left: the paddle the plan chose")
       .def_property_readonly("impact_time", [](const SimResult& r) {
         return per_impact(r, [](const ImpactOutcome& i) { return i.time; }); }, "s, the contact instant")
       .def_property_readonly("impact_planned_time", [](const SimResult& r) {
@@ -281,8 +281,8 @@ void bind_sim(py::module_& m) {
       "Setup errors raise (ValueError / RuntimeError with the C++ messages); the run itself reports through "
       "SimResult.status. Releases the GIL.");
   py::class_<RunProgress>(m, "RunProgress", "Impact counter of a running run_with_progress (thread-safe).")
-      .def(py::init<>())
-      .def_property_readonly("impacts", [](const RunProgress& p) { return p.impacts.load(); });
+      .def(py::init<>(), "The defaults (the C++ struct's own).")
+      .def_property_readonly("impacts", [](const RunProgress& p) { return p.impacts.load(); }, "impacts so far");
   m.def(
       "run_with_progress",
       [](const Scenario& s, RunProgress& p) {

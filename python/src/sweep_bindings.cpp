@@ -22,8 +22,8 @@ void bind_sweep(py::module_& m) {
                              "scale_normal:MEAN:SD or scale_grid:F1,F2,... (scale: factors of the scenario's value).")
       .def_static("parse", &sim::parse_sweep_parameter, py::arg("text"),
                   "Parse PATH=SPEC; ValueError naming what is wrong.")
-      .def_readonly("path", &SweepParameter::path)
-      .def_readonly("relative", &SweepParameter::relative)
+      .def_readonly("path", &SweepParameter::path, "dotted YAML key, e.g. world.rebound.restitution")
+      .def_readonly("relative", &SweepParameter::relative, "The drawn number is a factor times the scenario's own (or effective) value at path.")
       .def("__str__", [](const SweepParameter& p) { return sim::to_string(p); });
 
   py::class_<SweepSpec>(m, "SweepSpec",
@@ -49,31 +49,32 @@ void bind_sweep(py::module_& m) {
            py::arg("vary") = std::vector<std::string>(), py::arg("samples") = 10, py::arg("seed") = 1,
            py::arg("impacts") = 0, py::arg("kinematic") = false, py::arg("survive") = 0,
            "vary: PATH=SPEC strings. ValueError on a bad parameter; validate() checks the rest.")
-      .def_readonly("scenario_path", &SweepSpec::scenario_path)
-      .def_readonly("scenario_yaml", &SweepSpec::scenario_yaml)
-      .def_readonly("base_dir", &SweepSpec::base_dir)
-      .def_readonly("samples", &SweepSpec::samples)
-      .def_readonly("seed", &SweepSpec::seed)
-      .def_readonly("impacts", &SweepSpec::impacts)
-      .def_readonly("kinematic", &SweepSpec::kinematic)
+      .def_readonly("scenario_path", &SweepSpec::scenario_path, "The scenario: a file, or YAML text (scenario_yaml non-empty) whose relative paths resolve against base_dir.")
+      .def_readonly("scenario_yaml", &SweepSpec::scenario_yaml, "the scenario as YAML text ('' = read scenario_path)")
+      .def_readonly("base_dir", &SweepSpec::base_dir, "folder the relative paths of scenario_yaml resolve against")
+      .def_readonly("samples", &SweepSpec::samples, "in [1, kMaxSweepSamples]")
+      .def_readonly("seed", &SweepSpec::seed, "the sweep's seed: sample k draws from (seed, k) alone")
+      .def_readonly("impacts", &SweepSpec::impacts, "Impacts per sample (at most 1e6): 0 = the scenario's; more than the scenario's stretches its pattern (or a previous-impact schedule's last interval), fewer stops the run there.")
+      .def_readonly("kinematic", &SweepSpec::kinematic, "override paddles: kinematic (no robot: much faster)")
       .def_property_readonly("vary",
                              [](const SweepSpec& s) {
                                std::vector<std::string> v;
                                for (const auto& p : s.vary) v.push_back(sim::to_string(p));
                                return v;
-                             })
+                             },
+                             "the parameters varied, as PATH=SPEC texts")
       .def("validate", &SweepSpec::validate,
            "ValueError naming the field (samples, impacts, vary[i] and its path ...), after parsing the scenario.")
       .def("columns", &sim::sweep_columns, "The table's columns, in order (sweep_columns).");
 
   py::class_<SweepRow>(m, "SweepRow", "One sample's row (sim::SweepRow); fields() in the order of columns().")
-      .def_readonly("sample", &SweepRow::sample)
-      .def_readonly("sensor_seed", &SweepRow::sensor_seed)
+      .def_readonly("sample", &SweepRow::sample, "0-based sample index")
+      .def_readonly("sensor_seed", &SweepRow::sensor_seed, "the sensor's seed of this sample")
       .def_readonly("values", &SweepRow::values, "per parameter, the value the run used")
       .def_readonly("draws", &SweepRow::draws, "per parameter, the drawn number (the factor when relative)")
-      .def_readonly("status", &SweepRow::status)
-      .def_readonly("message", &SweepRow::message)
-      .def_readonly("impacts", &SweepRow::impacts)
+      .def_readonly("status", &SweepRow::status, "sim::to_string(SimStatus), or \"setup_error\"")
+      .def_readonly("message", &SweepRow::message, "what ended the run (or the setup error), in words")
+      .def_readonly("impacts", &SweepRow::impacts, "impacts that happened (= before the first drop)")
       .def_readonly("p95_error_mm", &SweepRow::p95_error_mm, "mm")
       .def_readonly("wall_s", &SweepRow::wall_s, "s, the only field that differs between runs")
       .def("fields", &sim::sweep_fields, "The row as text in column order (numbers with up to 17 digits).");
