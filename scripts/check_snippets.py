@@ -25,7 +25,7 @@ import sys
 import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-ENFORCED = ["README.md", "docs/python.md", "docs/replay.md", "docs/nls.md"]  # every C++ / Python block of these files is a snippet
+ENFORCED = ["README.md", "docs/python.md", "docs/replay.md", "docs/nls.md", "docs/estimation.md"]  # every C++ / Python block of these files is a snippet
 MARK = re.compile(r"<!-- snippet: (?P<path>[^;>]+?)(?:; prints: (?P<prints>.*?))? -->\s*\n```(?P<lang>\w*)\n(?P<body>.*?)```",
                   re.S)
 BLOCK = re.compile(r"^```(cpp|c\+\+|python|py)\s*$", re.M)
