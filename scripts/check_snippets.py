@@ -10,7 +10,7 @@ output must contain (everything after "prints: ", to the end of the comment; " .
 stands for anything, the parts in order). Checks:
 
   1. each marked block is the file's text, verbatim;
-  2. in the files of ENFORCED, no C++ or Python block is unmarked;
+  2. no C++ or Python block is unmarked;
   3. with --run BUILD_DIR: each C++ snippet's program (BUILD_DIR/examples/snippets/
      snippet_<name>) and each Python snippet (/usr/bin/python3, PYTHONPATH=BUILD_DIR/python)
      runs in a fresh temporary folder, exits 0 and prints its "prints:" text.
@@ -25,7 +25,7 @@ import sys
 import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-ENFORCED = ["README.md", "docs/python.md", "docs/replay.md", "docs/nls.md", "docs/estimation.md"]  # every C++ / Python block of these files is a snippet
+# every C++ / Python block of README.md and docs/*.md is a snippet
 MARK = re.compile(r"<!-- snippet: (?P<path>[^;>]+?)(?:; prints: (?P<prints>.*?))? -->\s*\n```(?P<lang>\w*)\n(?P<body>.*?)```",
                   re.S)
 BLOCK = re.compile(r"^```(cpp|c\+\+|python|py)\s*$", re.M)
@@ -68,9 +68,8 @@ def main(argv):
     for doc in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
         found, unmarked = snippets(doc)
         rel = doc.relative_to(ROOT).as_posix()
-        if rel in ENFORCED:
-            failures += [f"{rel}:{line}: a code block that is not a snippet (mark it <!-- snippet: FILE -->)"
-                         for line in unmarked]
+        failures += [f"{rel}:{line}: a code block that is not a snippet (mark it <!-- snippet: FILE -->)"
+                     for line in unmarked]
         for m in found:
             count += 1
             path = pathlib.Path(m["path"].strip())
