@@ -21,6 +21,7 @@ set(JUGGLER_TEST_TARGETS
   test_identification=juggler::estimation  # online identification (docs/identification.md)
   test_outputs=juggler::config   # the output layer (viz) and the recorder through it (docs/bad_input.md, "Outputs")
   test_mujoco=juggler::mujoco+juggler::config  # only with MuJoCo (docs/mujoco.md)
+  test_results=juggler::replay  # the figures a run reports without code (sim/result.h)
   test_examples=juggler_example_support)
 foreach(src ${JUGGLER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -74,6 +75,7 @@ add_test(NAME packaging
   COMMAND ${CMAKE_COMMAND}
     -DJUGGLER_BINARY_DIR=${CMAKE_BINARY_DIR}
     -DJUGGLER_CONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/packaging
+    -DJUGGLER_SOURCE_DIR=${CMAKE_SOURCE_DIR}
     -DJUGGLER_WORK_DIR=${CMAKE_BINARY_DIR}/packaging-test
     -P ${CMAKE_CURRENT_SOURCE_DIR}/packaging/run_packaging_test.cmake)
 set_tests_properties(packaging PROPERTIES TIMEOUT 900)
