@@ -252,3 +252,41 @@ TEST(CameraPipeline, SeveralDetectionsTheNearestToThePredictionIsUsed) {
   EXPECT_LT(worst, 0.01);
   EXPECT_EQ(p.stats().extra_detections, 52);
 }
+
+TEST(Executive, APlanningLatencyPlansForAndPublishesAtThatLaterTime) {
+  // Inline, deterministic, and not optimistic: with 10 ms of planning latency every plan is
+  // made for 10 ms after its report arrived (the state sensor: at the impact's tick), and
+  // case 1 still juggles, the paddles on their plans.
+  sim::Scenario s = sim::load_scenario(kScenarios + "case1.yaml");
+  s.mode = sim::PaddleMode::kKinematic;
+  s.options.planning_latency = 0.01;
+  sim::Simulator simulator = sim::make_simulator(s);
+  const sim::SimResult r = simulator.run(s.initial);
+  ASSERT_EQ(r.status, sim::SimStatus::kOk) << r.message;
+  EXPECT_LT(r.max_error, 1e-6);
+  const juggling::Loop& L = simulator.executive().loop();
+  int checked = 0;
+  for (int j = 2; j <= L.planned_impacts(); ++j) {
+    const juggling::ImpactRecord* rec = L.record(j);
+    ASSERT_NE(rec, nullptr);
+    // the report of impact j - 1 came at the first tick after it (<= 1 ms); the plan 10 ms later
+    EXPECT_GE(rec->plan_time - rec->state_time, 0.01 - 1e-12) << j;
+    EXPECT_LE(rec->plan_time - rec->state_time, 0.011 + 1e-12) << j;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 9);
+}
+
+TEST(Executive, ReferencesSentAheadCancelTheRobotsLag) {
+  // A world whose paddles lag their commands by 5 ms: case 1 misses by centimetres, unless
+  // the executive sends its references 5 ms ahead (then it is back to the numerical floor).
+  sim::Scenario s = sim::load_scenario(kScenarios + "case1.yaml");
+  s.mode = sim::PaddleMode::kKinematic;
+  s.world.paddle_delay = 0.005;
+  const sim::SimResult late = sim::run(s);
+  s.options.actuation_delay = 0.005;
+  const sim::SimResult ahead = sim::run(s);
+  EXPECT_GT(late.max_error, 1e-3) << late.message;
+  ASSERT_EQ(ahead.status, sim::SimStatus::kOk) << ahead.message;
+  EXPECT_LT(ahead.max_error, 1e-6);
+}

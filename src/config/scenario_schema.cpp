@@ -700,6 +700,10 @@ std::vector<Key> build() {
                 integer("keep_impacts", &SO::keep_impacts, closed(0, 1e7), "impacts", "impacts kept in the result (0: all)"),
                 integer("max_impacts", &SO::max_impacts, closed(0, 2147483647.0), "impacts",
                         "stop after this many impacts (0: the schedule's)"),
+                num("actuation_delay", &SO::actuation_delay, closed(0, 0.1), "s",
+                    "the executive sends its references this far ahead (docs/runtime.md)"),
+                num("planning_latency", &SO::planning_latency, closed(0, 0.5), "s",
+                    "plans are made for, and published at, this much later (docs/runtime.md)"),
             },
             &sim_options);
   b.at("envelope")

@@ -46,6 +46,8 @@ void SimOptions::validate() const {
   v.require(max_impacts >= 0, "max_impacts", max_impacts, "an integer >= 0 (0: the schedule's count)");
   v.require(keep_impacts >= 0, "keep_impacts", keep_impacts, "an integer >= 0 (0: all)");
   v.require(log_every >= 0, "log_every", log_every, "an integer >= 0");
+  v.range("actuation_delay", actuation_delay, 0.0, 0.1, "a delay in [0, 0.1] s");
+  v.range("planning_latency", planning_latency, 0.0, 0.5, "a latency in [0, 0.5] s");
   envelope.validate();
   if (const char* m = flight.check()) v.fail("flight", m);
 }
