@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <functional>
 #include <thread>
 
 #include "malloc_counter.h"
@@ -159,8 +160,10 @@ TEST(Executive, TickNeverWaitsForThePlannerAndNeverAllocates) {
   const juggling::ImpactRecord r1 = *exec.loop().record(1);
   // Follow the plan to just past impact 1.
   long k = 0;
+  bool serviced = true;  // the planner side runs inline until the worker takes over
   auto tick = [&] {
     const double t = static_cast<double>(k++) * o.dt;
+    if (serviced) (void)exec.service(t);
     const runtime::ExecutiveStatus st = exec.tick(t, measured, command);
     measured.q = command.q;
     return st;
@@ -175,6 +178,7 @@ TEST(Executive, TickNeverWaitsForThePlannerAndNeverAllocates) {
   ASSERT_TRUE(queue->push(rep));
   const long publications = exec.stats().publications;
   long ticks_seen_inside = -1;
+  serviced = false;
   std::thread worker([&] { (void)exec.service(rep.t_deliver); });
   while (!loop->inside) std::this_thread::sleep_for(std::chrono::microseconds(100));
   {
@@ -289,4 +293,128 @@ TEST(Executive, ReferencesSentAheadCancelTheRobotsLag) {
   EXPECT_GT(late.max_error, 1e-3) << late.message;
   ASSERT_EQ(ahead.status, sim::SimStatus::kOk) << ahead.message;
   EXPECT_LT(ahead.max_error, 1e-6);
+}
+
+namespace {
+/// Runs the executive on the case-study robot from its start for `seconds`, calling
+/// service() when `serviced`, feeding `source`; checks that every command stays within
+/// the joint limits, and returns the last tick's status and command.
+struct StopRun {
+  runtime::ExecutiveStatus cause = runtime::ExecutiveStatus::kOk, last = runtime::ExecutiveStatus::kOk;
+  std::string message;
+  double failed_at = -1.0;
+  int stopping_ticks = 0;
+  bool within_limits = true;
+  double away_at_failure = 0.0;  // m: the farthest paddle from its rest position when the executive failed
+  robot::VecX q;
+};
+StopRun run_until_stopped(const sim::Scenario& s, std::shared_ptr<runtime::BallSource> source, bool serviced,
+                          double seconds, const std::function<void(double)>& feed = nullptr,
+                          runtime::ExecutiveOptions o = runtime::ExecutiveOptions()) {
+  auto robot = sim::make_robot(s);
+  runtime::Executive exec(sim::make_loop(s, robot), std::move(source), robot, o);
+  runtime::JointState measured{robot->rest_configuration(), robot::VecX::Zero(robot->rest_configuration().size())};
+  EXPECT_EQ(exec.start(0.0, s.initial, &measured), runtime::ExecutiveStatus::kOk);
+  runtime::JointCommand c = exec.make_command();
+  const robot::RobotModel& m = *robot->model();
+  robot::KinematicsData kin(m);
+  StopRun out;
+  for (long k = 0; k * o.dt < seconds; ++k) {
+    const double t = static_cast<double>(k) * o.dt;
+    if (feed) feed(t);
+    if (serviced) (void)exec.service(t);
+    out.last = exec.tick(t, measured, c);
+    measured.q = c.q;
+    measured.qd = c.qd;
+    if (out.failed_at < 0 && exec.status() != runtime::ExecutiveStatus::kOk) {
+      out.failed_at = t;
+      robot::forward_kinematics(m, kin, c.q);
+      for (int p = 0; p < 2; ++p)
+        out.away_at_failure = std::max(out.away_at_failure,
+                                       (kin.world_T_frame[static_cast<std::size_t>(robot->paddle_frame(p))].translation() -
+                                        s.loop.rest[static_cast<std::size_t>(p)].position)
+                                           .norm());
+    }
+    out.stopping_ticks += out.last == runtime::ExecutiveStatus::kStopping;
+    for (Eigen::Index i = 0; i < c.q.size(); ++i)
+      if (c.q[i] < m.lower_limits()[i] - 1e-12 || c.q[i] > m.upper_limits()[i] + 1e-12 ||
+          std::abs(c.qd[i]) > m.velocity_limits()[i] * (1.0 + 1e-9))
+        out.within_limits = false;
+  }
+  out.cause = exec.status();
+  out.message = exec.message();
+  out.q = c.q;
+  // the paddles at the end: the rest poses the robot was built with
+  robot::forward_kinematics(m, kin, out.q);
+  for (int p = 0; p < 2; ++p) {
+    const Vec3 at = kin.world_T_frame[static_cast<std::size_t>(robot->paddle_frame(p))].translation();
+    EXPECT_LT((at - s.loop.rest[static_cast<std::size_t>(p)].position).norm(), 1e-5) << "paddle " << p;
+  }
+  return out;
+}
+}  // namespace
+
+TEST(SafeFailure, ALostBallBringsThePaddlesToRestWithinTheLimits) {
+  // Nothing is reported after the start: impact 1 (planned at 0.3 s) is overdue by
+  // ball_lost_after (here 50 ms) at 0.35 s, while the right paddle is on its way back;
+  // the paddles then return to rest, within the limits.
+  const sim::Scenario s = sim::load_scenario(kScenarios + "case1.yaml");
+  runtime::ExecutiveOptions o;
+  o.ball_lost_after = 0.05;
+  const StopRun r = run_until_stopped(s, std::make_shared<runtime::ReportQueue>(), true, 4.0, nullptr, o);
+  EXPECT_EQ(r.cause, runtime::ExecutiveStatus::kBallLost);
+  EXPECT_THAT(r.message, HasSubstr("ball lost: impact 1 ("));
+  EXPECT_THAT(r.message, HasSubstr("planned at t = 0.3 s"));
+  EXPECT_NEAR(r.failed_at, 0.35, 2e-3);
+  EXPECT_EQ(r.last, runtime::ExecutiveStatus::kStopped);
+  EXPECT_GT(r.stopping_ticks, 10);
+  EXPECT_TRUE(r.within_limits);
+  EXPECT_GT(r.away_at_failure, 0.02);  // the paddles were away from rest: the return is real
+}
+
+TEST(SafeFailure, ASilentCameraBringsThePaddlesToRest) {
+  // A camera pipeline that receives no frame at all: silent after 0.25 s.
+  const sim::Scenario s = sim::load_scenario(kScenarios + "case1.yaml");
+  const StopRun r = run_until_stopped(s, std::make_shared<runtime::CameraPipeline>(runtime::CameraPipelineOptions()),
+                                      true, 3.0);
+  EXPECT_EQ(r.cause, runtime::ExecutiveStatus::kSourceSilent);
+  EXPECT_THAT(r.message, HasSubstr("the ball source fell silent"));
+  EXPECT_NEAR(r.failed_at, 0.251, 2e-3);
+  EXPECT_EQ(r.last, runtime::ExecutiveStatus::kStopped);
+  EXPECT_TRUE(r.within_limits);
+  EXPECT_GT(r.away_at_failure, 0.02);  // the paddles were away from rest: the return is real
+}
+
+TEST(SafeFailure, AFailedPlanBringsThePaddlesToRest) {
+  // After impact 1 the ball is reported 30 m/s straight down: no throw reaches the next
+  // target, the plan fails, and the paddles return to rest.
+  const sim::Scenario s = sim::load_scenario(kScenarios + "case1.yaml");
+  auto queue = std::make_shared<runtime::ReportQueue>();
+  bool sent = false;
+  const StopRun r = run_until_stopped(s, queue, true, 3.0, [&](double t) {
+    if (sent || t < 0.301) return;
+    runtime::BallReport rep;
+    rep.impact = 1;
+    rep.t_impact = rep.t_state = 0.3;
+    rep.t_deliver = t;
+    rep.state = ball::BallState(Vec3(0.0, 0.0, -0.1), Vec3(0.0, 0.0, -30.0), Vec3::Zero());
+    sent = queue->push(rep);
+  });
+  EXPECT_EQ(r.cause, runtime::ExecutiveStatus::kPlanningFailed);
+  EXPECT_THAT(r.message, HasSubstr("ball state after impact 1"));
+  EXPECT_EQ(r.last, runtime::ExecutiveStatus::kStopped);
+  EXPECT_TRUE(r.within_limits);
+  EXPECT_GT(r.away_at_failure, 0.02);  // the paddles were away from rest: the return is real
+}
+
+TEST(SafeFailure, AStalledPlannerIsCaughtByTheWatchdog) {
+  // service() is never called after the start: tick's own watchdog fires after 0.25 s.
+  const sim::Scenario s = sim::load_scenario(kScenarios + "case1.yaml");
+  const StopRun r = run_until_stopped(s, std::make_shared<runtime::ReportQueue>(), false, 3.0);
+  EXPECT_EQ(r.cause, runtime::ExecutiveStatus::kPlannerStalled);
+  EXPECT_THAT(r.message, HasSubstr("the planner stalled: no service() call for"));
+  EXPECT_NEAR(r.failed_at, 0.251, 2e-3);
+  EXPECT_EQ(r.last, runtime::ExecutiveStatus::kStopped);
+  EXPECT_TRUE(r.within_limits);
+  EXPECT_GT(r.away_at_failure, 0.02);  // the paddles were away from rest: the return is real
 }

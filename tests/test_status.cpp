@@ -269,9 +269,13 @@ TEST(Status, JugglerStatusAndLoopAction) {
 TEST(Status, ExecutiveStatus) {
   using S = runtime::ExecutiveStatus;
   static_assert(is_status_enum_v<S>);
-  const S all[] = {S::kOk, S::kInvalidInput, S::kNotStarted, S::kPlanningFailed, S::kInfeasibleRefused, S::kClikFailed};
+  const S all[] = {S::kOk,          S::kInvalidInput,  S::kNotStarted,      S::kPlanningFailed, S::kInfeasibleRefused,
+                   S::kClikFailed,  S::kBallLost,      S::kSourceSilent,    S::kPlannerStalled, S::kStopping,
+                   S::kStopped};
   expect_names_cover(runtime::kExecutiveStatusNames, all);
   EXPECT_TRUE(is_failure(S::kClikFailed));
+  // after a failure tick's command is valid: the return to rest is usable, degraded
+  EXPECT_TRUE(usable(S::kStopping) && is_degraded(S::kStopping) && is_degraded(S::kStopped));
 }
 
 TEST(Status, FrameStatus) {

@@ -53,6 +53,8 @@ FrameStatus CameraPipeline::add_frame(double t_exposure, double t_delivery, cons
     return FrameStatus::kInvalidInput;
   }
   last_delivery_ = t_delivery;
+  last_input_.store(t_delivery, std::memory_order_relaxed);
+  if (n > 0) last_detection_.store(t_exposure, std::memory_order_relaxed);
   if (n == 0) {  // nothing seen: nothing for the estimator
     empty_.fetch_add(1, std::memory_order_relaxed);
     added_.fetch_add(1, std::memory_order_relaxed);
@@ -81,7 +83,6 @@ PipelineStats CameraPipeline::stats() const {
 }
 
 void CameraPipeline::reset(double t0, const ball::BallState& initial) {
-  (void)t0;
   estimator_.reset();
   // The first flight's spin prior: the initial spin, which the loop is started from.
   current_prior_ = options_.estimator.default_spin_prior;
@@ -93,6 +94,8 @@ void CameraPipeline::reset(double t0, const ball::BallState& initial) {
   }
   frames_.clear();
   last_delivery_ = -1e300;
+  last_input_ = t0;  // the watchdogs count from the start
+  last_detection_ = t0;
   added_ = 0;
   empty_ = 0;
   overflowed_ = 0;

@@ -22,6 +22,13 @@ void ExecutiveOptions::validate() const {
   v.range("actuation_delay", actuation_delay, 0.0, 0.1, "a delay in [0, 0.1] s");
   v.range("planning_latency", planning_latency, 0.0, 0.5, "a latency in [0, 0.5] s");
   v.positive("tracking_bound", tracking_bound, "a bound > 0 m");
+  v.range("ball_lost_after", ball_lost_after, 0.01, 100.0, "a time in [0.01, 100] s");
+  v.range("source_silent_after", source_silent_after, 0.005, 100.0, "a time in [0.005, 100] s");
+  v.range("planner_stall_after", planner_stall_after, 0.005, 100.0, "a time in [0.005, 100] s");
+  v.require(std::isfinite(stop_speed) && stop_speed > 0 && stop_speed <= 1, "stop_speed", stop_speed,
+            "a fraction in (0, 1] of each joint's speed limit");
+  v.require(std::isfinite(stop_acceleration) && stop_acceleration > 0 && stop_acceleration <= 1000, "stop_acceleration",
+            stop_acceleration, "an acceleration in (0, 1000] rad/s^2");
 }
 
 namespace {
@@ -112,6 +119,10 @@ struct Executive::Impl {
 
   // Control side.
   robot::VecX q_cmd, qd_cmd, q_next, q_tmp;
+  robot::VecX q_rest, v_stop, lower, upper, weights;  // the return to rest (safe failure)
+  std::atomic<double> last_service{0.0};               // the watchdog's heartbeat (service's t_now)
+  double stall_t = 0.0, stall_last = 0.0;
+  bool finished = false;                               // the last impact was reported: nothing more to wait for
   mutable planning::MotionSample sample;
   double last_tick = -std::numeric_limits<double>::infinity();
 
@@ -259,7 +270,71 @@ struct Executive::Impl {
   }
 
   ExecutiveStatus handle(const BallReport& report, double t_now);
+  ExecutiveStatus watch(double t_now);
+  ExecutiveStatus stop_step(double t, JointCommand& c);
 };
+
+/// The planner side's watchdogs (after the reports due now): a silent source, a lost ball.
+ExecutiveStatus Executive::Impl::watch(double t_now) {
+  const double li = source->last_input_time();
+  if (std::isfinite(li) && t_now - li > options.source_silent_after) {
+    std::ostringstream os;
+    os << "the ball source fell silent: nothing received for " << t_now - li << " s (the last input at t = " << li
+       << " s; source_silent_after = " << options.source_silent_after << " s), at t = " << t_now << " s";
+    fail(ExecutiveStatus::kSourceSilent, os.str());
+    return ExecutiveStatus::kSourceSilent;
+  }
+  const double ld = source->last_detection_time();
+  if (std::isfinite(ld) && t_now - ld > options.ball_lost_after) {
+    std::ostringstream os;
+    os << "ball lost: not seen for " << t_now - ld << " s (the last detection at t = " << ld
+       << " s; ball_lost_after = " << options.ball_lost_after << " s), at t = " << t_now << " s";
+    fail(ExecutiveStatus::kBallLost, os.str());
+    return ExecutiveStatus::kBallLost;
+  }
+  const juggling::ImpactRecord* r = loop->record(loop->planned_impacts());
+  if (!finished && r && t_now > r->planned_time + options.ball_lost_after) {
+    std::ostringstream os;
+    os << "ball lost: impact " << r->index << " (" << juggling::paddle_name(r->paddle) << " paddle), planned at t = "
+       << r->planned_time << " s, has no report " << t_now - r->planned_time << " s later (ball_lost_after = "
+       << options.ball_lost_after << " s)";
+    fail(ExecutiveStatus::kBallLost, os.str());
+    return ExecutiveStatus::kBallLost;
+  }
+  return ExecutiveStatus::kOk;
+}
+
+/// After a failure: each joint towards the rest configuration, speed and acceleration
+/// bounded, clamped to its limits; locked joints hold. No allocation.
+ExecutiveStatus Executive::Impl::stop_step(double t, JointCommand& c) {
+  const double dt = options.dt, a = options.stop_acceleration;
+  bool moving = false;
+  for (Eigen::Index i = 0; i < q_cmd.size(); ++i) {
+    const double q = q_cmd[i], v = qd_cmd[i];
+    if (!(weights[i] > 0.0)) {  // locked: it stays
+      c.q[i] = q;
+      c.qd[i] = 0.0;
+      c.qdd[i] = -v / dt;
+      continue;
+    }
+    const double target = q_rest[i], d = target - q;
+    const double v_des = std::copysign(std::min(v_stop[i], std::sqrt(2.0 * a * std::abs(d))), d);
+    double v_new = v + std::clamp(v_des - v, -a * dt, a * dt);
+    double q_new = q + 0.5 * (v + v_new) * dt;
+    const bool passed = d == 0.0 || (d > 0.0 ? q_new >= target : q_new <= target);
+    // Arriving (the last steps pass the target at |v| <= 2 a dt): there, at rest.
+    if (passed && std::abs(v_new) <= 4.0 * a * dt) q_new = target, v_new = 0.0;
+    if (q_new < lower[i] || q_new > upper[i]) q_new = std::clamp(q_new, lower[i], upper[i]), v_new = 0.0;
+    moving = moving || q_new != target || v_new != 0.0;
+    c.q[i] = q_new;
+    c.qd[i] = v_new;
+    c.qdd[i] = (v_new - v) / dt;
+  }
+  q_cmd = c.q;
+  qd_cmd = c.qd;
+  c.t = t + dt;
+  return moving ? ExecutiveStatus::kStopping : ExecutiveStatus::kStopped;
+}
 
 Executive::Executive(std::unique_ptr<juggling::Loop> loop, std::shared_ptr<BallSource> source,
                      std::shared_ptr<const robot::JugglingRobot> robot, const ExecutiveOptions& options)
@@ -285,6 +360,18 @@ Executive::Executive(std::unique_ptr<juggling::Loop> loop, std::shared_ptr<BallS
     m.clik = m.robot->make_clik();
     for (robot::VecX* v : {&m.q_cmd, &m.q_next, &m.q_tmp}) *v = m.robot->rest_configuration();
     m.qd_cmd = robot::VecX::Zero(m.robot->rest_configuration().size());
+    const robot::RobotModel& model = *m.robot->model();
+    m.q_rest = m.robot->rest_configuration();
+    m.weights = m.clik->weights();
+    m.lower = model.lower_limits();
+    m.upper = model.upper_limits();
+    m.v_stop = model.velocity_limits();
+    for (Eigen::Index i = 0; i < m.v_stop.size(); ++i) {
+      const double v = m.v_stop[i];
+      m.v_stop[i] = options.stop_speed * (std::isfinite(v) && v > 0.0 ? v : 1.0);
+      if (!std::isfinite(m.lower[i])) m.lower[i] = -std::numeric_limits<double>::max();
+      if (!std::isfinite(m.upper[i])) m.upper[i] = std::numeric_limits<double>::max();
+    }
   }
 }
 Executive::~Executive() = default;
@@ -300,6 +387,8 @@ ExecutiveStatus Executive::start(double t0, const ball::BallState& initial, cons
   m.message.clear();
   m.pending_count = 0;
   m.last_tick = -std::numeric_limits<double>::infinity();
+  m.last_service.store(t0);
+  m.finished = false;
   m.status.store(static_cast<int>(ExecutiveStatus::kNotStarted));
   if (!std::isfinite(t0) || !initial.is_finite()) {
     m.fail(ExecutiveStatus::kInvalidInput, "start: the time or the initial ball state is not finite");
@@ -367,7 +456,10 @@ ExecutiveStatus Executive::Impl::handle(const BallReport& report, double t_now) 
       return ExecutiveStatus::kOk;
     }
     const juggling::LoopOutcome o = L.on_impact_state(report.impact, report.t_impact, report.t_state, report.state, t_plan);
-    if (o.action == juggling::LoopAction::kFinished) return ExecutiveStatus::kOk;
+    if (o.action == juggling::LoopAction::kFinished) {
+      finished = true;
+      return ExecutiveStatus::kOk;
+    }
     js = o.status;
   } else {
     if (report.impact != L.planned_impacts() - 1) {  // an estimate of a flight that has ended (the source's own count)
@@ -419,6 +511,7 @@ ExecutiveStatus Executive::service(double t_now) {
   const ExecutiveStatus s = status();
   if (s != ExecutiveStatus::kOk) return s;
   if (!std::isfinite(t_now)) return ExecutiveStatus::kInvalidInput;
+  m.last_service.store(t_now, std::memory_order_relaxed);
   const auto w0 = m.timing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
   const long published = m.stats.publications;
   m.release(t_now);
@@ -428,6 +521,7 @@ ExecutiveStatus Executive::service(double t_now) {
     out = m.handle(report, t_now);
     if (out != ExecutiveStatus::kOk) break;
   }
+  if (out == ExecutiveStatus::kOk) out = m.watch(t_now);
   if (m.timing && m.stats.publications != published)
     Impl::note_time(m.service_hist, m.service_worst,
                     std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - w0).count());
@@ -447,7 +541,7 @@ ExecutiveStatus Executive::tick(double t, const JointState& measured, JointComma
 ExecutiveStatus Executive::tick_untimed(double t, const JointState& measured, JointCommand& command) {
   Impl& m = *impl_;
   const ExecutiveStatus s = status();
-  if (s != ExecutiveStatus::kOk) return s;
+  if (s == ExecutiveStatus::kNotStarted) return s;
   if (!std::isfinite(t) || !(t > m.last_tick)) return ExecutiveStatus::kInvalidInput;
   const double dt = m.options.dt;
   if (m.robot) {
@@ -455,6 +549,20 @@ ExecutiveStatus Executive::tick_untimed(double t, const JointState& measured, Jo
     if (measured.q.size() != n || !measured.q.allFinite() || command.q.size() != n || command.qd.size() != n ||
         command.qdd.size() != n)
       return ExecutiveStatus::kInvalidInput;
+  }
+  if (s == ExecutiveStatus::kOk) {  // the watchdog of the planner side
+    const double last = m.last_service.load(std::memory_order_relaxed);
+    if (t - last > m.options.planner_stall_after) {
+      m.stall_t = t;
+      m.stall_last = last;
+      m.status.store(static_cast<int>(ExecutiveStatus::kPlannerStalled));
+    }
+  }
+  if (status() != ExecutiveStatus::kOk) {  // a failure: to rest (the cause stays in status())
+    m.last_tick = t;
+    ++m.stats.ticks;
+    if (!m.robot) return status();
+    return m.stop_step(t, command);
   }
   m.adopt();
   m.last_tick = t;
@@ -509,6 +617,13 @@ std::string Executive::message() const {
   const Impl& m = *impl_;
   if (status() == ExecutiveStatus::kClikFailed)
     return std::string(m.clik_failed_node ? "CLIK node step: " : "CLIK step: ") + robot::to_string(m.clik_status);
+  if (status() == ExecutiveStatus::kPlannerStalled) {
+    std::ostringstream os;
+    os << "the planner stalled: no service() call for " << m.stall_t - m.stall_last << " s (the last at t = "
+       << m.stall_last << " s; planner_stall_after = " << m.options.planner_stall_after << " s), at t = " << m.stall_t
+       << " s";
+    return os.str();
+  }
   return m.message;
 }
 const ExecutiveStats& Executive::stats() const { return impl_->stats; }

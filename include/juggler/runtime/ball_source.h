@@ -21,6 +21,7 @@
 #include <array>
 #include <atomic>
 #include <cstddef>
+#include <limits>
 
 #include <juggler/ball/aerodynamics.h>
 #include <juggler/ball/rebound.h>
@@ -64,6 +65,12 @@ class BallSource {
   }
   /// The identification's estimates, or nullptr when the source identifies nothing.
   virtual const estimation::ModelEstimate* identification() const { return nullptr; }
+  /// When the source last received anything (a camera's newest frame, seen or not; s), or
+  /// NaN for a source with no regular input (the executive's silence watchdog is off then).
+  virtual double last_input_time() const { return std::numeric_limits<double>::quiet_NaN(); }
+  /// When the ball was last seen (a camera's newest detection; s), or NaN when the source
+  /// cannot tell (the executive then watches the planned impacts alone).
+  virtual double last_detection_time() const { return std::numeric_limits<double>::quiet_NaN(); }
 };
 
 /// Ball states pushed by an external tracker (or the simulator's exact state sensor),

@@ -121,6 +121,8 @@ class CameraPipeline final : public BallSource {
   void on_plan(const juggling::ImpactRecord& record) override;
   bool take_model_update(ball::FlightModel<>& flight, ball::ReboundModel& rebound) override;
   const estimation::ModelEstimate* identification() const override;
+  double last_input_time() const override { return last_input_.load(std::memory_order_relaxed); }
+  double last_detection_time() const override { return last_detection_.load(std::memory_order_relaxed); }
 
   const CameraPipelineOptions& options() const { return options_; }
   /// Consumer side (the producer's counters are atomics folded in here).
@@ -150,6 +152,7 @@ class CameraPipeline final : public BallSource {
   SpscRing<Frame> frames_;
   double last_delivery_ = -1e300;           // producer side
   std::atomic<long> added_{0}, empty_{0}, overflowed_{0}, invalid_{0};
+  std::atomic<double> last_input_{0.0}, last_detection_{0.0};  // delivery of the newest frame; exposure of the newest detection
   std::array<BallReport, 4> reports_{};
   std::size_t report_head_ = 0, report_count_ = 0;
 

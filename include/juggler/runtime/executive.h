@@ -69,6 +69,14 @@ struct ExecutiveOptions {
   double actuation_delay = 0.0;     ///< s, in [0, 0.1]: references sent this far ahead (the robot's lag)
   double planning_latency = 0.0;    ///< s, in [0, 0.5]: a plan is made for, and published at, t_now + this
   double tracking_bound = 1e-3;     ///< m, > 0: CLIK steps with a larger position error are counted
+  // Safe failure (docs/runtime.md, "Failures"): the watchdogs and the return to rest.
+  /// s, in [0.01, 100]: the ball is lost when the source has not seen it this long, or the
+  /// coming impact's planned time is this long past without its report.
+  double ball_lost_after = 1.0;
+  double source_silent_after = 0.25;  ///< s, in [0.005, 100]: a source with regular input (a camera) sent nothing this long
+  double planner_stall_after = 0.25;  ///< s, in [0.005, 100]: tick() saw no service() call this long
+  double stop_speed = 0.5;            ///< in (0, 1]: the return to rest runs each joint at most this fraction of its speed limit
+  double stop_acceleration = 4.0;     ///< rad/s^2 (m/s^2 for a prismatic joint), in (0, 1000]: and at most this acceleration
   /// Throws std::invalid_argument "ExecutiveOptions.<field> = <value>: expected ...".
   void validate() const;
 };
@@ -82,6 +90,12 @@ enum class ExecutiveStatus : int {
   kPlanningFailed = -3,      ///< the loop could not plan (the message names the impact and why)
   kInfeasibleRefused = -4,   ///< a plan beyond the robot's limits, refused by the timing (docs/timing.md)
   kClikFailed = -5,          ///< a CLIK step failed
+  kBallLost = -6,            ///< the ball has not been seen, or its coming impact not reported, for ball_lost_after
+  kSourceSilent = -7,        ///< the ball source received nothing for source_silent_after (a silent camera)
+  kPlannerStalled = -8,      ///< tick() saw no service() call for planner_stall_after (the watchdog)
+  // What tick() returns after a failure (status() keeps the cause): the command is valid.
+  kStopping = 1,             ///< returning both paddles to their rest poses, within the joint limits
+  kStopped = 2,              ///< at rest after a failure
 };
 JUGGLER_STATUS_NAMES(ExecutiveStatus,
     JUGGLER_STATUS_ROW(kOk, "ok"),
@@ -89,7 +103,12 @@ JUGGLER_STATUS_NAMES(ExecutiveStatus,
     JUGGLER_STATUS_ROW(kNotStarted, "not started: start() has not succeeded"),
     JUGGLER_STATUS_ROW(kPlanningFailed, "planning failed"),
     JUGGLER_STATUS_ROW(kInfeasibleRefused, "infeasible, refused: the plan is beyond the robot's limits"),
-    JUGGLER_STATUS_ROW(kClikFailed, "CLIK step failed"));
+    JUGGLER_STATUS_ROW(kClikFailed, "CLIK step failed"),
+    JUGGLER_STATUS_ROW(kBallLost, "ball lost: not seen, or its impact not reported, for ball_lost_after"),
+    JUGGLER_STATUS_ROW(kSourceSilent, "ball source silent: no input for source_silent_after"),
+    JUGGLER_STATUS_ROW(kPlannerStalled, "planner stalled: no service() call for planner_stall_after"),
+    JUGGLER_STATUS_ROW(kStopping, "stopping: returning to the rest poses after a failure"),
+    JUGGLER_STATUS_ROW(kStopped, "stopped: at the rest poses after a failure"));
 
 /// What the executive did over a run.
 struct ExecutiveStats {
@@ -153,7 +172,10 @@ class Executive {
   /// The planner's side (see above). Returns the executive's status.
   ExecutiveStatus service(double t_now);
   /// The control side (see above): the command for t + dt. No allocation, no throw, no wait.
-  /// Without a robot the command is left empty and only the references move on.
+  /// Without a robot the command is left empty and only the references move on. After a
+  /// failure (status() < 0; the watchdog of a stalled planner is tick's own) tick brings the
+  /// joints to the rest configuration, each at most stop_speed of its limit and
+  /// stop_acceleration, clamped to its position limits, and returns kStopping, then kStopped.
   ExecutiveStatus tick(double t, const JointState& measured, JointCommand& command);
 
   /// The published references (the plan tick() follows): paddle k at t. Control side.
