@@ -418,3 +418,44 @@ TEST(SafeFailure, AStalledPlannerIsCaughtByTheWatchdog) {
   EXPECT_TRUE(r.within_limits);
   EXPECT_GT(r.away_at_failure, 0.02);  // the paddles were away from rest: the return is real
 }
+
+TEST(Clocks, ACameraClockOffBy30msDrifting100ppmIsEstimatedFromTheArrivals) {
+  // Case 1 on the robot with the camera, whose clock runs 30 ms behind the simulator's and
+  // 100 ppm fast. Read as the executive's clock, its timestamps are 30 ms wrong, and the
+  // loop fails; the offset and drift estimated online from the arrival times (less the
+  // nominal 10 ms latency) put it back on the shared clock's figures.
+  sim::Scenario s = sim::load_scenario(kScenarios + "case1_camera.yaml");
+  sim::set_impacts(s, 20);
+  const sim::SimResult shared = sim::run(s);
+  ASSERT_EQ(shared.status, sim::SimStatus::kOk) << shared.message;
+  s.camera.camera.clock_offset = 0.03;
+  s.camera.camera.clock_drift = 1e-4;
+  const sim::SimResult naive = sim::run(s);  // timestamps taken as they come
+  s.camera.clock = runtime::CameraClockOptions::Mode::kEstimated;
+  sim::Simulator simulator = sim::make_simulator(s);
+  const sim::SimResult estimated = simulator.run(s.initial);
+  ASSERT_EQ(estimated.status, sim::SimStatus::kOk) << estimated.message;
+  const auto& camera = dynamic_cast<const sim::CameraSensor&>(simulator.sensor());
+  const runtime::ClockEstimate c = camera.pipeline().clock();
+  std::printf("RESULT clock offset_ms=%.6f drift_ppm=%.4f frames=%ld mean_error_mm=%.4f max_error_mm=%.4f shared_mean_mm=%.4f "
+              "shared_max_mm=%.4f naive_status=%s\n",
+              1e3 * c.offset, 1e6 * c.drift, c.frames, 1e3 * estimated.mean_error, 1e3 * estimated.max_error,
+              1e3 * shared.mean_error, 1e3 * shared.max_error, sim::to_string(naive.status));
+  EXPECT_TRUE(c.fitted);
+  EXPECT_EQ(c.mode, runtime::CameraClockOptions::Mode::kEstimated);
+  // t_sim = (1 + d) t_cam + o with t_cam = (t_sim - 0.03) / (1 + 1e-4): o = 0.03, d = 1e-4
+  EXPECT_NEAR(c.offset, 0.03, 1e-9);
+  EXPECT_NEAR(c.drift, 1e-4, 1e-10);
+  // The same figures but for the first 0.1 s (min_frames = 20 frames), whose frames wait for
+  // the fit: a few per cent.
+  EXPECT_NEAR(estimated.mean_error, shared.mean_error, 0.05 * shared.mean_error);
+  EXPECT_NEAR(estimated.max_error, shared.max_error, 0.2 * shared.max_error);
+  // Configured (a calibration gave the offset and drift): the shared clock's run, but for
+  // the rounding of the mapping.
+  s.camera.clock = runtime::CameraClockOptions::Mode::kConfigured;
+  const sim::SimResult configured = sim::run(s);
+  ASSERT_EQ(configured.status, sim::SimStatus::kOk) << configured.message;
+  EXPECT_NEAR(configured.mean_error, shared.mean_error, 1e-6);
+  EXPECT_TRUE(naive.status != sim::SimStatus::kOk || naive.mean_error > 10 * shared.mean_error)
+      << sim::to_string(naive.status) << " " << naive.mean_error;
+}

@@ -599,6 +599,9 @@ std::vector<Key> build() {
       .bind(std::vector<Field<CA>>{
                 num("frame_rate", &CA::frame_rate, closed(1, 1e4), "Hz", "the camera's frame rate"),
                 num("latency", &CA::latency, closed(0, 1), "s", "a frame's delay"),
+                num("clock_offset", &CA::clock_offset, closed(-1e6, 1e6), "s",
+                    "the camera clock's offset: it stamps (t - offset) / (1 + drift)"),
+                num("clock_drift", &CA::clock_drift, closed(-0.01, 0.01), "", "the camera clock's drift (1e-4: 100 ppm)"),
             },
             &camera)
       .other("noise_sigma", T::kOther, "the noise's sd, or [x, y, depth] in the camera frame", closed(0, 0.1), "m",
@@ -633,6 +636,11 @@ std::vector<Key> build() {
                 num("spin_prior_sigma", &CS::spin_prior_sigma, open_closed(0, 1000), "rad/s",
                     "the spin prior's sd of a flight the planner gave a spin"),
                 num("impact_window", &CS::impact_window, open_closed(0, 1), "s", "frames this close to an impact are held"),
+                choice("clock", &CS::clock,
+                       {{"shared", runtime::CameraClockOptions::Mode::kShared},
+                        {"configured", runtime::CameraClockOptions::Mode::kConfigured},
+                        {"estimated", runtime::CameraClockOptions::Mode::kEstimated}},
+                       "how the pipeline reads the camera's timestamps (docs/runtime.md)"),
             },
             &camera_sensor)
       .other("estimator", T::kSection, "the ball-state estimator's options")

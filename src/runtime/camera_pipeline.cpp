@@ -15,8 +15,19 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 bool finite_covariance(const Mat3& c) { return c.allFinite(); }
 }  // namespace
 
+void CameraClockOptions::validate() const {
+  const Validator v("CameraClockOptions");
+  v.require(mode == Mode::kShared || mode == Mode::kConfigured || mode == Mode::kEstimated, "mode",
+            static_cast<int>(mode), "shared, configured or estimated");
+  v.finite("offset", offset, "a finite offset (s)");
+  v.range("drift", drift, -0.01, 0.01, "a drift in [-0.01, 0.01] (1e-4: 100 ppm)");
+  v.range("latency", latency, 0.0, 1.0, "a latency in [0, 1] s");
+  v.require(min_frames >= 2 && min_frames <= 100000, "min_frames", min_frames, "a count in [2, 100000]");
+}
+
 void CameraPipelineOptions::validate() const {
   estimator.validate();
+  clock.validate();
   const Validator v("CameraPipelineOptions");
   v.range("replan_period", replan_period, 0.0, 1.0, "a period in [0, 1] s (0: every fitted frame)");
   v.range("plan_delay", plan_delay, 0.0, 1.0, "a delay in [0, 1] s after the impact");
@@ -37,6 +48,8 @@ CameraPipeline::CameraPipeline(const CameraPipelineOptions& options)
       coming_time_(kNaN) {
   current_prior_ = options_.estimator.default_spin_prior;
   initial_model_ = options_.estimator.model;
+  if (options_.clock.mode == CameraClockOptions::Mode::kEstimated)
+    held_.resize(static_cast<std::size_t>(options_.clock.min_frames));
   if (options_.identification.enabled)
     identifier_.emplace(options_.identification, options_.planner_ball, options_.planner_k_p,
                         options_.planner_restitution, options_.estimator.model.gravity);
@@ -73,6 +86,55 @@ FrameStatus CameraPipeline::add_frame(double t_exposure, double t_delivery, cons
   return FrameStatus::kOk;
 }
 
+FrameStatus CameraPipeline::add_camera_frame(double t_camera, double t_arrival, const Detection* detections, int n) {
+  const CameraClockOptions& c = options_.clock;
+  if (!std::isfinite(t_camera) || !std::isfinite(t_arrival)) return add_frame(kNaN, t_arrival, detections, n);
+  double offset = clock_offset_.load(std::memory_order_relaxed), drift = clock_drift_.load(std::memory_order_relaxed);
+  if (c.mode == CameraClockOptions::Mode::kShared) return add_frame(t_camera, t_arrival, detections, n);
+  if (c.mode == CameraClockOptions::Mode::kEstimated) {
+    // least squares of the arrival, less the nominal latency, against the camera's time
+    if (fit_n_ == 0) x0_ = t_camera;
+    const double x = t_camera - x0_, y = t_arrival - c.latency - t_camera;
+    ++fit_n_;
+    sx_ += x, sy_ += y, sxx_ += x * x, sxy_ += x * y;
+    const double nf = static_cast<double>(fit_n_), det = nf * sxx_ - sx_ * sx_;
+    bool fitted = false;
+    if (fit_n_ >= c.min_frames && det > 1e-300) {
+      const double d = (nf * sxy_ - sx_ * sy_) / det, o = (sy_ - d * sx_) / nf - d * x0_;
+      if (std::isfinite(d) && std::isfinite(o) && std::abs(d) <= 0.01) {
+        drift = d, offset = o, fitted = true;
+        clock_offset_.store(offset, std::memory_order_relaxed);
+        clock_drift_.store(drift, std::memory_order_relaxed);
+        clock_frames_.store(fit_n_, std::memory_order_relaxed);
+      }
+    }
+    if (!fitted && held_count_ < held_.size()) {  // before the fit: held (no allocation: sized at construction)
+      Held& h = held_[held_count_++];
+      h.t_camera = t_camera, h.t_arrival = t_arrival, h.n = std::clamp(n, 0, kMaxDetections);
+      for (int i = 0; i < h.n && detections; ++i) h.d[static_cast<std::size_t>(i)] = detections[i];
+      return FrameStatus::kOk;
+    }
+    for (std::size_t i = 0; i < held_count_; ++i) {  // the fit exists: the held frames first, in order
+      const Held& h = held_[i];
+      (void)add_frame(std::min((1.0 + drift) * h.t_camera + offset, h.t_arrival), h.t_arrival, h.d.data(), h.n);
+    }
+    held_count_ = 0;
+  }
+  // never after its arrival (an estimate that is a little off)
+  const double t_exposure = std::min((1.0 + drift) * t_camera + offset, t_arrival);
+  return add_frame(t_exposure, t_arrival, detections, n);
+}
+
+ClockEstimate CameraPipeline::clock() const {
+  ClockEstimate e;
+  e.mode = options_.clock.mode;
+  e.offset = clock_offset_.load(std::memory_order_relaxed);
+  e.drift = clock_drift_.load(std::memory_order_relaxed);
+  e.frames = clock_frames_.load(std::memory_order_relaxed);
+  e.fitted = e.mode == CameraClockOptions::Mode::kEstimated && e.frames >= options_.clock.min_frames;
+  return e;
+}
+
 PipelineStats CameraPipeline::stats() const {
   PipelineStats s = stats_;
   s.frames_added = added_.load(std::memory_order_relaxed);
@@ -96,6 +158,12 @@ void CameraPipeline::reset(double t0, const ball::BallState& initial) {
   last_delivery_ = -1e300;
   last_input_ = t0;  // the watchdogs count from the start
   last_detection_ = t0;
+  x0_ = sx_ = sy_ = sxx_ = sxy_ = 0.0;
+  fit_n_ = 0;
+  clock_offset_ = options_.clock.offset;
+  clock_drift_ = options_.clock.drift;
+  clock_frames_ = 0;
+  held_count_ = 0;
   added_ = 0;
   empty_ = 0;
   overflowed_ = 0;

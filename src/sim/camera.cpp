@@ -23,6 +23,8 @@ void CameraOptions::validate() const {
   v.range("frame_rate", frame_rate, 1.0, 1e4, "a rate in [1, 10000] Hz");
   v.finite("first_exposure", first_exposure, "a finite time (s)");
   v.range("latency", latency, 0.0, 1.0, "a delay in [0, 1] s");
+  v.range("clock_offset", clock_offset, -1e6, 1e6, "an offset in [-1e6, 1e6] s");
+  v.range("clock_drift", clock_drift, -0.01, 0.01, "a drift in [-0.01, 0.01] (1e-4: 100 ppm)");
   v.range("noise_sigma.x", noise_sigma.x(), 0.0, 0.1, "a standard deviation in [0, 0.1] m");
   v.range("noise_sigma.y", noise_sigma.y(), 0.0, 0.1, "a standard deviation in [0, 0.1] m");
   v.range("noise_sigma.z", noise_sigma.z(), 0.0, 0.1, "a standard deviation in [0, 0.1] m");

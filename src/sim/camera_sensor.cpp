@@ -22,6 +22,12 @@ runtime::CameraPipelineOptions CameraSensorOptions::pipeline() const {
   o.planner_ball = planner_ball;
   o.planner_k_p = planner_k_p;
   o.planner_restitution = planner_restitution;
+  o.clock.mode = clock;
+  if (clock == runtime::CameraClockOptions::Mode::kConfigured) {
+    o.clock.offset = camera.clock_offset;
+    o.clock.drift = camera.clock_drift;
+  }
+  o.clock.latency = camera.latency;
   // the frames in flight between exposure and delivery, with room to spare
   const double in_flight = std::ceil(camera.latency * camera.frame_rate) + 4;
   o.frame_queue = static_cast<int>(std::clamp(in_flight, 1.0, 100000.0));
@@ -78,7 +84,9 @@ void CameraSensor::observe(const SensorView& view) {
   // What a camera driver does: the frame, with what it saw (nothing when it lost the ball).
   const runtime::Detection d{f.world_p, f.covariance};
   const double t_delivery = delivered ? f.t_delivery : t + options_.camera.latency;
-  (void)pipeline_->add_frame(t, t_delivery, &d, delivered ? 1 : 0);  // refusals are counted there
+  // the camera stamps the exposure on its own clock; the frame arrives on the simulator's
+  const double t_camera = (t - options_.camera.clock_offset) / (1.0 + options_.camera.clock_drift);
+  (void)pipeline_->add_camera_frame(t_camera, t_delivery, &d, delivered ? 1 : 0);  // refusals are counted there
 }
 
 void CameraSensor::on_impact(int j, double t, const ball::BallState& after) {

@@ -41,6 +41,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include <juggler/core/status.h>
 #include <juggler/core/types.h>
@@ -70,6 +71,34 @@ JUGGLER_STATUS_NAMES(FrameStatus,
     JUGGLER_STATUS_ROW(kQueueFull, "queue full: the frame was refused"),
     JUGGLER_STATUS_ROW(kInvalidInput, "invalid frame: non-finite values, delivery before exposure or out of order, or too many detections"));
 
+/// How the pipeline reads a camera's timestamps (docs/runtime.md, "Clocks"): the camera's
+/// clock relates to the executive's as t_executive = (1 + drift) t_camera + offset.
+struct CameraClockOptions {
+  enum class Mode : int {
+    kShared = 0,      ///< the timestamps are on the executive's clock
+    kConfigured = 1,  ///< offset and drift as given (a calibration)
+    kEstimated = 2,   ///< fitted online from the frames' arrival times, less `latency`
+  };
+  Mode mode = Mode::kShared;
+  double offset = 0.0;   ///< s, finite: kConfigured, and kEstimated's start
+  double drift = 0.0;    ///< in [-0.01, 0.01] (1e-4: 100 ppm)
+  double latency = 0.0;  ///< s, in [0, 1]: kEstimated: exposure to arrival on the executive's clock (nominal)
+  /// kEstimated: frames fitted before the fit is used, in [2, 100000]; the frames before it
+  /// are held and handed on, mapped by the fit, once it exists.
+  int min_frames = 20;
+  void validate() const;
+};
+inline const char* to_string(CameraClockOptions::Mode m) {
+  return m == CameraClockOptions::Mode::kShared ? "shared" : m == CameraClockOptions::Mode::kConfigured ? "configured" : "estimated";
+}
+/// The clock mapping in use: configured or estimated (and from how many frames).
+struct ClockEstimate {
+  CameraClockOptions::Mode mode = CameraClockOptions::Mode::kShared;
+  double offset = 0.0, drift = 0.0;
+  long frames = 0;      ///< frames fitted (kEstimated)
+  bool fitted = false;  ///< kEstimated: the fit is in use (min_frames reached)
+};
+
 struct CameraPipelineOptions {
   estimation::EstimatorOptions estimator;    ///< the estimator (its model: the planner's ball)
   bool replan = true;             ///< kEstimate reports during the flight
@@ -80,6 +109,7 @@ struct CameraPipelineOptions {
   double spin_prior_sigma = 0.5;
   double impact_window = 0.1;     ///< s, in (0, 1]: a break this close to the planned impact is that impact
   int frame_queue = 64;           ///< frames waiting for their delivery time, in [1, 100000]
+  CameraClockOptions clock;       ///< how add_camera_frame reads the camera's timestamps
   /// Online identification (docs/identification.md); off unless identification.enabled.
   estimation::IdentificationOptions identification;
   /// The identification's nominal model: the planner's ball and elastic racket.
@@ -115,6 +145,11 @@ class CameraPipeline final : public BallSource {
   /// A frame from any camera: exposure and delivery times (s, the executive's clock) and
   /// the detections (n in [0, kMaxDetections]). Producer side: no allocation, no throw.
   FrameStatus add_frame(double t_exposure, double t_delivery, const Detection* detections, int n);
+  /// The same with the exposure on the camera's own clock and the arrival on the
+  /// executive's: the exposure is mapped by options().clock (shared, configured or
+  /// estimated online; clock() says which, with the values). Producer side.
+  FrameStatus add_camera_frame(double t_camera_exposure, double t_arrival, const Detection* detections, int n);
+  ClockEstimate clock() const;
 
   void reset(double t0, const ball::BallState& initial) override;
   bool poll(double t_now, BallReport& out) override;
@@ -152,7 +187,20 @@ class CameraPipeline final : public BallSource {
   SpscRing<Frame> frames_;
   double last_delivery_ = -1e300;           // producer side
   std::atomic<long> added_{0}, empty_{0}, overflowed_{0}, invalid_{0};
-  std::atomic<double> last_input_{0.0}, last_detection_{0.0};  // delivery of the newest frame; exposure of the newest detection
+  std::atomic<double> last_input_{0.0}, last_detection_{0.0};
+  // the clock fit (producer side): y = t_arrival - latency - t_camera = offset + drift t_camera,
+  // in x = t_camera - x0; the values in use as atomics for clock()
+  double x0_ = 0.0, sx_ = 0.0, sy_ = 0.0, sxx_ = 0.0, sxy_ = 0.0;
+  long fit_n_ = 0;
+  std::atomic<double> clock_offset_{0.0}, clock_drift_{0.0};
+  std::atomic<long> clock_frames_{0};
+  struct Held {  // kEstimated: the frames before the fit, mapped once it exists
+    double t_camera = 0.0, t_arrival = 0.0;
+    int n = 0;
+    std::array<Detection, kMaxDetections> d;
+  };
+  std::vector<Held> held_;
+  std::size_t held_count_ = 0;  // delivery of the newest frame; exposure of the newest detection
   std::array<BallReport, 4> reports_{};
   std::size_t report_head_ = 0, report_count_ = 0;
 

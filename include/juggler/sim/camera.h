@@ -70,6 +70,10 @@ struct CameraOptions {
   /// The camera pose when expose() is given none (a fixed camera). Camera z: optical axis.
   Eigen::Isometry3d world_T_camera = Eigen::Isometry3d::Identity();
   std::uint64_t seed = 1;
+  /// The camera's own clock (docs/runtime.md, "Clocks"): it stamps its frames with
+  /// t_camera = (t - clock_offset) / (1 + clock_drift), t the simulator's time.
+  double clock_offset = 0.0;  ///< s, in [-1e6, 1e6]
+  double clock_drift = 0.0;   ///< in [-0.01, 0.01] (1e-4: 100 ppm)
 
   /// Throws std::invalid_argument "CameraOptions.<field> = <value>: expected ...".
   void validate() const;

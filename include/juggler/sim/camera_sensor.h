@@ -38,6 +38,10 @@ struct CameraSensorOptions {
   double plan_delay = 0.1;        ///< s, in [0, 1]: replan off: the one plan this long after the impact
   double spin_prior_sigma = 0.5;  ///< rad/s, in (0, 1000] (runtime/camera_pipeline.h)
   double impact_window = 0.1;     ///< s, in (0, 1]: a break this close to the planned impact is that impact
+  /// How the pipeline reads the camera's timestamps (camera.clock_offset, clock_drift):
+  /// shared (as they come), configured (the camera's true offset and drift, as a
+  /// calibration gives them) or estimated online (the nominal latency: camera.latency).
+  runtime::CameraClockOptions::Mode clock = runtime::CameraClockOptions::Mode::kShared;
   /// Online identification (docs/identification.md); off unless identification.enabled.
   estimation::IdentificationOptions identification;
   /// The identification's nominal model: the planner's ball and elastic racket
