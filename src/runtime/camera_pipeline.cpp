@@ -25,10 +25,10 @@ void CameraClockOptions::validate() const {
   v.require(min_frames >= 2 && min_frames <= 100000, "min_frames", min_frames, "a count in [2, 100000]");
 }
 
-void CameraPipelineOptions::validate() const {
+void CameraPipelineOptions::validate(const char* owner) const {
   estimator.validate();
   clock.validate();
-  const Validator v("CameraPipelineOptions");
+  const Validator v(owner);
   v.range("replan_period", replan_period, 0.0, 1.0, "a period in [0, 1] s (0: every fitted frame)");
   v.range("plan_delay", plan_delay, 0.0, 1.0, "a delay in [0, 1] s after the impact");
   v.require(std::isfinite(spin_prior_sigma) && spin_prior_sigma > 0 && spin_prior_sigma <= 1000, "spin_prior_sigma",
@@ -211,14 +211,14 @@ void CameraPipeline::on_plan(const juggling::ImpactRecord& record) {
 }
 
 bool CameraPipeline::poll(double t_now, BallReport& out) {
-  if (report_count_ == 0) {
-    while (report_count_ == 0) {
-      const Frame* f = frames_.front();
-      if (!f || !(f->t_delivery <= t_now)) break;
-      const Frame frame = *f;
-      frames_.pop();
-      process(frame);
-    }
+  // frames due now, one at a time, until one gives a report (the executive acts on it,
+  // on_plan, before the next frame is fitted)
+  while (report_count_ == 0) {
+    const Frame* f = frames_.front();
+    if (!f || !(f->t_delivery <= t_now)) break;
+    const Frame frame = *f;
+    frames_.pop();
+    process(frame);
   }
   if (report_count_ == 0) return false;
   out = reports_[report_head_];

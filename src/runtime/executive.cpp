@@ -35,8 +35,10 @@ namespace {
 constexpr int kDirty = 4;
 constexpr int kIndex = 3;
 
-/// A predicted ball flight for the gaze: nodes every h from t0 (the planner's flight
-/// model), interpolated by cubic Hermite; beyond them, or without a model, ballistic.
+/// A predicted ball flight for the gaze: nodes every h from t0 to `until` (the planner's
+/// flight model; at most kNodes), interpolated by cubic Hermite; beyond them, or without a
+/// model, ballistic. `until` is the end of the flight the gaze can need (the impact it
+/// ends in, and the time its report may take to come), so no node is flown in vain.
 struct Flight {
   static constexpr int kNodes = 241;  // 1.2 s at 5 ms
   static constexpr double kStep = 0.005;
@@ -44,7 +46,7 @@ struct Flight {
   double t0 = 0.0;
   int n = 0;
   std::array<Vec3, kNodes> p, v;
-  void predict(const ball::FlightModel<>* model, double t, const ball::BallState& x0) {
+  void predict(const ball::FlightModel<>* model, double t, const ball::BallState& x0, double until) {
     valid = x0.is_finite() && std::isfinite(t);
     t0 = t;
     n = 1;
@@ -52,7 +54,9 @@ struct Flight {
     v[0] = x0.v;
     if (!valid || !model) return;
     ball::BallState x = x0, y;
-    for (; n < kNodes; ++n) {
+    const double span = std::isfinite(until) ? std::max(0.0, until - t) : kStep * (kNodes - 1);
+    const int nodes = std::min(kNodes, static_cast<int>(std::ceil(span / kStep)) + 2);
+    for (; n < nodes; ++n) {
       if (!ball::usable(ball::integrate_dopri5_fixed(*model, x, kStep, 1, y)) || !y.is_finite()) break;
       p[static_cast<std::size_t>(n)] = y.p;
       v[static_cast<std::size_t>(n)] = y.v;
@@ -75,6 +79,9 @@ struct Snapshot {
     for (auto& t : trajectory) t.reserve(16);
   }
 };
+
+/// How long past an impact its report may take to come (the gaze's prediction covers it).
+constexpr double kReportMargin = 0.25;
 
 /// The ballistic flight of (p, v) over tau.
 void fly(const Vec3& p0, const Vec3& v0, double tau, Vec3& p, Vec3& v) {
@@ -178,7 +185,8 @@ struct Executive::Impl {
     s.ball = staging.ball;
     s.after.valid = false;
     if (r && batting::usable(r->plan.status))
-      s.after.predict(loop->flight_model(), r->planned_time, ball::BallState(r->plan.p_imp, r->plan.v_plus, r->plan.w_plus));
+      s.after.predict(loop->flight_model(), r->planned_time, ball::BallState(r->plan.p_imp, r->plan.v_plus, r->plan.w_plus),
+                      r->planned_time + r->next_interval + kReportMargin);
     s.publish_time = publish_time;
   }
   /// Hands slots[back] to the reader.
@@ -270,6 +278,11 @@ struct Executive::Impl {
   }
 
   ExecutiveStatus handle(const BallReport& report, double t_now);
+  /// The planned time of the coming impact (NaN: none).
+  double coming_time() const {
+    const juggling::ImpactRecord* r = loop->record(loop->planned_impacts());
+    return r ? r->planned_time : std::numeric_limits<double>::quiet_NaN();
+  }
   ExecutiveStatus watch(double t_now);
   ExecutiveStatus stop_step(double t, JointCommand& c);
 };
@@ -424,7 +437,7 @@ ExecutiveStatus Executive::start(double t0, const ball::BallState& initial, cons
     if (measured && measured->qd.size() == m.q_cmd.size()) m.qd_cmd = measured->qd;
     else m.qd_cmd.setZero();
   }
-  m.staging.ball.predict(m.loop->flight_model(), t0, initial);
+  m.staging.ball.predict(m.loop->flight_model(), t0, initial, m.coming_time() + kReportMargin);
   // The first plan is the control side's at once (nothing else runs yet).
   m.mailbox.store(1);
   m.front = 0;
@@ -487,7 +500,7 @@ ExecutiveStatus Executive::Impl::handle(const BallReport& report, double t_now) 
   if (first) ++stats.plans;
   const int j = L.planned_impacts();
   if (const juggling::ImpactRecord* r = L.record(j)) source->on_plan(*r);
-  staging.ball.predict(L.flight_model(), report.t_state, report.state);
+  staging.ball.predict(L.flight_model(), report.t_state, report.state, coming_time() + kReportMargin);
   double ja = 0.0, jw = 0.0;
   for (int p = 0; p < 2; ++p) {
     planning::MotionSample after;
@@ -659,37 +672,6 @@ CallTiming Executive::timing() const {
   c.service_p99_us = percentile(m.service_hist, 0.99, c.services);
   c.service_worst_us = m.service_worst;
   return c;
-}
-
-// ---- ReportQueue (runtime/ball_source.h) -------------------------------------------
-void ReportQueue::reset(double, const ball::BallState&) {
-  count_ = 0;
-  overflows_ = refused_ = 0;
-}
-
-bool ReportQueue::push(const BallReport& r) {
-  if (!std::isfinite(r.t_deliver) || !std::isfinite(r.t_state) || !r.state.is_finite()) {
-    ++refused_;
-    return false;
-  }
-  if (count_ == pending_.size()) {
-    ++overflows_;
-    return false;
-  }
-  pending_[count_++] = r;
-  return true;
-}
-
-bool ReportQueue::poll(double t_now, BallReport& out) {
-  if (count_ == 0) return false;
-  std::size_t best = 0;  // the first of the earliest deliveries
-  for (std::size_t i = 1; i < count_; ++i)
-    if (pending_[i].t_deliver < pending_[best].t_deliver) best = i;
-  if (pending_[best].t_deliver > t_now) return false;
-  out = pending_[best];
-  for (std::size_t i = best + 1; i < count_; ++i) pending_[i - 1] = pending_[i];
-  --count_;
-  return true;
 }
 
 }  // namespace juggler::runtime

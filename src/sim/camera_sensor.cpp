@@ -36,15 +36,7 @@ runtime::CameraPipelineOptions CameraSensorOptions::pipeline() const {
 
 void CameraSensorOptions::validate() const {
   camera.validate();
-  const runtime::CameraPipelineOptions p = pipeline();
-  try {
-    p.validate();
-  } catch (const std::invalid_argument& e) {  // the same fields, under this struct's name
-    std::string m = e.what();
-    const std::string from = "CameraPipelineOptions.";
-    if (m.compare(0, from.size(), from) == 0) m = "CameraSensorOptions." + m.substr(from.size());
-    throw std::invalid_argument(m);
-  }
+  pipeline().validate("CameraSensorOptions");  // the same fields, named as the user set them
 }
 
 CameraSensor::CameraSensor(const CameraSensorOptions& options)

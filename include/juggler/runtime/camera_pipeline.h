@@ -116,8 +116,9 @@ struct CameraPipelineOptions {
   ball::BallParams planner_ball;
   double planner_k_p = 1.9e-3;
   double planner_restitution = 0.8;
-  /// Throws std::invalid_argument "CameraPipelineOptions.<field> = <value>: expected ...".
-  void validate() const;
+  /// Throws std::invalid_argument "<owner>.<field> = <value>: expected ..." (owner: the
+  /// options struct the user set the fields in, sim::CameraSensorOptions for the simulator's).
+  void validate(const char* owner = "CameraPipelineOptions") const;
 };
 
 /// What the pipeline did over a run (no truth in it).

@@ -127,7 +127,6 @@ struct ExecutiveStats {
   int model_updates = 0, model_updates_refused = 0;
   int infeasible_plans = 0, degraded_plans = 0;
   long publications = 0;            ///< plans handed to the control side
-  long tick_waits = 0;              ///< ticks that waited for the planner: 0 by construction (counted to prove it)
   double max_plan_accel_jump = 0.0;      ///< m/s^2: reference acceleration jump at a new impact's plan
   double max_accel_jump = 0.0;           ///< m/s^2: at a re-plan
   double max_angular_accel_jump = 0.0;   ///< rad/s^2: at a re-plan
